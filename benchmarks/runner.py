@@ -1,0 +1,26 @@
+"""Collects the figures of every benchmark module in this package."""
+
+from __future__ import annotations
+
+import importlib
+import pkgutil
+
+import benchmarks
+
+HELPERS = {"runner", "timing", "cli"}
+
+
+def area_modules() -> list[str]:
+    return sorted(m.name for m in pkgutil.iter_modules(benchmarks.__path__) if m.name not in HELPERS)
+
+
+def run_all(quick: bool = False, only: str | None = None) -> dict:
+    """``{"figures": {name: {...}}}`` for every area (or the areas whose name starts with ``only``)."""
+    figures: dict = {}
+    for area in area_modules():
+        if only and not area.startswith(only):
+            continue
+        module = importlib.import_module(f"benchmarks.{area}")
+        for name, fig in module.run(quick=quick).items():
+            figures[name] = fig.as_dict()
+    return {"figures": figures}

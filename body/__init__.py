@@ -1,0 +1,1 @@
+"""CAREN, the simulated robot: URDF, Pinocchio kinematics, Exudyn multibody simulation, camera, scenes."""

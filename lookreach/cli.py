@@ -1,0 +1,53 @@
+"""The ``lookreach`` command line.
+
+Each package contributes its own sub-commands through a ``cli`` module with ``register(subparsers)``; heavy imports
+(exudyn, zenoh, pythonfmu) happen inside the command handlers, so ``lookreach --help`` stays fast.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import importlib.util
+import sys
+
+from lookreach import __version__
+
+# Packages that may add commands, in the order their commands are listed.
+COMMAND_MODULES = ("lookreach.demo", "brain.cli", "body.cli", "bridge.cli", "fmu.cli", "benchmarks.cli")
+
+
+class CliError(Exception):
+    """A user error: printed as ``lookreach: error: ...`` with exit status 2, no traceback."""
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="lookreach",
+        description="Neural-dynamic robot control that learns to look, then learns to reach.",
+    )
+    parser.add_argument("--version", action="version", version=f"lookreach {__version__}")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND")
+    for name in COMMAND_MODULES:
+        if importlib.util.find_spec(name) is None:
+            continue
+        importlib.import_module(name).register(sub)
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    if not getattr(args, "func", None):
+        parser.print_help()
+        return 2
+    try:
+        return int(args.func(args) or 0)
+    except CliError as err:
+        parser.exit(2, f"lookreach: error: {err}\n")
+    except KeyboardInterrupt:
+        return 130
+
+
+if __name__ == "__main__":
+    sys.exit(main())
