@@ -120,3 +120,13 @@ class Telemetry:
     nodes: dict[str, float] = field(default_factory=dict)
     peaks: dict[str, tuple[float, ...]] = field(default_factory=dict)
     gates: dict[str, float] = field(default_factory=dict)
+
+
+class Controller:
+    """What a brain offers: anything with these two methods can sit behind the bus or inside the FMU."""
+
+    def reset(self) -> None:  # pragma: no cover - protocol
+        raise NotImplementedError
+
+    def step(self, observation: Observation) -> tuple[Command, Telemetry]:  # pragma: no cover - protocol
+        raise NotImplementedError
