@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from typing import Protocol
 
 import numpy as np
 
@@ -122,11 +123,9 @@ class Telemetry:
     gates: dict[str, float] = field(default_factory=dict)
 
 
-class Controller:
+class Controller(Protocol):
     """What a brain offers: anything with these two methods can sit behind the bus or inside the FMU."""
 
-    def reset(self) -> None:  # pragma: no cover - protocol
-        raise NotImplementedError
+    def reset(self) -> None: ...
 
-    def step(self, observation: Observation) -> tuple[Command, Telemetry]:  # pragma: no cover - protocol
-        raise NotImplementedError
+    def step(self, observation: Observation) -> tuple[Command, Telemetry]: ...
