@@ -82,7 +82,9 @@ def taps_1d(sigma: float, r: int, normalized: bool) -> np.ndarray:
     return g
 
 
-def component_taps(kernel: Kernel, shape: Sequence[int], borders: Sequence[str]) -> list[tuple[float, list[np.ndarray]]]:
+def component_taps(
+    kernel: Kernel, shape: Sequence[int], borders: Sequence[str]
+) -> list[tuple[float, list[np.ndarray]]]:
     """Per component: its amplitude and one 1-D tap vector per dimension (the common sampled form of all backends)."""
     out = []
     for c in kernel.components:

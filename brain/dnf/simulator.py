@@ -1,0 +1,510 @@
+"""One simulator steps a :class:`~brain.dnf.architecture.Network` with explicit Euler (Euler-Maruyama for noise).
+
+Step order (fixed, and independent of declaration order because all inputs read the outputs of the same instant t):
+
+1. inputs: for every field and node, lateral interaction + global inhibition + every incoming connection, all
+   computed from the outputs at t;
+2. integration: u += dt / tau (-u + h + input) + q sqrt(dt) / tau * xi, with xi drawn in declaration order;
+3. learning: memory traces and Hebbian weights move with the outputs at t (and the gates' outputs at t);
+4. time advances to t + dt, and the outputs are refreshed: f(u) of every field and node, then the Hebbian
+   read-outs from those. So between steps, ``output()`` always belongs to the current ``activation()``.
+
+All buffers are allocated when the simulator is made; a step writes into them (only the small index sets of the
+gated Hebbian block are allocated per learning step). Nodes are integrated together as one vector.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from brain.dnf.architecture import Network
+from brain.dnf.convolution import make_convolver
+from brain.dnf.elements import (
+    Connection,
+    ExternalInput,
+    Field,
+    GaussInput,
+    HebbianCoupling,
+    MemoryTrace,
+    Node,
+)
+
+
+class InputError(ValueError):
+    """A value written into the network that does not fit (wrong shape, NaN, unknown element)."""
+
+
+def gauss_pattern(shape, amplitude, center, sigma, borders) -> np.ndarray:
+    """a exp(-1/2 sum_k ((x_k - c_k) / s_k)^2), with the shortest distance on cyclic dimensions."""
+    sig = (sigma,) * len(shape) if isinstance(sigma, int | float) else tuple(sigma)
+    total = np.zeros(shape)
+    for k, (n, c, s, b) in enumerate(zip(shape, center, sig, borders, strict=True)):
+        d = np.arange(n) - c
+        if b == "cyclic":
+            d = (d + n / 2) % n - n / 2
+        view = [1] * len(shape)
+        view[k] = n
+        total = total + (-0.5 * (d / s) ** 2).reshape(view)
+    return amplitude * np.exp(total)
+
+
+class _FieldRT:
+    """Run-time buffers of one field."""
+
+    def __init__(self, spec: Field, dt: float):
+        self.spec = spec
+        self.u = np.full(spec.shape, float(spec.h))
+        self.out = np.empty(spec.shape)
+        self.scratch = np.empty(spec.shape)
+        self.acc = np.empty(spec.shape)
+        self.noise = np.empty(spec.shape) if spec.noise > 0 else None
+        self.rate = dt / spec.tau
+        self.noise_scale = spec.noise * math.sqrt(dt) / spec.tau
+        self.conv = (
+            make_convolver(spec.shape, spec.kernel, spec.border_list(), spec.convolution) if spec.kernel else None
+        )
+        self.incoming: list[_ConnectionRT] = []
+
+    def integrate(self, rng: np.random.Generator) -> None:
+        acc, out = self.acc, self.out
+        if self.conv is not None:
+            self.conv(out, acc)
+        else:
+            acc.fill(0.0)
+        for conn in self.incoming:
+            conn.add_into(acc)
+        offset = self.spec.h
+        if self.spec.global_inhibition:
+            offset += self.spec.global_inhibition * float(out.sum())
+        np.subtract(acc, self.u, out=acc)
+        np.add(acc, offset, out=acc)
+        np.multiply(acc, self.rate, out=acc)
+        np.add(self.u, acc, out=self.u)
+        if self.noise is not None:
+            rng.standard_normal(out=self.noise)
+            np.multiply(self.noise, self.noise_scale, out=self.noise)
+            np.add(self.u, self.noise, out=self.u)
+
+
+class _NodesRT:
+    """All nodes of a network as one vector (each node's u and output are 0-D views into it)."""
+
+    def __init__(self, specs: list[Node], dt: float):
+        self.specs = specs
+        self.index = {s.name: i for i, s in enumerate(specs)}
+        n = len(specs)
+        self.h = np.array([s.h for s in specs], dtype=float)
+        self.u = self.h.copy()
+        self.out = np.empty(n)
+        self.scratch = np.empty(n)
+        self.acc = np.empty(n)
+        self.c_exc = np.array([s.self_excitation for s in specs], dtype=float)
+        self.rate = np.array([dt / s.tau for s in specs])
+        self.noise_scale = np.array([s.noise * math.sqrt(dt) / s.tau for s in specs])
+        self.noise = np.empty(n) if np.any(self.noise_scale > 0) else None
+        # Nodes that share a sigmoid are squashed together.
+        groups: dict = {}
+        for i, s in enumerate(specs):
+            groups.setdefault(s.sigmoid, []).append(i)
+        self.groups = [(sig, np.array(ix)) for sig, ix in groups.items()]
+        self.incoming: list[_ConnectionRT] = []
+
+    def view_u(self, name: str) -> np.ndarray:
+        return self.u[self.index[name], ...]
+
+    def view_out(self, name: str) -> np.ndarray:
+        return self.out[self.index[name], ...]
+
+    def view_acc(self, name: str) -> np.ndarray:
+        return self.acc[self.index[name], ...]
+
+    def outputs(self) -> None:
+        if len(self.groups) == 1:
+            self.groups[0][0].apply(self.u, self.out, self.scratch)
+            return
+        for sig, ix in self.groups:
+            self.out[ix] = sig.apply(self.u[ix], np.empty(len(ix)), np.empty(len(ix)))
+
+    def integrate(self, rng: np.random.Generator) -> None:
+        acc = self.acc
+        np.multiply(self.c_exc, self.out, out=acc)
+        for conn in self.incoming:
+            conn.add_into(conn.target_acc)
+        np.subtract(acc, self.u, out=acc)
+        np.add(acc, self.h, out=acc)
+        np.multiply(acc, self.rate, out=acc)
+        np.add(self.u, acc, out=self.u)
+        if self.noise is not None:
+            rng.standard_normal(out=self.noise)
+            np.multiply(self.noise, self.noise_scale, out=self.noise)
+            np.add(self.u, self.noise, out=self.u)
+
+
+class _ConnectionRT:
+    """A compiled connection: contraction, permutation and expansion planned once, buffers preallocated."""
+
+    def __init__(self, spec: Connection, source_out: np.ndarray, target_acc: np.ndarray, gate_out, tgt_shape):
+        self.spec = spec
+        self.src = source_out
+        self.target_acc = target_acc
+        self.gate_out = gate_out
+        self.weight = float(spec.weight)
+        self.buf = None
+        self.contract = None
+        if spec.projection is not None and source_out.ndim > 0:
+            dims = spec.projection.dims
+            axes = tuple(i for i, d in enumerate(dims) if d is None)
+            kept = [d for d in dims if d is not None]
+            if axes:
+                self.contract = (np.sum if spec.projection.contraction == "sum" else np.max, axes)
+                self.buf = np.empty([n for i, n in enumerate(source_out.shape) if i not in axes])
+                base = self.buf
+            else:
+                self.buf = np.empty(source_out.shape)
+                base = self.buf
+            perm = tuple(np.argsort(kept))
+            missing = tuple(d for d in range(len(tgt_shape)) if d not in kept)
+            view = base.transpose(perm) if perm else base
+            self.view = np.expand_dims(view, missing) if missing else view
+        elif source_out.ndim > 0:
+            self.buf = np.empty(source_out.shape)
+            self.view = self.buf
+        else:
+            self.view = None  # a node's value, broadcast as a scalar
+        self.conv = None
+        if spec.kernel is not None:
+            self.conv = make_convolver(tgt_shape, spec.kernel, ("zero",) * len(tgt_shape))
+            self.smooth_in = np.empty(tgt_shape)
+            self.smooth_out = np.empty(tgt_shape)
+
+    def add_into(self, acc: np.ndarray) -> None:
+        w = self.weight
+        if self.gate_out is not None:
+            w *= float(self.gate_out)
+            if w == 0.0:
+                return
+        if self.view is None:
+            value = w * float(self.src)
+            if self.conv is None:
+                np.add(acc, value, out=acc)
+                return
+            self.smooth_in.fill(value)
+        else:
+            if self.contract is not None:
+                fn, axes = self.contract
+                fn(self.src, axis=axes, out=self.buf)
+                np.multiply(self.buf, w, out=self.buf)
+            else:
+                np.multiply(self.src, w, out=self.buf)
+            if self.conv is None:
+                np.add(acc, self.view, out=acc)
+                return
+            np.copyto(self.smooth_in, self.view)
+        self.conv(self.smooth_in, self.smooth_out)
+        np.add(acc, self.smooth_out, out=acc)
+
+
+class _TraceRT:
+    def __init__(self, spec: MemoryTrace, source_out: np.ndarray, dt: float):
+        self.spec = spec
+        self.f = source_out
+        self.p = np.zeros(source_out.shape)
+        self.a = np.empty(source_out.shape)
+        self.b = np.empty(source_out.shape)
+        self.k_build = dt / spec.tau_build
+        self.k_decay = dt / spec.tau_decay
+
+    def learn(self) -> None:
+        """P += dt [ (f - P) f / tau_build - P (1 - f) / tau_decay ]."""
+        f, p, a, b = self.f, self.p, self.a, self.b
+        np.subtract(f, p, out=a)
+        np.multiply(a, f, out=a)
+        np.multiply(a, self.k_build, out=a)
+        np.subtract(1.0, f, out=b)
+        np.multiply(b, p, out=b)
+        np.multiply(b, self.k_decay, out=b)
+        np.subtract(a, b, out=a)
+        np.add(p, a, out=p)
+
+
+class _CouplingRT:
+    def __init__(self, spec: HebbianCoupling, pre_out, post_out, gate_out, dt: float):
+        self.spec = spec
+        self.pre = pre_out
+        self.post = post_out
+        self.gate_out = gate_out
+        self.W = np.zeros((pre_out.size, post_out.size), dtype=np.float32)
+        self.k = dt / spec.tau_learn
+        self.dt = dt
+        self.rate = 0.0  # max |dW/dt| of the last learning step: how far learning is from saturation
+        if spec.readout == "post":
+            self.src32 = np.empty(pre_out.size, dtype=np.float32)
+            self.dst32 = np.empty(post_out.size, dtype=np.float32)
+            self.out = np.empty(post_out.shape)
+        else:
+            self.src32 = np.empty(post_out.size, dtype=np.float32)
+            self.dst32 = np.empty(pre_out.size, dtype=np.float32)
+            self.out = np.empty(pre_out.shape)
+        self.WT = None
+
+    def readout(self) -> None:
+        """I(y) = sum_x W(x, y) f(u(x)) (or the transpose)."""
+        if self.spec.readout == "post":
+            np.copyto(self.src32, self.pre.reshape(-1))
+            np.matmul(self.src32, self.W, out=self.dst32)
+        else:
+            np.copyto(self.src32, self.post.reshape(-1))
+            np.matmul(self.W, self.src32, out=self.dst32)
+        np.copyto(self.out.reshape(-1), self.dst32)
+
+    def gate(self) -> float:
+        if self.spec.gate is None:
+            return self.spec.gate_gain
+        return self.spec.gate_gain * float(self.gate_out)
+
+    def learn(self) -> None:
+        """Eq. (2) on the block where both outputs exceed the threshold."""
+        c = self.gate()
+        self.rate = 0.0
+        if c <= 0.0:
+            return
+        pre, post = self.pre.reshape(-1), self.post.reshape(-1)
+        ia = np.flatnonzero(pre > self.spec.threshold)
+        ib = np.flatnonzero(post > self.spec.threshold)
+        if ia.size == 0 or ib.size == 0:
+            return
+        block = np.ix_(ia, ib)
+        P = np.multiply.outer(pre[ia], post[ib])
+        W = self.W[block].astype(float)
+        dW = (self.k * c) * P * (P - W)
+        self.W[block] = W + dW
+        self.rate = float(np.abs(dW).max()) / self.dt
+
+
+@dataclass
+class Snapshot:
+    """The whole mutable state of a simulator (arrays copied)."""
+
+    time: float
+    steps: int
+    arrays: dict[str, np.ndarray]
+    gauss: dict[str, tuple]
+    rng: dict
+
+
+class Simulator:
+    """Steps a network: ``sim = Simulator(net, seed); sim.step(); sim.output("field")``."""
+
+    def __init__(self, network: Network, seed: int | None = 0):
+        self.network = network
+        self.dt = network.dt
+        self.seed = seed
+        self.rng = np.random.Generator(np.random.PCG64(seed))
+        self.time = 0.0
+        self.steps = 0
+        els = network.elements
+        self._fields: dict[str, _FieldRT] = {
+            n: _FieldRT(e, self.dt) for n, e in els.items() if isinstance(e, Field)
+        }
+        self._nodes = _NodesRT([e for e in els.values() if isinstance(e, Node)], self.dt)
+        self._inputs: dict[str, np.ndarray] = {}
+        self._gauss: dict[str, tuple] = {}
+        for n, e in els.items():
+            if isinstance(e, ExternalInput):
+                self._inputs[n] = np.full(e.shape, float(e.initial))
+            elif isinstance(e, GaussInput):
+                self._gauss[n] = (e.amplitude, tuple(e.center), e.sigma)
+                self._inputs[n] = gauss_pattern(e.shape, e.amplitude, e.center, e.sigma, e.border_list())
+        self._traces = {
+            n: _TraceRT(e, self.output(e.source), self.dt) for n, e in els.items() if isinstance(e, MemoryTrace)
+        }
+        self._couplings: dict[str, _CouplingRT] = {}
+        for n, e in els.items():
+            if isinstance(e, HebbianCoupling):
+                gate = self.output(e.gate) if e.gate else None
+                self._couplings[n] = _CouplingRT(e, self.output(e.pre), self.output(e.post), gate, self.dt)
+        for spec in network.connections:
+            gate = self.output(spec.gate) if spec.gate else None
+            if spec.target in self._fields:
+                rt = self._fields[spec.target]
+                acc = rt.acc
+            else:
+                rt = self._nodes
+                acc = self._nodes.view_acc(spec.target)
+            conn = _ConnectionRT(spec, self.output(spec.source), acc, gate, network.shape_of(spec.target))
+            rt.incoming.append(conn)
+        self._field_list = list(self._fields.values())
+        self._coupling_list = list(self._couplings.values())
+        self._trace_list = list(self._traces.values())
+        self._refresh_outputs()
+
+    # -- stepping -------------------------------------------------------------------------------------------------
+
+    def _refresh_outputs(self) -> None:
+        for f in self._field_list:
+            f.spec.sigmoid.apply(f.u, f.out, f.scratch)
+        if self._nodes.specs:
+            self._nodes.outputs()
+        for c in self._coupling_list:
+            c.readout()
+
+    def step(self) -> None:
+        """Advance the network by one dt (the order is the module docstring's)."""
+        rng = self.rng
+        for f in self._field_list:
+            f.integrate(rng)
+        if self._nodes.specs:
+            self._nodes.integrate(rng)
+        for t in self._trace_list:
+            t.learn()
+        for c in self._coupling_list:
+            c.learn()
+        self.time += self.dt
+        self.steps += 1
+        self._refresh_outputs()
+
+    def run(self, n: int) -> None:
+        for _ in range(n):
+            self.step()
+
+    def run_for(self, seconds: float) -> None:
+        self.run(int(round(seconds / self.dt)))
+
+    # -- reading --------------------------------------------------------------------------------------------------
+
+    def _check_name(self, name: str) -> None:
+        if name not in self.network.elements:
+            raise InputError(f"unknown element '{name}'")
+
+    def activation(self, name: str) -> np.ndarray:
+        """u of a field or node (a read-only view)."""
+        self._check_name(name)
+        if name in self._fields:
+            v = self._fields[name].u.view()
+        elif name in self._nodes.index:
+            v = self._nodes.view_u(name).view()
+        else:
+            raise InputError(f"element '{name}' has no activation (it is not a field or node)")
+        v.flags.writeable = False
+        return v
+
+    def output(self, name: str) -> np.ndarray:
+        """The output of an element: f(u) of fields and nodes, values of inputs, P of traces, a coupling's read-out.
+
+        The array is the simulator's own buffer (updated in place every step); do not write to it.
+        """
+        self._check_name(name)
+        if name in self._fields:
+            return self._fields[name].out
+        if name in self._nodes.index:
+            return self._nodes.view_out(name)
+        if name in self._inputs:
+            return self._inputs[name]
+        if name in getattr(self, "_traces", {}):
+            return self._traces[name].p
+        if name in getattr(self, "_couplings", {}):
+            return self._couplings[name].out
+        raise InputError(f"element '{name}' is not built yet")
+
+    def node(self, name: str) -> float:
+        """f(u) of a node as a float (after the last step's outputs were refreshed)."""
+        return float(self.output(name))
+
+    def weights(self, name: str) -> np.ndarray:
+        """W of a Hebbian coupling, shaped pre.shape + post.shape (a view)."""
+        if name not in self._couplings:
+            raise InputError(f"element '{name}' is not a HebbianCoupling")
+        c = self._couplings[name]
+        return c.W.reshape(c.pre.shape + c.post.shape)
+
+    def learning_rate(self, name: str) -> float:
+        """max |dW/dt| of a coupling's last learning step (0 when its gate was closed)."""
+        return self._couplings[name].rate
+
+    # -- writing --------------------------------------------------------------------------------------------------
+
+    def set_input(self, name: str, values) -> None:
+        """Write an ExternalInput (a scalar broadcasts); rejects wrong shapes and non-finite values."""
+        self._check_name(name)
+        if not isinstance(self.network.elements[name], ExternalInput):
+            raise InputError(f"element '{name}' is not an ExternalInput")
+        buf = self._inputs[name]
+        arr = np.asarray(values, dtype=float)
+        if arr.shape != buf.shape and arr.shape != ():
+            raise InputError(f"input '{name}': expected shape {buf.shape}, got {arr.shape}")
+        if not np.all(np.isfinite(arr)):
+            raise InputError(f"input '{name}': values contain NaN or inf")
+        np.copyto(buf, arr)
+
+    def set_gauss(self, name: str, *, amplitude=None, center=None, sigma=None) -> None:
+        """Change a GaussInput's amplitude, centre [cells] or width [cells]."""
+        self._check_name(name)
+        spec = self.network.elements[name]
+        if not isinstance(spec, GaussInput):
+            raise InputError(f"element '{name}' is not a GaussInput")
+        a, c, s = self._gauss[name]
+        a = a if amplitude is None else float(amplitude)
+        c = c if center is None else tuple(float(x) for x in center)
+        s = s if sigma is None else sigma
+        if len(c) != len(spec.shape) or not all(math.isfinite(x) for x in (a, *c)):
+            raise InputError(f"input '{name}': center must have {len(spec.shape)} finite values, amplitude finite")
+        self._gauss[name] = (a, c, s)
+        np.copyto(self._inputs[name], gauss_pattern(spec.shape, a, c, s, spec.border_list()))
+
+    def set_weights(self, name: str, W) -> None:
+        """Load a coupling's weights (e.g. a learned map), shaped pre.shape + post.shape."""
+        if name not in self._couplings:
+            raise InputError(f"element '{name}' is not a HebbianCoupling")
+        c = self._couplings[name]
+        arr = np.asarray(W, dtype=np.float32)
+        if arr.shape != c.pre.shape + c.post.shape:
+            raise InputError(f"coupling '{name}': expected weights {c.pre.shape + c.post.shape}, got {arr.shape}")
+        if not np.all(np.isfinite(arr)):
+            raise InputError(f"coupling '{name}': weights contain NaN or inf")
+        np.copyto(c.W, arr.reshape(c.W.shape))
+        c.readout()
+
+    # -- state ----------------------------------------------------------------------------------------------------
+
+    def _arrays(self) -> dict[str, np.ndarray]:
+        arrays = {f"u/{n}": f.u for n, f in self._fields.items()}
+        arrays["u/<nodes>"] = self._nodes.u
+        arrays.update({f"in/{n}": v for n, v in self._inputs.items()})
+        arrays.update({f"trace/{n}": t.p for n, t in self._traces.items()})
+        arrays.update({f"W/{n}": c.W for n, c in self._couplings.items()})
+        return arrays
+
+    def snapshot(self) -> Snapshot:
+        """A copy of the whole state: activations, inputs, traces, weights, noise generator, time."""
+        return Snapshot(
+            time=self.time,
+            steps=self.steps,
+            arrays={k: v.copy() for k, v in self._arrays().items()},
+            gauss=dict(self._gauss),
+            rng=self.rng.bit_generator.state,
+        )
+
+    def restore(self, snap: Snapshot) -> None:
+        """Put a snapshot back (into the existing buffers, so views handed out stay valid)."""
+        arrays = self._arrays()
+        if set(arrays) != set(snap.arrays):
+            raise InputError("snapshot does not belong to this network")
+        for k, v in arrays.items():
+            np.copyto(v, snap.arrays[k])
+        self._gauss = dict(snap.gauss)
+        self.rng.bit_generator.state = snap.rng
+        self.time, self.steps = snap.time, snap.steps
+        self._refresh_outputs()
+
+    def reset(self) -> None:
+        """Back to resting levels, zero traces and inputs at their declared values; learned weights are kept."""
+        for f in self._field_list:
+            f.u.fill(f.spec.h)
+        np.copyto(self._nodes.u, self._nodes.h)
+        for t in self._trace_list:
+            t.p.fill(0.0)
+        self.time, self.steps = 0.0, 0
+        self._refresh_outputs()

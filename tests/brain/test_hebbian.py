@@ -1,0 +1,88 @@
+"""Eq. (2): Hebbian weights between two 2-D fields (a 4-D map) converge inside the gated region only."""
+
+import numpy as np
+import pytest
+
+from brain.dnf import (
+    Architecture,
+    ExternalInput,
+    Field,
+    GaussInput,
+    HebbianCoupling,
+    Kernel,
+    Simulator,
+)
+
+PRE, POST = (9, 8), (7, 6)
+
+
+def coupled(tau_learn=0.5, threshold=0.01, readout="post"):
+    arch = Architecture()
+    for name, shape, centre in (("gaze", PRE, (4.0, 3.0)), ("hand", POST, (2.0, 4.0))):
+        arch.add(Field(name, shape, h=-5.0, kernel=Kernel.mexican_hat(4.0, 1.0, 1.5, 2.0)))
+        arch.add(GaussInput(f"{name}_in", shape, amplitude=7.0, center=centre, sigma=1.5))
+        arch.connect(f"{name}_in", name)
+    arch.add(ExternalInput("c_learn", ()))
+    arch.add(HebbianCoupling("map", "gaze", "hand", tau_learn=tau_learn, gate="c_learn", threshold=threshold,
+                             readout=readout))
+    return Simulator(arch.build(dt=0.01), seed=0)
+
+
+def settle(sim):
+    sim.run(100)  # the peaks form with the gate closed
+
+
+def test_weights_converge_to_outer_product_inside_gated_region_and_stay_outside():
+    sim = coupled()
+    rng = np.random.default_rng(1)
+    W0 = rng.uniform(0.0, 0.3, PRE + POST)
+    sim.set_weights("map", W0)
+    settle(sim)
+    assert np.array_equal(sim.weights("map"), W0.astype(np.float32))  # gate closed: nothing moved
+    sim.set_input("c_learn", 1.0)
+    sim.run(3000)
+    f_pre, f_post = sim.output("gaze").copy(), sim.output("hand").copy()
+    target = np.multiply.outer(f_pre, f_post)
+    inside = np.multiply.outer(f_pre > 0.01, f_post > 0.01)
+    W = sim.weights("map")
+    # Where the rate c f(u) f(v) / tau_l exceeds 0.3 / s, 30 s shrink the initial difference (< 0.3) below 1e-3.
+    strong = inside & (target > 0.15)
+    assert strong.sum() > 4
+    assert np.max(np.abs(W[strong] - target[strong])) < 1e-3
+    assert np.array_equal(W[~inside], W0.astype(np.float32)[~inside])
+
+
+def test_no_learning_when_gate_is_zero():
+    sim = coupled()
+    W0 = np.full(PRE + POST, 0.2)
+    sim.set_weights("map", W0)
+    sim.run(500)
+    assert np.array_equal(sim.weights("map"), W0.astype(np.float32))
+    assert sim.learning_rate("map") == 0.0
+
+
+def test_learning_rate_falls_as_learning_saturates():
+    sim = coupled()
+    settle(sim)
+    sim.set_input("c_learn", 1.0)
+    sim.step()
+    early = sim.learning_rate("map")
+    sim.run(2000)
+    assert early > 0
+    assert sim.learning_rate("map") < 0.05 * early
+
+
+@pytest.mark.parametrize("readout", ["post", "pre"])
+def test_readout_is_the_weighted_sum_of_the_other_fields_output(readout):
+    sim = coupled(readout=readout)
+    W = np.random.default_rng(2).random(PRE + POST)
+    sim.set_weights("map", W)
+    settle(sim)
+    sim.step()
+    f_pre, f_post = sim.output("gaze"), sim.output("hand")
+    got = sim.output("map")
+    if readout == "post":
+        expect = np.einsum("ab,abcd->cd", f_pre, W)
+    else:
+        expect = np.einsum("cd,abcd->ab", f_post, W)
+    assert np.allclose(got, expect, rtol=1e-5, atol=1e-5)

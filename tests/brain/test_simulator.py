@@ -1,0 +1,148 @@
+"""Simulator mechanics: projections, memory traces, snapshot/restore, seeded noise, inputs."""
+
+import numpy as np
+import pytest
+
+from brain.dnf import (
+    Architecture,
+    ExternalInput,
+    Field,
+    GaussInput,
+    InputError,
+    Kernel,
+    MemoryTrace,
+    Node,
+    Projection,
+    Simulator,
+)
+
+
+def noisy_network():
+    arch = Architecture()
+    arch.add(Field("u", (30, 20), kernel=Kernel.mexican_hat(8.0, 2.0, 3.0, 4.0), global_inhibition=-0.02, noise=0.5))
+    arch.add(GaussInput("s", (30, 20), amplitude=6.0, center=(10.0, 8.0)))
+    arch.add(Node("n", self_excitation=2.0, noise=0.3))
+    arch.add(MemoryTrace("m", "u", tau_build=0.5, tau_decay=5.0))
+    arch.connect("s", "u")
+    arch.connect("u", "n", 0.05, projection=Projection((None, None)))
+    arch.connect("m", "u", 1.0)
+    return arch.build(dt=0.01)
+
+
+def trajectory(sim, n=50):
+    out = []
+    for _ in range(n):
+        sim.step()
+        out.append(sim.activation("u").copy())
+        out.append(sim.activation("n").copy())
+    return out
+
+
+def test_snapshot_restore_reproduces_a_trajectory_exactly():
+    sim = Simulator(noisy_network(), seed=7)
+    sim.run(30)
+    snap = sim.snapshot()
+    first = trajectory(sim)
+    sim.run(17)  # wander off
+    sim.set_gauss("s", center=(20.0, 3.0))
+    sim.restore(snap)
+    second = trajectory(sim)
+    assert all(np.array_equal(a, b) for a, b in zip(first, second, strict=True))
+
+
+def test_same_seed_same_noise_other_seed_other_noise():
+    a = trajectory(Simulator(noisy_network(), seed=3))
+    b = trajectory(Simulator(noisy_network(), seed=3))
+    c = trajectory(Simulator(noisy_network(), seed=4))
+    assert all(np.array_equal(x, y) for x, y in zip(a, b, strict=True))
+    assert not np.array_equal(a[-2], c[-2])
+
+
+def test_noise_has_the_euler_maruyama_variance():
+    arch = Architecture()
+    arch.add(Field("u", (4000,), h=0.0, tau=0.1, noise=0.2))
+    sim = Simulator(arch.build(dt=0.01), seed=0)
+    sim.step()
+    # One step from u = h = 0: u = q sqrt(dt) / tau * xi
+    assert np.std(sim.activation("u")) == pytest.approx(0.2 * np.sqrt(0.01) / 0.1, rel=0.05)
+
+
+def projected(proj, src_shape, tgt_shape, values):
+    arch = Architecture()
+    arch.add(ExternalInput("x", src_shape))
+    arch.add(Field("t", tgt_shape, h=0.0, tau=0.02))
+    arch.connect("x", "t", 2.0, projection=proj)
+    sim = Simulator(arch.build(dt=0.01), seed=0)
+    sim.set_input("x", values)
+    sim.run(200)  # relaxes to u = 2 * projected input (no kernel, h = 0)
+    return sim.activation("t") / 2.0
+
+
+def test_projection_sum_contraction_and_transpose():
+    v = np.random.default_rng(0).random((3, 4, 5))
+    got = projected(Projection((2, None, 0), "sum"), (3, 4, 5), (5, 6, 3), v)
+    expect = np.broadcast_to(v.sum(axis=1).T[:, None, :], (5, 6, 3))
+    assert np.allclose(got, expect)
+
+
+def test_projection_max_contraction_to_a_node():
+    v = np.random.default_rng(1).random((6, 7))
+    arch = Architecture()
+    arch.add(ExternalInput("x", (6, 7)))
+    arch.add(Node("n", h=0.0, tau=0.02))
+    arch.connect("x", "n", 1.0, projection=Projection((None, None), "max"))
+    sim = Simulator(arch.build(dt=0.01))
+    sim.set_input("x", v)
+    sim.run(200)
+    assert float(sim.activation("n")) == pytest.approx(v.max())
+
+
+def test_projection_expansion_from_1d_to_2d():
+    v = np.arange(5.0)
+    got = projected(Projection((1,)), (5,), (3, 5), v)
+    assert np.allclose(got, np.broadcast_to(v, (3, 5)))
+
+
+def test_node_boost_expands_over_a_field_and_gates_a_connection():
+    arch = Architecture()
+    arch.add(ExternalInput("boost", ()))
+    arch.add(ExternalInput("pattern", (10,)))
+    arch.add(Field("f", (10,), h=0.0, tau=0.02))
+    arch.connect("boost", "f", 1.0)
+    arch.connect("pattern", "f", 1.0, gate="boost")
+    sim = Simulator(arch.build(dt=0.01))
+    sim.set_input("pattern", np.arange(10.0))
+    sim.run(100)
+    assert np.allclose(sim.activation("f"), 0.0)
+    sim.set_input("boost", 2.0)
+    sim.run(200)
+    assert np.allclose(sim.activation("f"), 2.0 + 2.0 * np.arange(10.0))
+
+
+def test_memory_trace_builds_where_active_and_decays_elsewhere():
+    arch = Architecture()
+    arch.add(Field("u", (40,), h=-5.0, kernel=Kernel.mexican_hat(4.0, 2.0, 1.5, 4.0)))
+    arch.add(GaussInput("s", (40,), amplitude=8.0, center=(10.0,), sigma=2.0))
+    arch.add(MemoryTrace("m", "u", tau_build=0.2, tau_decay=1.0))
+    arch.connect("s", "u")
+    sim = Simulator(arch.build(dt=0.01))
+    sim.run(300)
+    p = sim.output("m").copy()
+    assert p[10] > 0.9 and p[30] < 1e-3
+    sim.set_gauss("s", amplitude=0.0)
+    sim.run(300)
+    assert sim.output("m")[10] < 0.1 * p[10]
+
+
+def test_set_input_rejects_bad_values_and_keeps_the_old_ones():
+    arch = Architecture()
+    arch.add(ExternalInput("x", (3,)))
+    sim = Simulator(arch.build(dt=0.01))
+    sim.set_input("x", [1.0, 2.0, 3.0])
+    with pytest.raises(InputError, match="'x'.*shape"):
+        sim.set_input("x", [1.0, 2.0])
+    with pytest.raises(InputError, match="'x'.*NaN"):
+        sim.set_input("x", [1.0, np.nan, 3.0])
+    with pytest.raises(InputError, match="unknown element 'y'"):
+        sim.set_input("y", 1.0)
+    assert np.array_equal(sim.output("x"), [1.0, 2.0, 3.0])
