@@ -113,8 +113,9 @@ class FftConvolver:
                 f = np.fft.rfft(wrapped) if k == len(shape) - 1 else np.fft.fft(wrapped)
                 factor = np.multiply.outer(factor, f)
             spectrum += factor
-        # FFTW's inverse is unnormalised; fold 1/N into the spectrum.
-        self._spectrum = spectrum / math.prod(self.padded)
+        # FFTW's inverse is unnormalised; fold 1/N into the spectrum. The kernel is even, so its spectrum is real:
+        # multiply the interleaved (re, im) pairs by one real factor each.
+        self._spectrum = np.ascontiguousarray((spectrum.real / math.prod(self.padded))[..., None])
         self._in = pyfftw.zeros_aligned(self.padded, dtype=float)
         self._spec = pyfftw.empty_aligned(spec_shape, dtype=complex)
         self._out = pyfftw.empty_aligned(self.padded, dtype=float)
@@ -125,16 +126,20 @@ class FftConvolver:
             self._spec, self._out, axes=axes, direction="FFTW_BACKWARD",
             flags=("FFTW_ESTIMATE", "FFTW_DESTROY_INPUT"), threads=1,
         )
-        self._window = tuple(slice(0, n) for n in shape)
-        self._in_view = self._in[self._window]
-        self._out_view = self._out[self._window]
+        self._spec_pairs = self._spec.view(float).reshape(spec_shape + (2,))
+        window = tuple(slice(0, n) for n in shape)
+        # A field may write its output straight into in_view and read the result from out_view (no copies).
+        self.in_view = self._in[window]
+        self.out_view = self._out[window]
 
     def __call__(self, src: np.ndarray, out: np.ndarray) -> np.ndarray:
-        np.copyto(self._in_view, src)  # the padding stays zero
+        if src is not self.in_view:
+            np.copyto(self.in_view, src)  # the padding stays zero
         self._fwd.execute()
-        np.multiply(self._spec, self._spectrum, out=self._spec)
+        np.multiply(self._spec_pairs, self._spectrum, out=self._spec_pairs)
         self._bwd.execute()
-        np.copyto(out, self._out_view)
+        if out is not self.out_view:
+            np.copyto(out, self.out_view)
         return out
 
 

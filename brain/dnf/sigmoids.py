@@ -18,8 +18,11 @@ class AbsSigmoid:
     threshold: float = 0.0
 
     def apply(self, u: np.ndarray, out: np.ndarray, scratch: np.ndarray) -> np.ndarray:
-        np.subtract(u, self.threshold, out=scratch)
-        np.multiply(scratch, self.beta, out=scratch)
+        if self.threshold:
+            np.subtract(u, self.threshold, out=scratch)
+            np.multiply(scratch, self.beta, out=scratch)
+        else:
+            np.multiply(u, self.beta, out=scratch)
         np.abs(scratch, out=out)
         np.add(out, 1.0, out=out)
         np.divide(scratch, out, out=out)

@@ -66,6 +66,8 @@ class _FieldRT:
         self.conv = (
             make_convolver(spec.shape, spec.kernel, spec.border_list(), spec.convolution) if spec.kernel else None
         )
+        if hasattr(self.conv, "in_view"):  # FFT: the output lives in the transform's input, the sum in its output
+            self.out, self.acc = self.conv.in_view, self.conv.out_view
         self.incoming: list[_ConnectionRT] = []
 
     def integrate(self, rng: np.random.Generator) -> None:
