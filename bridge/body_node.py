@@ -1,0 +1,351 @@
+"""The body process: steps a Body (simulated, or anything with the same API) and speaks the bus contract.
+
+Per control period it publishes camera_info + image, hand pose, joint states and clock (all stamped with the
+sim/robot time of the observation), and it applies the latest head and hand commands.
+
+Lockstep: the body publishes observation k (stamp t_k) and waits until both commands answer it: the TwistStamped with
+``header.stamp == t_k`` and the Float64MultiArray head command whose Zenoh attachment carries ``t_k`` (8-byte
+little-endian int64 nanoseconds; Float64MultiArray has no header). Only then it advances one period. While it waits
+it re-publishes observation k every ``resend_period`` s, so a brain that starts late, restarts, or lost a message
+picks up where the body is, and the brain answers a repeated stamp with the command it already sent (deterministic).
+
+Free-running: the body steps every ``dt`` s of wall time with the newest commands; a command older than
+``command_timeout`` (200 ms) counts as absent, so head and arm come to rest when the brain stops or freezes; when the
+brain's liveliness token disappears (it crashed or quit), its commands are dropped at once.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import struct
+import threading
+import time
+from dataclasses import dataclass
+
+import numpy as np
+
+from bridge import codecs, keys
+from bridge.codecs import Rejected
+from bridge.control import ControlError
+from bridge.node import Node
+from bridge.session import SessionConfig
+from lookreach.interfaces import Command, Observation
+
+STAMP_ATTACHMENT = struct.Struct("<q")
+
+
+def pack_stamp(stamp_ns: int) -> bytes:
+    return STAMP_ATTACHMENT.pack(stamp_ns)
+
+
+def unpack_stamp(attachment) -> int | None:
+    """The observation stamp a head command answers, or None for an untagged command (e.g. from a ROS tool)."""
+    if attachment is None:
+        return None
+    raw = attachment.to_bytes()
+    if len(raw) != STAMP_ATTACHMENT.size:
+        raise Rejected("bad_attachment", f"{len(raw)} bytes, expected an 8-byte stamp")
+    return STAMP_ATTACHMENT.unpack(raw)[0]
+
+
+@dataclass(frozen=True)
+class BodyNodeConfig:
+    """How the body node runs. ``steps`` / ``duration``: stop after that many periods / wall seconds (None: never)."""
+
+    ns: str = keys.DEFAULT_NAMESPACE
+    mode: str = "lockstep"
+    dt: float = 0.01
+    command_timeout: float = 0.2
+    resend_period: float = 0.1
+    diagnostics_period: float = 0.5
+    steps: int | None = None
+    duration: float | None = None
+
+    def __post_init__(self) -> None:
+        if not (self.dt > 0 and math.isfinite(self.dt)):
+            raise ValueError(f"dt must be positive, got {self.dt}")
+        if self.command_timeout <= 0 or self.resend_period <= 0:
+            raise ValueError("command_timeout and resend_period must be positive")
+
+
+@dataclass
+class _Received:
+    stamp: int | None  # the observation stamp the command answers (None: untagged)
+    value: np.ndarray
+    at: float  # monotonic receipt time
+
+
+class BodyNode(Node):
+    role = "body"
+    peer_role = "brain"
+
+    def __init__(self, body, config: BodyNodeConfig, session: SessionConfig) -> None:
+        super().__init__(config.ns, session, config.mode, config.diagnostics_period)
+        self.body = body
+        self.config = config
+        self._cond = threading.Condition()
+        self._body_lock = threading.RLock()
+        self._head: _Received | None = None
+        self._twist: _Received | None = None
+        self._obs: Observation | None = None
+        self._prev: Observation | None = None
+        self._stamp = 0
+        self.steps = 0
+        self.overruns = 0
+        self.stale_stops = 0
+        self.resends = 0
+        self.period_ns: list[int] = []  # wall duration of each control period (benchmarks read it)
+        self.record_periods = False
+
+    # ---- declarations ------------------------------------------------------------------------------------------------
+
+    def _declare(self) -> None:
+        self.pub_info = self.publisher(keys.CAMERA_INFO)
+        self.pub_image = self.publisher(keys.IMAGE)
+        self.pub_pose = self.publisher(keys.HAND_POSE)
+        self.pub_joints = self.publisher(keys.JOINT_STATES)
+        self.pub_clock = self.publisher(keys.CLOCK)
+        self.subscribe(keys.HEAD_COMMAND, self._on_head)
+        self.subscribe(keys.HAND_TWIST, self._on_twist)
+        self.serve(keys.CONTROL_SCENE_LIST, self._ctl_list)
+        self.serve(keys.CONTROL_SCENE_ADD, self._ctl_add)
+        self.serve(keys.CONTROL_SCENE_MOVE, self._ctl_move)
+        self.serve(keys.CONTROL_SCENE_REMOVE, self._ctl_remove)
+        self.serve(keys.CONTROL_BODY_STATUS, lambda _req: self._status_doc())
+
+    def _on_head(self, payload: bytes, sample) -> None:
+        tag = unpack_stamp(sample.attachment)
+        value = codecs.decode_head_command(payload)
+        with self._cond:
+            self._head = _Received(tag, value, time.monotonic())
+            self._cond.notify_all()
+
+    def _on_twist(self, payload: bytes, sample) -> None:
+        stamp, value = codecs.decode_twist(payload)
+        with self._cond:
+            self._twist = _Received(stamp, value, time.monotonic())
+            self._cond.notify_all()
+
+    def _on_peer(self, present: bool) -> None:
+        if not present:
+            # The brain is gone: its last commands must not keep the arm moving until the timeout.
+            with self._cond:
+                self._head = self._twist = None
+
+    def _wake(self) -> None:
+        with self._cond:
+            self._cond.notify_all()
+
+    # ---- publishing --------------------------------------------------------------------------------------------------
+
+    def publish(self, obs: Observation) -> None:
+        stamp = codecs.seconds_to_ns(obs.time)
+        self._stamp = stamp
+        # Velocities by finite differences: proprioception carries positions only, and a real robot's joint_states
+        # has velocities too (they show at a glance whether the arm is at rest).
+        if self._prev is not None and obs.time > self._prev.time:
+            span = obs.time - self._prev.time
+            head_qd = (obs.head_q - self._prev.head_q) / span
+            arm_qd = (obs.arm_q - self._prev.arm_q) / span
+        else:
+            head_qd, arm_qd = np.zeros(2), np.zeros(7)
+        self.pub_info.put(codecs.encode_camera_info(stamp, obs.intrinsics))
+        self.pub_image.put(codecs.encode_image(stamp, obs.image))
+        self.pub_pose.put(codecs.encode_pose(stamp, obs.hand_pos))
+        self.pub_joints.put(codecs.encode_joint_state(stamp, obs.head_q, obs.arm_q, head_qd, arm_qd))
+        self.pub_clock.put(codecs.encode_clock(stamp))
+
+    def stamp_ns(self) -> int:
+        return self._stamp
+
+    # ---- main loops --------------------------------------------------------------------------------------------------
+
+    def _advance(self, command: Command) -> Observation:
+        with self._body_lock:
+            obs = self.body.step(command, dt=self.config.dt)
+        self._prev, self._obs = self._obs, obs
+        self.steps += 1
+        return obs
+
+    def _loop(self) -> int:
+        with self._body_lock:
+            self._obs = self.body.reset()
+        self.publish(self._obs)
+        start = time.monotonic()
+        loop = self._lockstep_period if self.lockstep else self._realtime_period
+        deadline = start
+        while not self.stopping.is_set():
+            if self.config.steps is not None and self.steps >= self.config.steps:
+                break
+            if self.config.duration is not None and time.monotonic() - start >= self.config.duration:
+                break
+            t0 = time.perf_counter_ns()
+            deadline = loop(deadline)
+            if self.record_periods:
+                self.period_ns.append(time.perf_counter_ns() - t0)
+        self.publish_diagnostics()
+        return 0
+
+    def _lockstep_period(self, _deadline: float) -> float:
+        stamp = self._stamp
+        command = self._wait_for_answer(stamp)
+        if command is None:  # stopping
+            return 0.0
+        self.publish(self._advance(command))
+        return 0.0
+
+    def _wait_for_answer(self, stamp: int) -> Command | None:
+        resend_at = time.monotonic() + self.config.resend_period
+        while True:
+            with self._cond:
+                while not self.stopping.is_set():
+                    head, twist = self._head, self._twist
+                    if head is not None and twist is not None and head.stamp == stamp and twist.stamp == stamp:
+                        return Command(head.value, twist.value)
+                    remaining = resend_at - time.monotonic()
+                    if remaining <= 0:
+                        break
+                    self._cond.wait(remaining)
+                else:
+                    return None
+            self.resends += 1
+            self.publish(self._obs)
+            resend_at = time.monotonic() + self.config.resend_period
+
+    def _realtime_period(self, deadline: float) -> float:
+        now = time.monotonic()
+        command = self._fresh_command(now)
+        self.publish(self._advance(command))
+        deadline += self.config.dt
+        delay = deadline - time.monotonic()
+        if delay > 0:
+            self.stopping.wait(delay)
+        elif delay < -self.config.dt:
+            # More than a period behind (a slow step or a stall): count it and restart the schedule rather than
+            # running a burst of catch-up steps.
+            self.overruns += 1
+            deadline = time.monotonic()
+        return deadline
+
+    def _fresh_command(self, now: float) -> Command:
+        timeout = self.config.command_timeout
+        with self._cond:
+            head, twist = self._head, self._twist
+            if head is not None and now - head.at > timeout:
+                self._head = head = None
+                self.stale_stops += 1
+            if twist is not None and now - twist.at > timeout:
+                self._twist = twist = None
+                self.stale_stops += 1
+        return Command(
+            head.value if head is not None else np.zeros(2),
+            twist.value if twist is not None else np.zeros(3),
+        )
+
+    def _before_close(self) -> None:
+        pass
+
+    # ---- experiment control --------------------------------------------------------------------------------------
+
+    def _status(self) -> dict[str, object]:
+        values: dict[str, object] = {
+            "steps": self.steps,
+            "time": f"{self._stamp * 1e-9:.6f}",
+            "overruns": self.overruns,
+            "stale_command_stops": self.stale_stops,
+            "resends": self.resends,
+        }
+        for reason, count in dict(getattr(self.body, "rejected", {}) or {}).items():
+            values[f"body/{reason}"] = count
+        return values
+
+    def _status_doc(self) -> dict:
+        return {
+            "mode": self.mode,
+            "steps": self.steps,
+            "time": self._stamp * 1e-9,
+            "brain_present": self.peer_present,
+            "rejected": self.rejections.counts(),
+            "body_rejected": dict(getattr(self.body, "rejected", {}) or {}),
+        }
+
+    def _ctl_list(self, _req: dict) -> dict:
+        with self._body_lock:
+            return {"objects": [_object_doc(o) for o in _scene_objects(self.body.scene)]}
+
+    def _ctl_add(self, req: dict) -> dict:
+        fields = req.get("object", req)
+        if not isinstance(fields, dict):
+            raise ControlError("'object' must be a JSON object of SceneObject fields")
+        cls = _scene_object_class(self.body)
+        try:
+            obj = cls(**fields)
+        except (TypeError, ValueError) as err:
+            raise ControlError(f"bad object: {err}") from None
+        with self._body_lock:
+            try:
+                name = self.body.scene.add(obj)
+            except (TypeError, ValueError, KeyError) as err:
+                raise ControlError(str(err)) from None
+        return {"name": name}
+
+    def _ctl_move(self, req: dict) -> dict:
+        name, x, y = _require(req, "name", str), _require(req, "x", float), _require(req, "y", float)
+        with self._body_lock:
+            try:
+                self.body.scene.move(name, x, y)
+            except (KeyError, ValueError) as err:
+                raise ControlError(f"cannot move {name!r}: {err}") from None
+        return {"name": name, "x": x, "y": y}
+
+    def _ctl_remove(self, req: dict) -> dict:
+        name = _require(req, "name", str)
+        with self._body_lock:
+            try:
+                self.body.scene.remove(name)
+            except (KeyError, ValueError) as err:
+                raise ControlError(f"cannot remove {name!r}: {err}") from None
+        return {"name": name}
+
+
+def _require(req: dict, field: str, kind: type):
+    if field not in req:
+        raise ControlError(f"missing field {field!r}")
+    value = req[field]
+    if kind is float:
+        if isinstance(value, bool) or not isinstance(value, int | float) or not math.isfinite(value):
+            raise ControlError(f"{field!r} must be a finite number")
+        return float(value)
+    if not isinstance(value, kind):
+        raise ControlError(f"{field!r} must be a {kind.__name__}")
+    return value
+
+
+def _scene_objects(scene) -> list:
+    objs = scene.objects
+    return list(objs.values()) if isinstance(objs, dict) else list(objs)
+
+
+def _object_doc(obj) -> dict:
+    doc = dataclasses.asdict(obj) if dataclasses.is_dataclass(obj) else dict(vars(obj))
+    return {k: _jsonable(v) for k, v in doc.items()}
+
+
+def _jsonable(value):
+    if isinstance(value, np.ndarray):
+        return value.tolist()
+    if isinstance(value, tuple | list):
+        return [_jsonable(v) for v in value]
+    if isinstance(value, np.generic):
+        return value.item()
+    return value
+
+
+def _scene_object_class(body):
+    cls = getattr(body.scene, "object_type", None)
+    if cls is not None:
+        return cls
+    from body import SceneObject
+
+    return SceneObject

@@ -1,0 +1,311 @@
+"""The brain process: assembles Observations from the body's topics, steps a Controller, publishes its Command.
+
+Lockstep: the brain steps once per observation stamp, when image, joint states and hand pose with that same stamp
+have arrived; it answers with the head command (Zenoh attachment = the stamp, see bridge/body_node.py) and then the
+TwistStamped (header.stamp = the stamp). If the body repeats an observation it already answered, the brain repeats
+the same answer without stepping the controller again, so retransmissions never change the trajectory.
+
+Free-running: the brain steps whenever new joint states arrive, with the newest image and hand pose (each at most
+``stale_after`` s old): a real robot publishes them at different rates and unsynchronised stamps.
+
+When the body's liveliness token disappears, the brain pauses (drops what it had received, sends nothing); when a
+body appears again, it resumes with the controller's state intact (a robot that reboots does not erase what the brain
+learnt). A body without our token (a ROS 2 robot behind zenoh-bridge-ros2dds) counts as present while its joint
+states keep arriving.
+"""
+
+from __future__ import annotations
+
+import math
+import threading
+import time
+from dataclasses import dataclass
+
+import numpy as np
+
+from bridge import codecs, keys
+from bridge.body_node import pack_stamp
+from bridge.control import ControlError
+from bridge.node import Node
+from bridge.session import SessionConfig
+from lookreach.interfaces import CameraIntrinsics, Command, Controller, InterfaceError, Observation
+
+MODES = ("learn", "reach", "idle")
+
+
+@dataclass(frozen=True)
+class BrainNodeConfig:
+    ns: str = keys.DEFAULT_NAMESPACE
+    mode: str = "lockstep"
+    stale_after: float = 0.5  # s: in real time, older inputs are not used; also how long untokened data keeps "present"
+    telemetry_every: int = 1  # publish telemetry every N steps (0: never)
+    diagnostics_period: float = 0.5
+    steps: int | None = None  # stop after this many controller steps
+    duration: float | None = None  # stop after this many wall seconds
+
+    def __post_init__(self) -> None:
+        if self.stale_after <= 0 or self.telemetry_every < 0:
+            raise ValueError("stale_after must be positive and telemetry_every >= 0")
+
+
+class BrainNode(Node):
+    role = "brain"
+    peer_role = "body"
+
+    def __init__(self, controller: Controller, config: BrainNodeConfig, session: SessionConfig, name: str = "") -> None:
+        super().__init__(config.ns, session, config.mode, config.diagnostics_period)
+        self.controller = controller
+        self.controller_name = name or type(controller).__name__
+        self.config = config
+        self._cond = threading.Condition()
+        self._ctrl_lock = threading.RLock()
+        self._intrinsics: CameraIntrinsics | None = None
+        self._image: tuple[int, np.ndarray, float] | None = None
+        self._joints: tuple[codecs.JointReading, float] | None = None
+        self._pose: tuple[int, np.ndarray, float] | None = None
+        self._new_joints = False
+        self._resend = False
+        self._answered: int | None = None  # stamp of the last observation answered
+        self._answer: tuple[bytearray, bytearray, bytes] | None = None
+        self.steps = 0
+        self.controller_errors = 0
+        self.paused = True
+        self._last_data = -math.inf
+
+    # ---- declarations ------------------------------------------------------------------------------------------------
+
+    def _declare(self) -> None:
+        import zenoh
+
+        self.pub_head = self.publisher(keys.HEAD_COMMAND)
+        self.pub_twist = self.publisher(keys.HAND_TWIST)
+        self.pub_telemetry = self.publisher(keys.TELEMETRY)
+        self.subscribe(keys.CAMERA_INFO, self._on_camera_info)
+        self.subscribe(keys.JOINT_STATES, self._on_joints)
+        self.subscribe(keys.HAND_POSE, self._on_pose)
+        # Latest-only: frames that arrive while the brain is busy are dropped inside Zenoh, never queued up.
+        self._image_sub = self.subscribe(keys.IMAGE, None, handler=zenoh.handlers.RingChannel(1))
+        self._image_guard = self.guard(keys.IMAGE, self._on_image)
+        self._image_thread = threading.Thread(target=self._image_loop, name="brain-images", daemon=True)
+        self._image_thread.start()
+        self.serve(keys.CONTROL_BRAIN_MODE, self._ctl_mode)
+        self.serve(keys.CONTROL_BRAIN_SAVE, lambda req: self._ctl_maps(req, "save_maps"))
+        self.serve(keys.CONTROL_BRAIN_LOAD, lambda req: self._ctl_maps(req, "load_maps"))
+        self.serve(keys.CONTROL_BRAIN_STATUS, lambda _req: self._status_doc())
+
+    def _image_loop(self) -> None:
+        # Iteration ends when the subscriber is undeclared at shutdown.
+        for sample in self._image_sub:
+            self._image_guard(sample)
+
+    # ---- inputs ------------------------------------------------------------------------------------------------------
+
+    def _on_camera_info(self, payload: bytes, _sample) -> None:
+        _, intr = codecs.decode_camera_info(payload)
+        self._intrinsics = intr
+
+    def _on_image(self, payload: bytes, _sample) -> None:
+        stamp, image = codecs.decode_image(payload, self._intrinsics)
+        with self._cond:
+            self._image = (stamp, image, time.monotonic())
+            if self.lockstep:
+                self._cond.notify_all()
+
+    def _on_pose(self, payload: bytes, _sample) -> None:
+        stamp, pos = codecs.decode_pose(payload)
+        with self._cond:
+            self._pose = (stamp, pos, time.monotonic())
+            if self.lockstep:
+                self._cond.notify_all()
+
+    def _on_joints(self, payload: bytes, _sample) -> None:
+        reading = codecs.decode_joint_state(payload)
+        now = time.monotonic()
+        with self._cond:
+            self._joints = (reading, now)
+            self._last_data = now
+            if self.lockstep and reading.stamp_ns == self._answered:
+                self._resend = True
+            self._new_joints = True
+            self._cond.notify_all()
+
+    def _on_peer(self, present: bool) -> None:
+        with self._cond:
+            # Either way the next body is a new incarnation: what the old one sent must not be mixed into its data.
+            self._joints = self._pose = self._image = None
+            self._answered = self._answer = None
+            self._new_joints = self._resend = False
+            self._cond.notify_all()
+
+    def _wake(self) -> None:
+        with self._cond:
+            self._cond.notify_all()
+
+    def body_present(self, now: float) -> bool:
+        if self._peer_seen:
+            return self.peer_present
+        return now - self._last_data <= self.config.stale_after
+
+    # ---- main loop ---------------------------------------------------------------------------------------------------
+
+    def _loop(self) -> int:
+        start = time.monotonic()
+        while not self.stopping.is_set():
+            if self.config.steps is not None and self.steps >= self.config.steps:
+                break
+            if self.config.duration is not None and time.monotonic() - start >= self.config.duration:
+                break
+            with self._cond:
+                ready = self._cond.wait_for(self._has_work, timeout=0.1)
+                present = self.body_present(time.monotonic())
+                self._set_paused(not present)
+                if not ready or self.stopping.is_set() or self.paused:
+                    continue
+                if self._resend:
+                    self._resend = False
+                    answer = self._answer
+                    inputs = None
+                else:
+                    answer = None
+                    inputs = self._take_inputs()
+            if answer is not None:
+                self._send(*answer)
+            elif inputs is not None:
+                self._step(*inputs)
+        return 0
+
+    def _set_paused(self, paused: bool) -> None:
+        if paused != self.paused:
+            self.paused = paused
+            self.log.info("%s", "body absent: pausing" if paused else "body present: running")
+
+    def _has_work(self) -> bool:
+        if self.stopping.is_set() or self._resend:
+            return True
+        if not self._new_joints or self._joints is None or self._pose is None or self._image is None:
+            return False
+        if self.lockstep:
+            stamp = self._joints[0].stamp_ns
+            return stamp != self._answered and self._pose[0] == stamp and self._image[0] == stamp
+        return True
+
+    def _take_inputs(self):
+        """Under the lock: the parts of one observation, or None if they are not usable."""
+        self._new_joints = False
+        (reading, _), (_, pos, pose_at), (_, image, img_at) = self._joints, self._pose, self._image
+        intr = self._intrinsics
+        if intr is None:
+            return None
+        if image.shape[:2] != (intr.height, intr.width):
+            self.rejections.add(keys.IMAGE.suffix, "wrong_size", f"image {image.shape[1]}x{image.shape[0]} but "
+                                f"camera_info {intr.width}x{intr.height}")
+            self._image = None
+            return None
+        if not self.lockstep:
+            now = time.monotonic()
+            if now - pose_at > self.config.stale_after or now - img_at > self.config.stale_after:
+                return None
+        return reading, pos, image, intr
+
+    def _step(self, reading: codecs.JointReading, pos: np.ndarray, image: np.ndarray, intr: CameraIntrinsics) -> None:
+        stamp = reading.stamp_ns
+        try:
+            obs = Observation(stamp * 1e-9, image, intr, reading.head_q, reading.arm_q, pos)
+        except InterfaceError as err:  # e.g. a frame from before a camera_info change
+            self.rejections.add("observation", "inconsistent", str(err))
+            return
+        try:
+            with self._ctrl_lock:
+                command, telemetry = self.controller.step(obs)
+            command = Command(command.head_velocity, command.hand_velocity)  # re-validates a custom Command
+        except Exception as err:
+            # A controller bug must not leave the robot running on its last command: answer with zero.
+            self.controller_errors += 1
+            self.log.exception("controller step failed at t=%.3f", obs.time)
+            self.rejections.add("controller", "error", repr(err))
+            command, telemetry = Command.zero(), None
+        head = codecs.encode_head_command(command.head_velocity)
+        twist = codecs.encode_twist(stamp, command.hand_velocity)
+        tag = pack_stamp(stamp)
+        with self._cond:
+            self._answered, self._answer = stamp, (head, twist, tag)
+        self._send(head, twist, tag)
+        self.steps += 1
+        every = self.config.telemetry_every
+        if telemetry is not None and every and self.steps % every == 0:
+            extra = {"step": self.steps, "mode": self.current_mode(), "controller": self.controller_name}
+            self.pub_telemetry.put(codecs.encode_telemetry(telemetry, stamp, extra))
+
+    def _send(self, head: bytearray, twist: bytearray, tag: bytes) -> None:
+        # Head first: the twist completes the answer, and both travel in the same real-time lane, in order.
+        self.pub_head.put(head, attachment=tag)
+        self.pub_twist.put(twist)
+
+    def _before_close(self) -> None:
+        # Leave the robot still: a free-running body would stop after its timeout anyway, this is immediate.
+        try:
+            self.pub_head.put(codecs.encode_head_command(np.zeros(2)))
+            self.pub_twist.put(codecs.encode_twist(self._answered or 0, np.zeros(3)))
+        except Exception:  # publishers may not exist if declaring failed
+            pass
+
+    def stamp_ns(self) -> int:
+        return self._answered or 0
+
+    # ---- experiment control --------------------------------------------------------------------------------------
+
+    def current_mode(self) -> str | None:
+        mode = getattr(self.controller, "mode", None)
+        if callable(mode):
+            mode = mode()
+        return mode if isinstance(mode, str) else None
+
+    def _status(self) -> dict[str, object]:
+        return {
+            "steps": self.steps,
+            "paused": str(self.paused).lower(),
+            "controller": self.controller_name,
+            "controller_mode": self.current_mode() or "",
+            "controller_errors": self.controller_errors,
+        }
+
+    def _status_doc(self) -> dict:
+        return {
+            "mode": self.mode,
+            "controller": self.controller_name,
+            "controller_mode": self.current_mode(),
+            "steps": self.steps,
+            "paused": self.paused,
+            "body_present": self.body_present(time.monotonic()),
+            "rejected": self.rejections.counts(),
+        }
+
+    def _hook(self, name: str):
+        hook = getattr(self.controller, name, None)
+        if not callable(hook):
+            raise ControlError(f"controller {self.controller_name!r} does not support {name}()")
+        return hook
+
+    def _ctl_mode(self, req: dict) -> dict:
+        if "mode" not in req:  # a query without a mode reads the current one
+            return {"mode": self.current_mode()}
+        mode = req["mode"]
+        if mode not in MODES:
+            raise ControlError(f"mode must be one of {MODES}, got {mode!r}")
+        hook = self._hook("set_mode")
+        with self._ctrl_lock:
+            hook(mode)
+        self.log.info("mode -> %s", mode)
+        return {"mode": self.current_mode() or mode}
+
+    def _ctl_maps(self, req: dict, hook_name: str) -> dict:
+        path = req.get("path")
+        if not isinstance(path, str) or not path:
+            raise ControlError("'path' (a file path on the brain's machine) is required")
+        hook = self._hook(hook_name)
+        with self._ctrl_lock:
+            result = hook(path)
+        out = {"path": path}
+        if isinstance(result, dict):
+            out["result"] = result
+        return out

@@ -1,0 +1,178 @@
+"""``lookreach body``, ``lookreach brain``, ``lookreach run``: the bus processes (zenoh is imported in the handlers)."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import logging
+import signal
+import sys
+
+from bridge.keys import DEFAULT_NAMESPACE
+
+LOG_FORMAT = "%(asctime)s %(name)s %(levelname)s: %(message)s"
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    body = sub.add_parser("body", help="run the robot body (simulation) as a bus node")
+    _session_args(body)
+    _body_args(body)
+    body.set_defaults(func=_run_body)
+
+    brain = sub.add_parser("brain", help="run a brain (controller) as a bus node")
+    _session_args(brain)
+    _brain_args(brain)
+    brain.set_defaults(func=_run_brain)
+
+    run = sub.add_parser("run", help="launch a body and a brain process on this machine and supervise them")
+    run.add_argument("--ns", default=DEFAULT_NAMESPACE, help="key namespace (default: %(default)s)")
+    run.add_argument("--mode", choices=("lockstep", "realtime"), default="lockstep")
+    run.add_argument("--body-endpoint", default=None, help="where the body listens (default tcp/127.0.0.1:7447)")
+    run.add_argument("--brain-endpoint", default=None, help="where the brain listens (default tcp/127.0.0.1:7448)")
+    run.add_argument("--log-level", default="INFO")
+    _body_args(run, for_run=True)
+    _brain_args(run, for_run=True)
+    run.set_defaults(func=_run_both)
+
+
+def _session_args(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--ns", default=DEFAULT_NAMESPACE, help="key namespace (default: %(default)s)")
+    p.add_argument("--listen", action="append", default=[], metavar="ENDPOINT", help="e.g. tcp/0.0.0.0:7447")
+    p.add_argument("--connect", action="append", default=[], metavar="ENDPOINT", help="e.g. tcp/robot.local:7447")
+    p.add_argument("--mode", choices=("lockstep", "realtime"), default="lockstep")
+    p.add_argument("--lease-ms", type=int, default=1000, help="link lease: a silent peer is dropped after this")
+    p.add_argument("--log-level", default="INFO")
+
+
+def _body_args(p: argparse.ArgumentParser, for_run: bool = False) -> None:
+    p.add_argument("--scene", default="three", help="shipped scene name or path to a scene JSON file")
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--steps", type=int, default=None, help="stop after this many control periods")
+    p.add_argument("--duration", type=float, default=None, help="stop after this many wall seconds")
+    p.add_argument(
+        "--body-factory",
+        default=None,
+        metavar="MODULE:FUNCTION",
+        help="build the body with FUNCTION(scene=..., seed=...) instead of body.Body (stand-ins, other robots)",
+    )
+    if not for_run:
+        p.add_argument("--command-timeout", type=float, default=0.2, help="free-running: stop on older commands [s]")
+
+
+def _brain_args(p: argparse.ArgumentParser, for_run: bool = False) -> None:
+    p.add_argument("--controller", default="idle", help="registered controller name or MODULE:FACTORY")
+    p.add_argument(
+        "--option", action="append", default=[], metavar="KEY=VALUE", help="controller option (VALUE parsed as JSON)"
+    )
+    p.add_argument("--telemetry-every", type=int, default=1, help="publish telemetry every N steps (0: never)")
+    if not for_run:
+        p.add_argument("--seed", type=int, default=0)
+        p.add_argument("--steps", type=int, default=None, help="stop after this many controller steps")
+        p.add_argument("--duration", type=float, default=None, help="stop after this many wall seconds")
+
+
+def parse_options(items: list[str]) -> dict:
+    out = {}
+    for item in items:
+        key, sep, value = item.partition("=")
+        if not sep or not key:
+            from lookreach.cli import CliError
+
+            raise CliError(f"--option expects KEY=VALUE, got {item!r}")
+        try:
+            out[key] = json.loads(value)
+        except ValueError:
+            out[key] = value
+    return out
+
+
+def _setup_logging(level: str) -> None:
+    logging.basicConfig(level=getattr(logging, level.upper(), logging.INFO), format=LOG_FORMAT, stream=sys.stderr)
+
+
+def _session(args, default_listen: tuple[str, ...], default_connect: tuple[str, ...]):
+    from bridge.session import SessionConfig
+
+    if args.listen or args.connect:
+        listen, connect = tuple(args.listen), tuple(args.connect)
+    else:
+        listen, connect = default_listen, default_connect
+    return SessionConfig(listen=listen, connect=connect, lease_ms=args.lease_ms)
+
+
+def _run_node(node) -> int:
+    """Run a node with SIGINT/SIGTERM turned into a clean stop (a second Ctrl-C interrupts for real)."""
+
+    def on_signal(signum, _frame):
+        node.log.info("signal %d: stopping", signum)
+        node.stop()
+        signal.signal(signal.SIGINT, signal.default_int_handler)
+
+    signal.signal(signal.SIGINT, on_signal)
+    signal.signal(signal.SIGTERM, on_signal)
+    return node.run()
+
+
+def make_body(scene: str, seed: int, factory: str | None):
+    """The body for ``lookreach body``: body.Body on a loaded scene, or ``factory(scene=, seed=)``."""
+    if factory:
+        from bridge.controllers import _resolve
+
+        return _resolve(factory)(scene=scene, seed=seed)
+    import dataclasses
+
+    from body import Body, BodyConfig, load_scene
+
+    fields = {f.name for f in dataclasses.fields(BodyConfig)}
+    config = BodyConfig(seed=seed) if "seed" in fields else BodyConfig()
+    return Body(config, scene=load_scene(scene))
+
+
+def _run_body(args) -> int:
+    from bridge.body_node import BodyNode, BodyNodeConfig
+    from bridge.session import DEFAULT_BODY_ENDPOINT
+    from lookreach.cli import CliError
+
+    _setup_logging(args.log_level)
+    try:
+        body = make_body(args.scene, args.seed, args.body_factory)
+    except (FileNotFoundError, KeyError, ValueError) as err:
+        raise CliError(f"cannot build the body: {err}") from None
+    dt = float(getattr(getattr(body, "config", None), "dt", 0.01))
+    config = BodyNodeConfig(
+        ns=args.ns,
+        mode=args.mode,
+        dt=dt,
+        command_timeout=args.command_timeout,
+        steps=args.steps,
+        duration=args.duration,
+    )
+    session = _session(args, (DEFAULT_BODY_ENDPOINT,), ())
+    return _run_node(BodyNode(body, config, session))
+
+
+def _run_brain(args) -> int:
+    from bridge.brain_node import BrainNode, BrainNodeConfig
+    from bridge.controllers import make_controller
+    from bridge.session import DEFAULT_BODY_ENDPOINT, DEFAULT_BRAIN_ENDPOINT
+    from lookreach.cli import CliError
+
+    _setup_logging(args.log_level)
+    options = parse_options(args.option)
+    options.setdefault("seed", args.seed)
+    try:
+        controller = make_controller(args.controller, **options)
+    except (KeyError, ImportError, AttributeError, TypeError, ValueError) as err:
+        raise CliError(f"cannot build controller {args.controller!r}: {err}") from None
+    config = BrainNodeConfig(
+        ns=args.ns, mode=args.mode, telemetry_every=args.telemetry_every, steps=args.steps, duration=args.duration
+    )
+    session = _session(args, (DEFAULT_BRAIN_ENDPOINT,), (DEFAULT_BODY_ENDPOINT,))
+    return _run_node(BrainNode(controller, config, session, name=args.controller))
+
+
+def _run_both(args) -> int:
+    from bridge.launcher import LaunchConfig, launch
+
+    _setup_logging(args.log_level)
+    return launch(LaunchConfig.from_args(args))

@@ -1,0 +1,79 @@
+"""Experiment control over Zenoh queryables: JSON request in the query payload, JSON reply.
+
+Every queryable lives under ``<ns>/control/...`` (keys in bridge/keys.py, formats in bridge/README.md). A request is
+a JSON object (an empty payload means ``{}``); a successful reply is a JSON object with ``"ok": true`` sent with
+``Query.reply``; a failure is ``{"ok": false, "error": "..."}`` sent with ``Query.reply_err``. Handlers run on Zenoh's
+threads; they must take the node's lock before touching the body or the controller.
+"""
+
+from __future__ import annotations
+
+import json
+import logging
+from collections.abc import Callable
+
+from bridge.validation import Rejections
+
+Handler = Callable[[dict], dict]
+
+log = logging.getLogger("lookreach.bridge.control")
+
+
+class ControlError(Exception):
+    """A control request that failed: the reply's ``error`` text (raised by handlers and by :func:`request`)."""
+
+
+def parse_request(payload: bytes | None) -> dict:
+    if not payload:
+        return {}
+    try:
+        req = json.loads(payload.decode("utf-8"))
+    except (UnicodeDecodeError, ValueError) as err:
+        raise ControlError(f"request is not JSON: {err}") from None
+    if not isinstance(req, dict):
+        raise ControlError("request must be a JSON object")
+    return req
+
+
+def serve(session, key: str, handler: Handler, rejections: Rejections, source: str):
+    """Declare a queryable on ``key`` that answers with ``handler(request)``; bad requests are counted and refused."""
+
+    def on_query(query) -> None:
+        try:
+            payload = query.payload.to_bytes() if query.payload is not None else None
+            result = handler(parse_request(payload))
+            reply = {"ok": True, **result}
+            query.reply(key, json.dumps(reply), encoding="application/json")
+        except ControlError as err:
+            rejections.add(source, "bad_request", str(err))
+            _reply_err(query, str(err))
+        except Exception as err:  # a failing hook must not take the node down; the caller sees the error
+            log.exception("control %s failed", key)
+            rejections.add(source, "control_error", repr(err))
+            _reply_err(query, f"{type(err).__name__}: {err}")
+
+    return session.declare_queryable(key, on_query)
+
+
+def _reply_err(query, message: str) -> None:
+    try:
+        query.reply_err(json.dumps({"ok": False, "error": message}), encoding="application/json")
+    except Exception:  # the querier may be gone already
+        log.debug("could not send error reply", exc_info=True)
+
+
+def request(session, key: str, payload: dict | None = None, timeout: float = 5.0) -> dict:
+    """Send one control request and return the reply object; raise ControlError on an error reply or no reply."""
+    data = json.dumps(payload or {})
+    replies = session.get(key, payload=data, timeout=timeout)
+    for reply in replies:
+        if reply.ok is not None:
+            return json.loads(reply.ok.payload.to_bytes())
+        err = reply.err
+        try:
+            doc = json.loads(err.payload.to_bytes())
+            message = doc.get("error", str(doc)) if isinstance(doc, dict) else str(doc)
+        except ValueError:
+            message = err.payload.to_string()
+        raise ControlError(message)
+    raise ControlError(f"no reply from {key} within {timeout} s (is the node running?)")

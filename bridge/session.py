@@ -1,0 +1,109 @@
+"""Zenoh session configuration and QoS: the only module that builds ``zenoh.Config`` objects.
+
+Default: an embedded peer, multicast scouting off, so nothing leaves the machine unless the user gives endpoints.
+The body listens on ``tcp/127.0.0.1:7447``, the brain listens on ``:7448`` and connects to the body; gossip scouting
+(over the links that exist) lets a third process that connects to either one reach both.
+"""
+
+from __future__ import annotations
+
+import json
+import socket
+from dataclasses import dataclass
+
+from bridge.keys import Lane, Topic
+
+DEFAULT_BODY_ENDPOINT = "tcp/127.0.0.1:7447"
+DEFAULT_BRAIN_ENDPOINT = "tcp/127.0.0.1:7448"
+
+
+@dataclass(frozen=True)
+class SessionConfig:
+    """What a node needs to join the bus.
+
+    lease_ms: a peer that stops answering is dropped after this long (Zenoh's default is 10 s; a killed process is
+    noticed at once through the closed socket, a frozen or unplugged one only after the lease).
+    retry_ms / retry_max_ms: how quickly a node reconnects to a configured endpoint that went away (a restarted body).
+    """
+
+    listen: tuple[str, ...] = ()
+    connect: tuple[str, ...] = ()
+    lease_ms: int = 1000
+    keep_alive: int = 4
+    retry_ms: int = 100
+    retry_max_ms: int = 500
+    multicast: bool = False
+
+    def zenoh_config(self):
+        import zenoh
+
+        conf = zenoh.Config()
+        conf.insert_json5("mode", '"peer"')
+        conf.insert_json5("scouting/multicast/enabled", json.dumps(self.multicast))
+        conf.insert_json5("listen/endpoints", json.dumps(list(self.listen)))
+        conf.insert_json5("connect/endpoints", json.dumps(list(self.connect)))
+        # Start even if the other side is not up yet, and keep retrying quickly: either process may start first,
+        # and a restarted body must be found again within a fraction of a second.
+        conf.insert_json5("connect/exit_on_failure", "false")
+        retry = {"period_init_ms": self.retry_ms, "period_max_ms": self.retry_max_ms, "period_increase_factor": 1.5}
+        conf.insert_json5("connect/retry", json.dumps(retry))
+        conf.insert_json5("transport/link/tx/lease", str(int(self.lease_ms)))
+        conf.insert_json5("transport/link/tx/keep_alive", str(int(self.keep_alive)))
+        return conf
+
+
+def open_session(config: SessionConfig):
+    """Open a Zenoh session; the caller closes it (``with`` or ``finally``: an unclosed session can hang exit)."""
+    import zenoh
+
+    return zenoh.open(config.zenoh_config())
+
+
+def publisher_options(topic: Topic, lockstep: bool) -> dict:
+    """declare_publisher keyword arguments for a topic.
+
+    Commands: real-time priority and express (not batched), so they overtake images on the same link. Images: dropped
+    rather than queued when the link is congested (the brain wants the newest frame, not a backlog). In lockstep every
+    state message matters for determinism, so state and commands block instead of dropping; in real time a stale
+    message is worth less than an undelayed control loop, so they drop.
+    """
+    import zenoh
+
+    cc = zenoh.CongestionControl
+    prio = zenoh.Priority
+    enc = zenoh.Encoding.APPLICATION_CDR.with_schema(topic.msgtype)
+    if topic.lane is Lane.COMMAND:
+        return dict(
+            encoding=enc,
+            priority=prio.REAL_TIME,
+            express=True,
+            congestion_control=cc.BLOCK if lockstep else cc.DROP,
+        )
+    if topic.lane is Lane.STATE:
+        return dict(
+            encoding=enc,
+            priority=prio.INTERACTIVE_HIGH,
+            express=True,
+            congestion_control=cc.BLOCK if lockstep else cc.DROP,
+        )
+    if topic.lane is Lane.IMAGE:
+        # camera_info shares the image's priority lane so that it arrives before the frame it describes.
+        return dict(encoding=enc, priority=prio.DATA_HIGH, express=True, congestion_control=cc.DROP)
+    return dict(encoding=enc, priority=prio.DATA_LOW, congestion_control=cc.DROP)
+
+
+def free_port(host: str = "127.0.0.1") -> int:
+    """A TCP port that is free right now (for tests and for launching several robots on one machine)."""
+    with socket.socket(socket.AF_INET, socket.SOCK_STREAM) as s:
+        s.bind((host, 0))
+        return s.getsockname()[1]
+
+
+def endpoint_port(endpoint: str) -> int | None:
+    """The port of ``tcp/HOST:PORT`` (None if there is none)."""
+    _, _, rest = endpoint.rpartition("/")
+    host_port = rest.split("#")[0]
+    try:
+        return int(host_port.rsplit(":", 1)[1])
+    except (IndexError, ValueError):
+        return None
