@@ -145,42 +145,64 @@ class _NodesRT:
             np.add(self.u, self.noise, out=self.u)
 
 
-class _ConnectionRT:
-    """A compiled connection: contraction, permutation and expansion planned once, buffers preallocated."""
+class _Contraction:
+    """Sum or max of a source output over some axes, computed at most once per step for every connection using it."""
 
-    def __init__(self, spec: Connection, source_out: np.ndarray, target_acc: np.ndarray, gate_out, tgt_shape):
+    def __init__(self, source_out: np.ndarray, axes: tuple[int, ...], how: str):
+        self.src = source_out
+        self.axes = axes
+        self.fn = np.sum if how == "sum" else np.max
+        self.buf = np.empty([n for i, n in enumerate(source_out.shape) if i not in axes])
+        self.stamp = -1
+
+    def compute(self, stamp: int) -> np.ndarray:
+        if stamp != self.stamp:
+            self.fn(self.src, axis=self.axes, out=self.buf)
+            self.stamp = stamp
+        return self.buf
+
+
+class _ConnectionRT:
+    """A compiled connection: contraction (shared), permutation and expansion planned once, buffers preallocated."""
+
+    def __init__(self, spec: Connection, source_out: np.ndarray, target_acc: np.ndarray, gate_out, tgt_shape,
+                 contractions: dict, clock: list[int]):
         self.spec = spec
         self.src = source_out
         self.target_acc = target_acc
         self.gate_out = gate_out
         self.weight = float(spec.weight)
-        self.buf = None
-        self.contract = None
+        self.clock = clock  # the simulator's step counter, boxed: contractions are cached per step
+        self.contraction = None
+        base = source_out
         if spec.projection is not None and source_out.ndim > 0:
             dims = spec.projection.dims
             axes = tuple(i for i, d in enumerate(dims) if d is None)
             kept = [d for d in dims if d is not None]
             if axes:
-                self.contract = (np.sum if spec.projection.contraction == "sum" else np.max, axes)
-                self.buf = np.empty([n for i, n in enumerate(source_out.shape) if i not in axes])
-                base = self.buf
-            else:
-                self.buf = np.empty(source_out.shape)
-                base = self.buf
+                key = (spec.source, axes, spec.projection.contraction)
+                if key not in contractions:
+                    contractions[key] = _Contraction(source_out, axes, spec.projection.contraction)
+                self.contraction = contractions[key]
+                base = self.contraction.buf
             perm = tuple(np.argsort(kept))
             missing = tuple(d for d in range(len(tgt_shape)) if d not in kept)
-            view = base.transpose(perm) if perm else base
-            self.view = np.expand_dims(view, missing) if missing else view
-        elif source_out.ndim > 0:
-            self.buf = np.empty(source_out.shape)
-            self.view = self.buf
         else:
-            self.view = None  # a node's value, broadcast as a scalar
+            perm, missing = (), ()
+        self.scalar = source_out.ndim == 0 or base.ndim == 0
+        self.raw_view = self._arrange(base, perm, missing)
+        self.wbuf = None if self.scalar else np.empty(base.shape)
+        self.view = None if self.scalar else self._arrange(self.wbuf, perm, missing)
         self.conv = None
         if spec.kernel is not None:
             self.conv = make_convolver(tgt_shape, spec.kernel, ("zero",) * len(tgt_shape))
             self.smooth_in = np.empty(tgt_shape)
             self.smooth_out = np.empty(tgt_shape)
+
+    @staticmethod
+    def _arrange(base: np.ndarray, perm: tuple, missing: tuple) -> np.ndarray:
+        view = base.transpose(perm) if len(perm) > 1 else base
+        return np.expand_dims(view, missing) if missing else view
 
     def add_into(self, acc: np.ndarray) -> None:
         w = self.weight
@@ -188,19 +210,18 @@ class _ConnectionRT:
             w *= float(self.gate_out)
             if w == 0.0:
                 return
-        if self.view is None:
-            value = w * float(self.src)
+        base = self.contraction.compute(self.clock[0]) if self.contraction is not None else self.src
+        if self.scalar:
+            value = w * float(base)
             if self.conv is None:
                 np.add(acc, value, out=acc)
                 return
             self.smooth_in.fill(value)
+        elif self.conv is None and w == 1.0:
+            np.add(acc, self.raw_view, out=acc)
+            return
         else:
-            if self.contract is not None:
-                fn, axes = self.contract
-                fn(self.src, axis=axes, out=self.buf)
-                np.multiply(self.buf, w, out=self.buf)
-            else:
-                np.multiply(self.src, w, out=self.buf)
+            np.multiply(base, w, out=self.wbuf)
             if self.conv is None:
                 np.add(acc, self.view, out=acc)
                 return
@@ -328,6 +349,8 @@ class Simulator:
             if isinstance(e, HebbianCoupling):
                 gate = self.output(e.gate) if e.gate else None
                 self._couplings[n] = _CouplingRT(e, self.output(e.pre), self.output(e.post), gate, self.dt)
+        self._clock = [0]
+        contractions: dict = {}
         for spec in network.connections:
             gate = self.output(spec.gate) if spec.gate else None
             if spec.target in self._fields:
@@ -336,7 +359,8 @@ class Simulator:
             else:
                 rt = self._nodes
                 acc = self._nodes.view_acc(spec.target)
-            conn = _ConnectionRT(spec, self.output(spec.source), acc, gate, network.shape_of(spec.target))
+            conn = _ConnectionRT(spec, self.output(spec.source), acc, gate, network.shape_of(spec.target),
+                                 contractions, self._clock)
             rt.incoming.append(conn)
         self._field_list = list(self._fields.values())
         self._coupling_list = list(self._couplings.values())
@@ -366,6 +390,7 @@ class Simulator:
             c.learn()
         self.time += self.dt
         self.steps += 1
+        self._clock[0] += 1
         self._refresh_outputs()
 
     def run(self, n: int) -> None:
