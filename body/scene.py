@@ -1,0 +1,314 @@
+"""Objects on the table: the scene file format, its validation, and the live scene the body renders.
+
+Scene file (JSON, UTF-8)::
+
+    {
+      "description": "optional free text",
+      "objects": [
+        {"name": "red_ball", "colour": "red", "shape": "sphere", "size": 0.05, "position": [0.55, 0.15]},
+        {"name": "can", "colour": [30, 60, 220], "shape": "cylinder", "size": [0.05, 0.08], "position": [0.7, -0.1]},
+        {"name": "brick", "colour": "yellow", "shape": "box", "size": [0.06, 0.04, 0.03], "position": [0.5, 0.0],
+         "yaw": 30}
+      ]
+    }
+
+- ``name``: unique non-empty string.
+- ``colour``: one of :data:`NAMED_COLOURS` or ``[r, g, b]`` integers 0..255. Colours close in hue to the hand's
+  (magenta) are refused: the hand must be the only thing of its colour, because the brain finds it by colour.
+- ``shape``: ``sphere`` (size = diameter), ``cylinder`` (size = [diameter, height], or one number for both; the axis
+  is vertical) or ``box`` (size = [sx, sy, sz], or one number for a cube). Sizes in metres, each in [0.01, 0.30].
+- ``position``: [x, y] of the object's centre on the table, base_link [m]; the object's footprint must lie on the
+  table. Objects stand on the table top (z = 0).
+- ``yaw`` (optional, boxes): rotation about the vertical [deg], default 0.
+
+Any other key, a missing key, a wrong type or value raises :class:`SceneError` (a ValueError) whose message starts with
+the field's path, e.g. ``objects[2].position: ...``.
+"""
+
+from __future__ import annotations
+
+import colorsys
+import json
+import math
+from collections.abc import Iterable
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from body import model as M
+
+SCENES_DIR = Path(__file__).resolve().parent / "scenes"
+
+#: Saturated colours spread over the hue circle, away from the hand's magenta; plus low-saturation distractors.
+NAMED_COLOURS: dict[str, tuple[int, int, int]] = {
+    "red": (220, 30, 30),
+    "orange": (240, 130, 20),
+    "yellow": (230, 210, 20),
+    "green": (30, 170, 50),
+    "cyan": (20, 185, 200),
+    "blue": (30, 60, 220),
+    "white": (240, 240, 240),
+    "black": (25, 25, 25),
+    "grey": (128, 128, 128),
+}
+SHAPES = ("sphere", "cylinder", "box")
+SIZE_RANGE = (0.01, 0.30)
+#: Saturated colours whose hue is closer than this to the hand's are refused [deg].
+HAND_HUE_EXCLUSION_DEG = 40.0
+_OBJECT_KEYS = {"name", "colour", "shape", "size", "position", "yaw"}
+_FILE_KEYS = {"description", "objects"}
+
+
+class SceneError(ValueError):
+    """A scene (file or edit) that breaks the format; the message starts with the offending field's path."""
+
+
+def hand_rgb() -> tuple[int, int, int]:
+    """The hand's colour, from the URDF."""
+    for v in M.urdf_visuals():
+        if v.link == "sdh_hand":
+            return v.rgb
+    raise ValueError("the URDF has no visual on link 'sdh_hand'")
+
+
+def _hue_sat(rgb) -> tuple[float, float]:
+    h, s, _ = colorsys.rgb_to_hsv(*(c / 255.0 for c in rgb))
+    return 360.0 * h, s
+
+
+def _parse_colour(value, where: str) -> tuple[int, int, int]:
+    if isinstance(value, str):
+        if value.lower() not in NAMED_COLOURS:
+            raise SceneError(f"{where}: unknown colour {value!r} (known: {', '.join(NAMED_COLOURS)} or [r, g, b])")
+        return NAMED_COLOURS[value.lower()]
+    if (not isinstance(value, list | tuple) or len(value) != 3
+            or not all(isinstance(c, int) and not isinstance(c, bool) for c in value)):
+        raise SceneError(f"{where}: expected a colour name or [r, g, b] integers, got {value!r}")
+    if not all(0 <= c <= 255 for c in value):
+        raise SceneError(f"{where}: components must be in 0..255, got {list(value)}")
+    rgb = (int(value[0]), int(value[1]), int(value[2]))
+    hue, sat = _hue_sat(rgb)
+    hand_hue, _ = _hue_sat(hand_rgb())
+    dist = abs((hue - hand_hue + 180.0) % 360.0 - 180.0)
+    if sat > 0.3 and dist < HAND_HUE_EXCLUSION_DEG:
+        raise SceneError(f"{where}: {list(rgb)} is within {HAND_HUE_EXCLUSION_DEG:g} deg of hue of the hand's colour "
+                         f"{list(hand_rgb())}; the hand must be the only thing of its colour")
+    return rgb
+
+
+def _number(value, where: str) -> float:
+    if isinstance(value, bool) or not isinstance(value, int | float) or not math.isfinite(value):
+        raise SceneError(f"{where}: expected a finite number, got {value!r}")
+    return float(value)
+
+
+def _parse_size(shape: str, value, where: str) -> tuple[float, ...]:
+    n = {"sphere": 1, "cylinder": 2, "box": 3}[shape]
+    if isinstance(value, list | tuple):
+        if len(value) not in (1, n):
+            raise SceneError(f"{where}: a {shape} takes 1 or {n} numbers, got {len(value)}")
+        dims = [_number(v, f"{where}[{i}]") for i, v in enumerate(value)]
+    else:
+        dims = [_number(value, where)]
+    if len(dims) == 1:
+        dims = dims * n
+    lo, hi = SIZE_RANGE
+    for i, d in enumerate(dims):
+        if not lo <= d <= hi:
+            raise SceneError(f"{where}: {d} m is outside [{lo}, {hi}] m" + (f" (entry {i})" if n > 1 else ""))
+    return tuple(dims)
+
+
+def footprint_radius(shape: str, size: tuple[float, ...]) -> float:
+    """Radius of the object's footprint on the table (its circumscribed circle) [m]."""
+    if shape == "box":
+        return 0.5 * math.hypot(size[0], size[1])
+    return 0.5 * size[0]
+
+
+def _check_on_table(shape: str, size, x: float, y: float, where: str) -> None:
+    table = M.table_extent()
+    r = footprint_radius(shape, size)
+    if not table.contains(x, y, margin=r):
+        raise SceneError(
+            f"{where}: ({x:.3f}, {y:.3f}) puts the object (footprint radius {r:.3f} m) off the table "
+            f"x in [{table.x_min:.2f}, {table.x_max:.2f}], y in [{table.y_min:.2f}, {table.y_max:.2f}] m")
+
+
+@dataclass(frozen=True)
+class SceneObject:
+    """A static object standing on the table. ``colour`` may be a name or (r, g, b); it is stored as (r, g, b).
+    ``size``: see the module docstring (a number is expanded per shape). ``position``: (x, y) on the table [m]."""
+
+    name: str
+    colour: tuple[int, int, int] | str
+    shape: str
+    size: tuple[float, ...] | float
+    position: tuple[float, float]
+    yaw: float = 0.0  # [deg], about the vertical
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.name, str) or not self.name.strip():
+            raise SceneError(f"name: expected a non-empty string, got {self.name!r}")
+        object.__setattr__(self, "colour", _parse_colour(
+            list(self.colour) if isinstance(self.colour, tuple) else self.colour, "colour"))
+        if self.shape not in SHAPES:
+            raise SceneError(f"shape: unknown shape {self.shape!r} (known: {', '.join(SHAPES)})")
+        object.__setattr__(self, "size", _parse_size(self.shape, self.size, "size"))
+        pos = self.position
+        if not isinstance(pos, list | tuple) or len(pos) != 2:
+            raise SceneError(f"position: expected [x, y], got {pos!r}")
+        x, y = _number(pos[0], "position[0]"), _number(pos[1], "position[1]")
+        _check_on_table(self.shape, self.size, x, y, "position")
+        object.__setattr__(self, "position", (x, y))
+        object.__setattr__(self, "yaw", _number(self.yaw, "yaw"))
+
+    @property
+    def height(self) -> float:
+        """Height of the object's top above the table [m]."""
+        return self.size[0] if self.shape == "sphere" else self.size[-1] if self.shape == "cylinder" else self.size[2]
+
+    @property
+    def centre(self) -> tuple[float, float, float]:
+        """The object's centre in base_link (it stands on the table top) [m]."""
+        return (self.position[0], self.position[1], 0.5 * self.height)
+
+    def to_dict(self) -> dict:
+        name = next((k for k, v in NAMED_COLOURS.items() if v == self.colour), None)
+        out = {"name": self.name, "colour": name or list(self.colour), "shape": self.shape,
+               "size": self.size[0] if len(set(self.size)) == 1 else list(self.size),
+               "position": [self.position[0], self.position[1]]}
+        if self.yaw:
+            out["yaw"] = self.yaw
+        return out
+
+
+def object_from_dict(d, where: str) -> SceneObject:
+    """One object of a scene file; every error names ``where`` + the field."""
+    if not isinstance(d, dict):
+        raise SceneError(f"{where}: expected an object {{...}}, got {type(d).__name__}")
+    unknown = set(d) - _OBJECT_KEYS
+    if unknown:
+        raise SceneError(f"{where}.{sorted(unknown)[0]}: unknown field (known: {', '.join(sorted(_OBJECT_KEYS))})")
+    for key in ("name", "colour", "shape", "size", "position"):
+        if key not in d:
+            raise SceneError(f"{where}.{key}: missing")
+    if not isinstance(d["shape"], str):
+        raise SceneError(f"{where}.shape: expected a string, got {d['shape']!r}")
+    try:
+        return SceneObject(name=d["name"], colour=d["colour"], shape=d["shape"], size=d["size"],
+                           position=d["position"], yaw=d.get("yaw", 0.0))
+    except SceneError as err:
+        raise SceneError(f"{where}.{err}") from None
+
+
+@dataclass
+class Scene:
+    """The live set of objects on the table. Edits are validated like a scene file; ``version`` counts them."""
+
+    description: str = ""
+    _objects: dict[str, SceneObject] = field(default_factory=dict)
+    version: int = 0
+
+    @classmethod
+    def of(cls, objects: Iterable[SceneObject], description: str = "") -> Scene:
+        scene = cls(description=description)
+        for obj in objects:
+            scene.add(obj)
+        return scene
+
+    @property
+    def objects(self) -> tuple[SceneObject, ...]:
+        return tuple(self._objects.values())
+
+    def __len__(self) -> int:
+        return len(self._objects)
+
+    def __contains__(self, name: str) -> bool:
+        return name in self._objects
+
+    def get(self, name: str) -> SceneObject:
+        if name not in self._objects:
+            raise SceneError(f"name: no object {name!r} in the scene")
+        return self._objects[name]
+
+    def add(self, obj: SceneObject) -> str:
+        """Place an object; returns its name (which must be new)."""
+        if not isinstance(obj, SceneObject):
+            raise SceneError(f"object: expected a SceneObject, got {type(obj).__name__}")
+        if obj.name in self._objects:
+            raise SceneError(f"name: {obj.name!r} is already in the scene")
+        self._objects[obj.name] = obj
+        self.version += 1
+        return obj.name
+
+    def move(self, name: str, x: float, y: float) -> SceneObject:
+        """Move an object to (x, y) on the table."""
+        old = self.get(name)
+        new = SceneObject(old.name, old.colour, old.shape, old.size, (x, y), old.yaw)
+        self._objects[name] = new
+        self.version += 1
+        return new
+
+    def remove(self, name: str) -> SceneObject:
+        obj = self.get(name)
+        del self._objects[name]
+        self.version += 1
+        return obj
+
+    def clear(self) -> None:
+        self._objects.clear()
+        self.version += 1
+
+    def to_dict(self) -> dict:
+        out: dict = {"objects": [o.to_dict() for o in self._objects.values()]}
+        if self.description:
+            out = {"description": self.description, **out}
+        return out
+
+    def save(self, path: str | Path) -> None:
+        Path(path).write_text(json.dumps(self.to_dict(), indent=2) + "\n")
+
+
+def scene_from_dict(data, source: str = "scene") -> Scene:
+    if not isinstance(data, dict):
+        raise SceneError(f"{source}: expected a JSON object with 'objects', got {type(data).__name__}")
+    unknown = set(data) - _FILE_KEYS
+    if unknown:
+        raise SceneError(f"{sorted(unknown)[0]}: unknown field (known: {', '.join(sorted(_FILE_KEYS))})")
+    if "objects" not in data:
+        raise SceneError("objects: missing")
+    objs = data["objects"]
+    if not isinstance(objs, list):
+        raise SceneError(f"objects: expected a list, got {type(objs).__name__}")
+    desc = data.get("description", "")
+    if not isinstance(desc, str):
+        raise SceneError(f"description: expected a string, got {desc!r}")
+    scene = Scene(description=desc)
+    for i, d in enumerate(objs):
+        obj = object_from_dict(d, f"objects[{i}]")
+        if obj.name in scene:
+            raise SceneError(f"objects[{i}].name: {obj.name!r} is used twice")
+        scene.add(obj)
+    return scene
+
+
+def shipped_scenes() -> list[str]:
+    return sorted(p.stem for p in SCENES_DIR.glob("*.json"))
+
+
+def load_scene(name_or_path: str | Path) -> Scene:
+    """A shipped scene by name (``"three"``) or a scene file by path. Raises :class:`SceneError` on a bad file."""
+    text = str(name_or_path)
+    path = Path(text)
+    if not path.suffix and path.name == text:
+        shipped = SCENES_DIR / f"{text}.json"
+        if not shipped.exists():
+            raise SceneError(f"scene: no shipped scene {text!r} (shipped: {', '.join(shipped_scenes())})")
+        path = shipped
+    try:
+        data = json.loads(path.read_text(encoding="utf-8"))
+    except FileNotFoundError:
+        raise SceneError(f"scene: no such file {path}") from None
+    except json.JSONDecodeError as err:
+        raise SceneError(f"scene: {path} is not valid JSON: {err}") from None
+    return scene_from_dict(data, str(path))
