@@ -278,9 +278,8 @@ class BodyNode(Node):
         fields = req.get("object", req)
         if not isinstance(fields, dict):
             raise ControlError("'object' must be a JSON object of SceneObject fields")
-        cls = _scene_object_class(self.body)
         try:
-            obj = cls(**fields)
+            obj = _make_scene_object(self.body, fields)
         except (TypeError, ValueError) as err:
             raise ControlError(f"bad object: {err}") from None
         with self._body_lock:
@@ -328,6 +327,8 @@ def _scene_objects(scene) -> list:
 
 
 def _object_doc(obj) -> dict:
+    if callable(getattr(obj, "to_dict", None)):
+        return _jsonable(obj.to_dict())
     doc = dataclasses.asdict(obj) if dataclasses.is_dataclass(obj) else dict(vars(obj))
     return {k: _jsonable(v) for k, v in doc.items()}
 
@@ -337,15 +338,18 @@ def _jsonable(value):
         return value.tolist()
     if isinstance(value, tuple | list):
         return [_jsonable(v) for v in value]
+    if isinstance(value, dict):
+        return {k: _jsonable(v) for k, v in value.items()}
     if isinstance(value, np.generic):
         return value.item()
     return value
 
 
-def _scene_object_class(body):
-    cls = getattr(body.scene, "object_type", None)
+def _make_scene_object(body, fields: dict):
+    """A scene object from its JSON fields, validated by the body's own scene code (the scene file format)."""
+    cls = getattr(body.scene, "object_type", None)  # stand-in bodies name their object class
     if cls is not None:
-        return cls
-    from body import SceneObject
+        return cls(**fields)
+    from body.scene import object_from_dict
 
-    return SceneObject
+    return object_from_dict(fields, "object")

@@ -97,9 +97,10 @@ class Procs:
         self.started.append(proc)
         return proc
 
-    def body(self, port: int, mode: str = "lockstep", *extra: str, seed: int = 0, ns: str = "caren") -> Proc:
+    def body(self, port: int, mode: str = "lockstep", *extra: str, seed: int = 0, ns: str = "caren",
+             standin: bool = False) -> Proc:
         args = ["body", "--ns", ns, "--mode", mode, "--listen", f"tcp/127.0.0.1:{port}", "--seed", str(seed)]
-        factory = body_factory()
+        factory = STANDIN if standin else body_factory()
         if factory:
             args += ["--body-factory", factory]
         return self.start("body", args + list(extra))

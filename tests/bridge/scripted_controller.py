@@ -9,7 +9,8 @@ import numpy as np
 
 from lookreach.interfaces import Command, Observation, Telemetry
 
-TARGETS = np.array([[0.6, 0.2, 0.15], [0.4, -0.2, 0.25], [0.7, 0.0, 0.1]])
+# Targets in the table plane: the paper's hand moves at constant height (vz = 0, the body holds the height).
+TARGETS = np.array([[0.6, 0.2], [0.45, -0.25], [0.7, 0.0]])
 
 
 class ScriptedController:
@@ -28,7 +29,9 @@ class ScriptedController:
     def step(self, observation: Observation) -> tuple[Command, Telemetry]:
         self.steps += 1
         target = TARGETS[int(observation.time / 0.5) % len(TARGETS)]
-        hand_v = np.clip(self.gain * (target - observation.hand_pos), -0.3, 0.3) + self._rng.normal(0, self.jitter, 3)
+        planar = np.clip(self.gain * (target - observation.hand_pos[:2]), -0.3, 0.3)
+        planar += self._rng.normal(0, self.jitter, 2)
+        hand_v = np.array([planar[0], planar[1], 0.0])
         head_v = np.array([0.5 * np.sin(2 * np.pi * observation.time), 0.2 * np.cos(2 * np.pi * observation.time)])
         mean = float(observation.image.mean()) / 255.0
         tel = Telemetry(

@@ -48,10 +48,11 @@ def test_twist_moves_hand_in_its_direction_and_head_command_moves_head(procs, pr
         assert np.linalg.norm(moved) > 0.01, f"hand moved only {moved} for {direction}"
         cosine = moved @ direction / np.linalg.norm(moved)
         assert cosine > 0.9, f"hand moved {moved} for command direction {direction}"
-        # and it stopped once the command went stale
+        # and it stopped once the command went stale (in the table plane: with vz = 0 the real body brings the hand
+        # back to its holding height on purpose)
         settled = hand()
         time.sleep(0.2)
-        assert np.linalg.norm(hand() - settled) < 2e-3
+        assert np.linalg.norm((hand() - settled)[:2]) < 2e-3
 
     q0 = np.asarray(_latest(joints).position[:2]).copy()
     _drive(probe, KEYS.head_command, rostypes.head([0.5, -0.3]), 0.5)
