@@ -163,7 +163,8 @@ def _run_brain(args) -> int:
     try:
         controller = make_controller(args.controller, **options)
     except (KeyError, ImportError, AttributeError, TypeError, ValueError) as err:
-        raise CliError(f"cannot build controller {args.controller!r}: {err}") from None
+        reason = err.args[0] if isinstance(err, KeyError) and err.args else err
+        raise CliError(f"cannot build controller {args.controller!r}: {reason}") from None
     config = BrainNodeConfig(
         ns=args.ns, mode=args.mode, telemetry_every=args.telemetry_every, steps=args.steps, duration=args.duration
     )

@@ -21,6 +21,11 @@ from bridge.session import DEFAULT_BODY_ENDPOINT, DEFAULT_BRAIN_ENDPOINT
 log = logging.getLogger("lookreach.bridge.launcher")
 
 
+# Not ``python -m lookreach.cli``: run as __main__, that module would be a second copy of lookreach.cli, and a CliError
+# raised by a command (imported from lookreach.cli) would escape main()'s handler as a traceback.
+ENTRY = ["-c", "import sys; from lookreach.cli import main; sys.exit(main(sys.argv[1:]))"]
+
+
 @dataclass(frozen=True)
 class LaunchConfig:
     ns: str = "caren"
@@ -58,7 +63,7 @@ class LaunchConfig:
         )
 
     def body_command(self) -> list[str]:
-        cmd = [self.python, "-m", "lookreach.cli", "body", "--ns", self.ns, "--mode", self.mode]
+        cmd = [self.python, *ENTRY, "body", "--ns", self.ns, "--mode", self.mode]
         cmd += ["--listen", self.body_endpoint, "--scene", self.scene, "--seed", str(self.seed)]
         cmd += ["--log-level", self.log_level]
         if self.steps is not None:
@@ -70,7 +75,7 @@ class LaunchConfig:
         return cmd
 
     def brain_command(self) -> list[str]:
-        cmd = [self.python, "-m", "lookreach.cli", "brain", "--ns", self.ns, "--mode", self.mode]
+        cmd = [self.python, *ENTRY, "brain", "--ns", self.ns, "--mode", self.mode]
         cmd += ["--listen", self.brain_endpoint, "--connect", self.body_endpoint, "--controller", self.controller]
         cmd += ["--seed", str(self.seed), "--telemetry-every", str(self.telemetry_every), "--log-level", self.log_level]
         for opt in self.options:

@@ -19,6 +19,8 @@ from pathlib import Path
 
 import pytest
 
+from bridge.launcher import ENTRY
+
 HERE = Path(__file__).resolve().parent
 ROOT = HERE.parents[1]
 STANDIN = "standin_body:make_body"
@@ -91,7 +93,7 @@ class Procs:
         log_path = self.tmp / f"{name}-{len(self.started)}.log"
         f = open(log_path, "w")  # noqa: SIM115 - closed by the OS when the child ends; the test reads it after
         popen = subprocess.Popen(
-            [sys.executable, "-m", "lookreach.cli", *args], stdout=f, stderr=subprocess.STDOUT, env=env(), cwd=ROOT
+            [sys.executable, *ENTRY, *args], stdout=f, stderr=subprocess.STDOUT, env=env(), cwd=ROOT
         )
         proc = Proc(name, popen, log_path)
         self.started.append(proc)

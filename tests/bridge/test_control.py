@@ -1,0 +1,133 @@
+"""Experiment control over queryables: scene edits on the body, mode and learned maps on the brain."""
+
+from __future__ import annotations
+
+import json
+import time
+
+import numpy as np
+import pytest
+import rostypes
+from conftest import free_port, real_body_available, wait_until
+
+from bridge import keys
+from bridge.control import ControlError, request
+
+KEYS = keys.Keys("caren")
+
+
+def _ask(probe, suffix: str, payload: dict | None = None) -> dict:
+    return request(probe.session, KEYS.sub(suffix), payload, timeout=5.0)
+
+
+def _changed(a: np.ndarray, b: np.ndarray) -> int:
+    """Pixels that differ clearly (by more than 30 levels in a channel)."""
+    return int((np.abs(a - b).max(axis=2) > 30).sum())
+
+
+def _new_object(name: str, x: float, y: float) -> dict:
+    if real_body_available():
+        return {"name": name, "colour": "yellow", "shape": "sphere", "size": 0.05, "position": [x, y]}
+    return {"name": name, "x": x, "y": y, "color": "yellow"}
+
+
+def test_scene_edits_change_what_the_camera_sees(procs, probe_factory):
+    body_port, brain_port = free_port(), free_port()
+    probe = probe_factory(body_port, brain_port)
+    images = probe.record(KEYS.image, rostypes.decode("sensor_msgs/msg/Image"))
+    body = procs.body(body_port, "lockstep")
+    brain = procs.brain(brain_port, body_port, "lockstep", controller="idle")
+    wait_until(lambda: len(images) > 3, 30, "images", [body, brain])
+
+    def frame() -> np.ndarray:
+        n = len(images)
+        wait_until(lambda: len(images) > n + 2, 5, "new frames", [body])  # frames taken after the edit
+        m = images[-1][1]
+        return np.asarray(m.data, dtype=np.int16).reshape(m.height, m.width, 3)
+
+    before = _ask(probe, keys.CONTROL_SCENE_LIST)["objects"]
+    img0 = frame()
+    added = _ask(probe, keys.CONTROL_SCENE_ADD, {"object": _new_object("probe_ball", 0.6, 0.05)})
+    assert added == {"ok": True, "name": "probe_ball"}
+    names = [o["name"] for o in _ask(probe, keys.CONTROL_SCENE_LIST)["objects"]]
+    assert names == [o["name"] for o in before] + ["probe_ball"]
+    img1 = frame()
+    shown = _changed(img1, img0)
+    assert shown >= 30, f"an added object in view must show in the image ({shown} pixels changed)"
+
+    moved = _ask(probe, keys.CONTROL_SCENE_MOVE, {"name": "probe_ball", "x": 0.5, "y": -0.05})
+    assert moved["ok"] and (moved["x"], moved["y"]) == (0.5, -0.05)
+    obj = next(o for o in _ask(probe, keys.CONTROL_SCENE_LIST)["objects"] if o["name"] == "probe_ball")
+    assert obj.get("position", [obj.get("x"), obj.get("y")]) == [0.5, -0.05]
+    img2 = frame()
+    assert _changed(img2, img1) >= 30
+
+    assert _ask(probe, keys.CONTROL_SCENE_REMOVE, {"name": "probe_ball"})["ok"]
+    assert [o["name"] for o in _ask(probe, keys.CONTROL_SCENE_LIST)["objects"]] == [o["name"] for o in before]
+    # (the arm of the real body may still settle by a hair, so "restored" means: far fewer changes than the object made)
+    assert _changed(frame(), img0) < shown / 5, "removing the object restores the original view"
+
+    with pytest.raises(ControlError, match="probe_ball"):
+        _ask(probe, keys.CONTROL_SCENE_REMOVE, {"name": "probe_ball"})
+    with pytest.raises(ControlError, match="finite number"):
+        _ask(probe, keys.CONTROL_SCENE_MOVE, {"name": before[0]["name"], "x": "far", "y": 0.0})
+    if real_body_available():
+        with pytest.raises(ControlError, match="table"):
+            _ask(probe, keys.CONTROL_SCENE_ADD, {"object": _new_object("off", 5.0, 0.0)})
+    status = _ask(probe, keys.CONTROL_BODY_STATUS)
+    assert status["mode"] == "lockstep" and status["brain_present"] is True and status["steps"] > 0
+    assert body.alive() and brain.alive()
+
+
+def test_brain_mode_and_maps_call_the_controller_hooks(procs, probe_factory, tmp_path):
+    body_port, brain_port = free_port(), free_port()
+    probe = probe_factory(body_port, brain_port)
+    telemetry = probe.record(KEYS.telemetry, lambda raw: json.loads(rostypes.decode("std_msgs/msg/String")(raw).data))
+    body = procs.body(body_port, "lockstep")
+    brain = procs.brain(brain_port, body_port, "lockstep")
+    wait_until(lambda: len(telemetry) > 3, 30, "telemetry", [body, brain])
+
+    assert _ask(probe, keys.CONTROL_BRAIN_MODE) == {"ok": True, "mode": "idle"}
+    assert telemetry[-1][1]["gates"]["learn"] == 0.0
+    assert _ask(probe, keys.CONTROL_BRAIN_MODE, {"mode": "learn"}) == {"ok": True, "mode": "learn"}
+    n = len(telemetry)
+    wait_until(lambda: len(telemetry) > n + 2, 5, "telemetry after the switch", [brain])
+    last = telemetry[-1][1]
+    assert last["mode"] == "learn" and last["gates"]["learn"] == 1.0
+
+    saved = tmp_path / "maps.json"
+    reply = _ask(probe, keys.CONTROL_BRAIN_SAVE, {"path": str(saved)})
+    assert reply["ok"] and json.loads(saved.read_text()) == {"w": [1.0, 2.0]}
+    other = tmp_path / "other.json"
+    other.write_text(json.dumps({"w": [3.0], "v": [4.0]}))
+    assert _ask(probe, keys.CONTROL_BRAIN_LOAD, {"path": str(other)})["result"] == {"entries": 2}
+    _ask(probe, keys.CONTROL_BRAIN_SAVE, {"path": str(saved)})
+    assert json.loads(saved.read_text()) == {"w": [3.0], "v": [4.0]}
+
+    with pytest.raises(ControlError, match="mode must be one of"):
+        _ask(probe, keys.CONTROL_BRAIN_MODE, {"mode": "dance"})
+    with pytest.raises(ControlError, match="FileNotFoundError"):
+        _ask(probe, keys.CONTROL_BRAIN_LOAD, {"path": str(tmp_path / "missing.json")})
+    with pytest.raises(ControlError, match="path"):
+        _ask(probe, keys.CONTROL_BRAIN_SAVE, {})
+    status = _ask(probe, keys.CONTROL_BRAIN_STATUS)
+    assert status["controller_mode"] == "learn" and status["paused"] is False and status["body_present"] is True
+    time.sleep(0.1)
+    assert body.alive() and brain.alive()
+
+
+def test_hooks_the_controller_lacks_are_refused(procs, probe_factory, tmp_path):
+    body_port, brain_port = free_port(), free_port()
+    probe = probe_factory(body_port, brain_port)
+    brain = procs.brain(brain_port, body_port, "lockstep", controller="idle")
+    wait_until(lambda: _try_status(probe), 30, "the brain", [brain])
+    with pytest.raises(ControlError, match="does not support save_maps"):
+        _ask(probe, keys.CONTROL_BRAIN_SAVE, {"path": str(tmp_path / "x.json")})
+    assert brain.alive()
+
+
+def _try_status(probe) -> bool:
+    try:
+        return _ask(probe, keys.CONTROL_BRAIN_STATUS)["ok"]
+    except ControlError:
+        return False
