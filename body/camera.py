@@ -83,8 +83,8 @@ class RenderStyle:
     """Colours and light of the renderer."""
 
     background: tuple[int, int, int] = (168, 172, 178)  # walls / sky, low saturation
-    ambient: float = 0.55
-    diffuse: float = 0.45
+    ambient: float = 0.70
+    diffuse: float = 0.30
     light: tuple[float, float, float] = (0.35, 0.25, 1.0)  # direction towards the light, base_link
     cylinder_sides: int = 16
 

@@ -111,11 +111,11 @@ class Multibody:
         ss.timeIntegration.verboseMode = 0
         ss.timeIntegration.generalizedAlpha.spectralRadius = servo.spectral_radius
         ss.timeIntegration.newton.useModifiedNewton = True
-        ss.solutionSettings.writeSolutionToFile = False
-        ss.solutionSettings.sensorsWritePeriod = 1e9
-        ss.displayComputationTime = False
-        ss.displayStatistics = False
-        ss.linearSolverType = exu.LinearSolverType.EXUdense
+        ss.solution.file.write = False
+        ss.solution.sensors.writePeriod = 1e9
+        ss.show.computationTime = False
+        ss.show.statistics = False
+        ss.linearSolver.solverType = exu.LinearSolverType.EXUdense
         self.settings = ss
         self.solver = exu.MainSolverImplicitSecondOrder()
         self.solver.InitializeSolver(self.mbs, ss)
@@ -145,7 +145,9 @@ class Multibody:
             sd.SetODE2Coordinates_tt([0.0] * len(q), configuration=config)
         self.mbs.SetObjectParameter(self.tree, "jointPositionOffsetVector", q)
         self.mbs.SetObjectParameter(self.tree, "jointVelocityOffsetVector", qdot)
-        self.mbs.SetObjectParameter(self.tree, "jointForceVector", np.zeros_like(q))
+        # Held by the servo with gravity compensated: the initial accelerations the solver computes are then zero.
+        self.mbs.SetObjectParameter(self.tree, "jointForceVector",
+                                    pin.computeGeneralizedGravity(self.model, self.data, q))
         # Restart the integrator from this state (the generalised-alpha algorithmic accelerations are recomputed).
         self.time = float(time)
         self.solver.it.startTime = self.time
@@ -175,4 +177,23 @@ class Multibody:
             solver.it.endTime = t0 + (k + 1) * h
             if not solver.SolveSteps(mbs, settings):
                 raise RuntimeError(f"Exudyn: the implicit solver did not converge at t = {solver.it.currentTime:.4f} s")
+        self.time = t0 + self.dt
+
+    def step_reference(self, q_ref: np.ndarray, qdot_ref: np.ndarray) -> None:
+        """The same period as :meth:`step`, but each substep solved by ``mbs.SolveDynamic(...,
+        updateInitialValues=True)``, which sets up a new solver every call: the slow, obviously-correct way (the
+        tests compare :meth:`step` with it; the benchmark uses it as the baseline)."""
+        mbs, tree, ss = self.mbs, self.tree, self.settings
+        h = self.dt / self.servo.substeps
+        t0 = self.time
+        for k in range(self.servo.substeps):
+            q = np.asarray(mbs.systemData.GetODE2Coordinates())
+            mbs.SetObjectParameter(tree, "jointPositionOffsetVector", q_ref + qdot_ref * ((k + 1) * h))
+            mbs.SetObjectParameter(tree, "jointVelocityOffsetVector", qdot_ref)
+            mbs.SetObjectParameter(tree, "jointForceVector", pin.computeGeneralizedGravity(self.model, self.data, q))
+            ss.timeIntegration.startTime = t0 + k * h
+            ss.timeIntegration.endTime = t0 + (k + 1) * h
+            mbs.SolveDynamic(ss, updateInitialValues=True)
+        ss.timeIntegration.startTime = 0.0
+        ss.timeIntegration.endTime = h
         self.time = t0 + self.dt

@@ -1,0 +1,163 @@
+"""Body: the step pipeline, command validation and clamping, the constant hand height, the package's imports."""
+
+from __future__ import annotations
+
+import logging
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from body import Body, BodyConfig, load_scene
+from body import model as M
+from lookreach.interfaces import Command, Observation
+
+
+def test_reset_gives_the_initial_observation(body):
+    obs = body.reset()
+    assert isinstance(obs, Observation) and obs.time == 0.0
+    np.testing.assert_allclose(obs.hand_pos, [*body.config.initial_hand, M.HAND_HEIGHT], atol=1e-6)
+    np.testing.assert_allclose(obs.head_q, body.config.initial_head, atol=1e-9)
+    assert obs.image.shape == (240, 320, 3) and obs.intrinsics == body.intrinsics
+    assert obs.image.std() > 5  # something is drawn
+
+
+def test_step_moves_the_hand_at_the_commanded_velocity_and_keeps_the_height(body):
+    body.reset()
+    v = np.array([0.10, 0.15, 0.0])
+    start = body.hand_position
+    for _ in range(30):
+        body.step(Command([0.0, 0.0], v), 0.01, render=False)
+    mid = body.hand_position
+    for _ in range(100):
+        obs = body.step(Command([0.0, 0.0], v), 0.01, render=False)
+    assert obs.time == pytest.approx(1.3)
+    # After the start-up transient the hand moves at the commanded velocity (within 2 %) at the constant height.
+    np.testing.assert_allclose((obs.hand_pos - mid) / 1.0, v, atol=0.02 * np.linalg.norm(v))
+    assert abs(obs.hand_pos[2] - M.HAND_HEIGHT) < 1e-3
+    assert np.linalg.norm(obs.hand_pos - start) > 0.2
+    np.testing.assert_allclose(obs.hand_pos, body.kinematics.hand_position(body.q), atol=1e-12)
+
+
+def test_height_returns_when_vz_stops(body):
+    body.reset()
+    for _ in range(50):
+        body.step(Command([0, 0], [0.0, 0.0, 0.1]), render=False)
+    assert body.hand_position[2] > M.HAND_HEIGHT + 0.04
+    for _ in range(150):
+        obs = body.step(Command([0, 0], [0.05, 0.0, 0.0]), render=False)
+    assert abs(obs.hand_pos[2] - M.HAND_HEIGHT) < 1e-3
+
+
+def test_head_moves_with_the_commanded_velocity(body):
+    body.reset()
+    for _ in range(50):
+        obs = body.step(Command([0.4, -0.2], [0, 0, 0]), render=False)
+    np.testing.assert_allclose(obs.head_q - np.array(body.config.initial_head), [0.2, -0.1], atol=2e-3)
+
+
+@pytest.mark.parametrize("head, hand, reason", [
+    ([np.nan, 0.0], [0.0, 0.0, 0.0], "head_velocity:non_finite"),
+    ([0.0, 0.0], [0.0, np.inf, 0.0], "hand_velocity:non_finite"),
+    ([0.0, 0.0, 0.0], [0.0, 0.0, 0.0], "head_velocity:wrong_length"),
+    ([0.0, 0.0], [0.1, 0.0], "hand_velocity:wrong_length"),
+    ([0.0, 0.0], "fast", "hand_velocity:not_numeric"),
+])
+def test_raw_commands_with_bad_values_are_rejected(body, caplog, head, hand, reason):
+    body.reset()
+    before = body.rejected[reason]
+    q0 = body.q.copy()
+    with caplog.at_level(logging.WARNING, logger="body.robot"):
+        for _ in range(5):
+            obs = body.step_raw(head, hand, 0.01, render=False)
+    assert body.rejected[reason] == before + 5
+    assert any("rejected" in r.getMessage() for r in caplog.records)
+    assert np.all(np.isfinite(obs.arm_q)) and np.all(np.isfinite(obs.head_q))
+    assert np.abs(body.q - q0).max() < 1e-4  # zero velocity: nothing moved
+
+
+def test_good_raw_command_half_of_a_bad_one_still_applies(body):
+    body.reset()
+    for _ in range(20):
+        body.step_raw([0.5, 0.0], [np.nan, 0, 0], render=False)
+    assert body.head_q[0] == pytest.approx(0.1, abs=2e-3)
+
+
+def test_out_of_limit_commands_are_clamped(body):
+    body.reset()
+    vmax = body.kinematics.velocity_limit[body.kinematics.head_index]
+    n = body.clamped["head_velocity"]
+    for _ in range(10):
+        body.step_raw([100.0, 0.0], [0.0, 0.0, 0.0], render=False)
+    assert body.clamped["head_velocity"] == n + 10
+    assert body.head_q[0] <= 10 * 0.01 * vmax[0] + 1e-3
+    # Against the pan limit: held at the limit, never beyond.
+    for _ in range(100):
+        body.step_raw([100.0, 0.0], [0.0, 0.0, 0.0], render=False)
+        assert body.q_ref[body.kinematics.head_index[0]] <= body.kinematics.upper[body.kinematics.head_index[0]]
+    assert body.head_q[0] <= body.kinematics.upper[body.kinematics.head_index[0]] + 1e-3
+    # The hand speed is clamped to max_hand_speed.
+    body.reset()
+    n = body.clamped["hand_speed"]
+    for _ in range(60):
+        body.step_raw([0.0, 0.0], [50.0, 0.0, 0.0], render=False)
+    assert body.clamped["hand_speed"] == n + 60
+    assert body.hand_position[0] - body.config.initial_hand[0] < 60 * 0.01 * body.config.max_hand_speed + 1e-3
+
+
+def test_arm_joint_limits_hold_when_pushed_out_of_reach(body):
+    body.reset()
+    kin = body.kinematics
+    for _ in range(300):
+        body.step(Command([0, 0], [0.5, 0.0, 0.0]), render=False)
+        a = kin.arm_index
+        assert np.all(body.q_ref[a] <= kin.upper[a]) and np.all(body.q_ref[a] >= kin.lower[a])
+    assert np.all(body.arm_q <= kin.upper[kin.arm_index] + 1e-3)
+    assert np.all(body.arm_q >= kin.lower[kin.arm_index] - 1e-3)
+
+
+def test_dt_must_be_whole_periods(body):
+    body.reset()
+    obs = body.step(Command(), 0.03, render=False)
+    assert obs.time == pytest.approx(0.03)
+    with pytest.raises(ValueError, match="multiple"):
+        body.step(Command(), 0.015)
+    with pytest.raises(TypeError):
+        body.step(np.zeros(5))
+
+
+def test_observe_and_scene_api(body):
+    body.reset()
+    obs = body.observe(render=True)
+    assert obs.time == 0.0
+    name = body.scene.add(load_scene("one").objects[0].__class__("probe", "cyan", "sphere", 0.05, (0.6, -0.1)))
+    img = body.observe(render=True).image
+    assert (img != obs.image).any()
+    body.scene.remove(name)
+
+
+def test_deterministic():
+    a = Body(BodyConfig(render=False), scene=load_scene("one"))
+    b = Body(BodyConfig(render=False), scene=load_scene("one"))
+    for k in range(50):
+        cmd = Command([0.3 * np.sin(k / 7), 0.1], [0.1, -0.05 * np.cos(k / 5), 0.0])
+        oa, ob = a.step(cmd), b.step(cmd)
+    assert np.array_equal(oa.arm_q, ob.arm_q) and np.array_equal(oa.head_q, ob.head_q)
+
+
+def test_body_imports_neither_brain_nor_zenoh():
+    code = ("import sys, body; from body import Body, load_scene;"
+            "Body(scene=load_scene('three')).step_raw([0,0],[0,0,0]);"
+            "import body.cli; bad = [m for m in sys.modules if m.split('.')[0] in ('brain', 'zenoh', 'bridge')];"
+            "print(bad); sys.exit(1 if bad else 0)")
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
+    assert r.returncode == 0, r.stdout + r.stderr
+
+
+def test_cli_import_is_light():
+    code = ("import sys, argparse, body.cli; p = argparse.ArgumentParser(); body.cli.register(p.add_subparsers());"
+            "heavy = [m for m in ('exudyn', 'pinocchio', 'cv2') if m in sys.modules]; print(heavy);"
+            "sys.exit(1 if heavy else 0)")
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
+    assert r.returncode == 0, r.stdout + r.stderr

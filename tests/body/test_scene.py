@@ -1,0 +1,108 @@
+"""Scene files: the shipped ones load and lie in the workspace; bad fields are refused by name."""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+
+from body import SceneObject, load_scene
+from body import model as M
+from body.scene import SceneError, shipped_scenes
+
+GOOD = {"name": "ball", "colour": "red", "shape": "sphere", "size": 0.05, "position": [0.6, 0.0]}
+
+
+def write(tmp_path, objects, **extra):
+    p = tmp_path / "s.json"
+    p.write_text(json.dumps({"objects": objects, **extra}))
+    return p
+
+
+def test_shipped_scenes_load_and_lie_in_the_workspace():
+    assert {"one", "three", "arc", "grid"} <= set(shipped_scenes())
+    counts = {"one": 1, "three": 3, "arc": 9}
+    for name in ("one", "three", "arc", "grid"):
+        scene = load_scene(name)
+        if name in counts:
+            assert len(scene) == counts[name]
+        for o in scene.objects:
+            x, y = o.position
+            assert M.WORKSPACE_X[0] - 1e-9 <= x <= M.WORKSPACE_X[1] + 1e-9, (name, o)
+            assert M.WORKSPACE_Y[0] - 1e-9 <= y <= M.WORKSPACE_Y[1] + 1e-9, (name, o)
+    assert len(load_scene("grid")) == 5 * 7
+
+
+def test_scene_by_path_round_trips(tmp_path):
+    p = write(tmp_path, [GOOD, {**GOOD, "name": "b2", "colour": [20, 200, 40], "shape": "box",
+                                "size": [0.04, 0.05, 0.03], "position": [0.5, 0.1], "yaw": 15}])
+    scene = load_scene(p)
+    assert [o.name for o in scene.objects] == ["ball", "b2"]
+    scene.save(tmp_path / "again.json")
+    again = load_scene(tmp_path / "again.json")
+    assert again.objects == scene.objects
+
+
+@pytest.mark.parametrize(
+    "index, change, field",
+    [
+        (1, {"position": [2.5, 0.0]}, "objects[1].position"),
+        (1, {"position": [0.6]}, "objects[1].position"),
+        (1, {"position": ["a", 0.1]}, "objects[1].position[0]"),
+        (1, {"colour": "chartreuse"}, "objects[1].colour"),
+        (1, {"colour": [300, 0, 0]}, "objects[1].colour"),
+        (1, {"colour": "magenta"}, "objects[1].colour"),
+        (1, {"colour": [230, 30, 215]}, "objects[1].colour"),
+        (1, {"shape": "torus"}, "objects[1].shape"),
+        (1, {"shape": 3}, "objects[1].shape"),
+        (1, {"size": -0.1}, "objects[1].size"),
+        (1, {"size": "big"}, "objects[1].size"),
+        (1, {"size": [0.1, 0.1]}, "objects[1].size"),
+        (1, {"name": ""}, "objects[1].name"),
+        (1, {"name": "ball"}, "objects[1].name"),
+        (1, {"weight": 3}, "objects[1].weight"),
+        (1, {"yaw": "north"}, "objects[1].yaw"),
+    ],
+)
+def test_bad_field_is_refused_by_name(tmp_path, index, change, field):
+    objs = [GOOD, {**GOOD, "name": "other", "position": [0.5, 0.1]}]
+    objs[index] = {**objs[index], **change}
+    with pytest.raises(SceneError) as err:
+        load_scene(write(tmp_path, objs))
+    assert str(err.value).startswith(field + ":"), str(err.value)
+    assert isinstance(err.value, ValueError)
+
+
+@pytest.mark.parametrize("missing", ["name", "colour", "shape", "size", "position"])
+def test_missing_field_is_named(tmp_path, missing):
+    obj = {k: v for k, v in GOOD.items() if k != missing}
+    with pytest.raises(SceneError, match=rf"^objects\[0\]\.{missing}: missing"):
+        load_scene(write(tmp_path, [obj]))
+
+
+def test_bad_file_level(tmp_path):
+    with pytest.raises(SceneError, match="^objects: "):
+        load_scene(write(tmp_path, {"not": "a list"}))
+    p = tmp_path / "broken.json"
+    p.write_text("{not json")
+    with pytest.raises(SceneError, match="not valid JSON"):
+        load_scene(p)
+    with pytest.raises(SceneError, match="no shipped scene"):
+        load_scene("no_such_scene")
+
+
+def test_live_edits(body):
+    scene = body.scene
+    n = len(scene)
+    name = scene.add(SceneObject("extra", "yellow", "cylinder", [0.04, 0.05], (0.7, 0.2)))
+    assert name == "extra" and len(scene) == n + 1
+    moved = scene.move("extra", 0.45, -0.25)
+    assert moved.position == (0.45, -0.25) and scene.get("extra").centre == (0.45, -0.25, 0.025)
+    with pytest.raises(SceneError, match="^position"):
+        scene.move("extra", 5.0, 0.0)
+    with pytest.raises(SceneError, match="^name"):
+        scene.add(SceneObject("extra", "red", "sphere", 0.05, (0.5, 0.0)))
+    scene.remove("extra")
+    assert "extra" not in scene and len(scene) == n
+    with pytest.raises(SceneError, match="^name"):
+        scene.remove("extra")
