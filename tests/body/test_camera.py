@@ -105,3 +105,27 @@ def test_table_is_low_saturation_and_fills_the_view(body):
     centre_pixel = img[int(K.cy), int(K.cx)].astype(float)
     assert (centre_pixel.max() - centre_pixel.min()) / centre_pixel.max() < 0.15
     assert img.shape == (K.height, K.width, 3) and img.dtype == np.uint8
+
+
+@pytest.mark.parametrize("scene_name, head", [("three", (0.0, 0.9)), ("arc", (0.2, 0.8)), ("three", (-0.4, 1.0))])
+def test_painter_matches_a_z_buffer_ray_caster(scene_name, head):
+    """Same silhouettes and occlusions as the per-pixel reference renderer, colour by colour."""
+    from body import load_scene
+    from body.reference_render import raycast
+
+    body = Body(BodyConfig(initial_head=head), scene=load_scene(scene_name))
+    body.kinematics.update(body.q)
+    pose = body.kinematics.camera_pose()
+    solids = body.world.solids()
+    fast = body.renderer.render(pose, solids)
+    ref = raycast(body.intrinsics, pose, solids)
+    colours = {o.colour for o in body.scene.objects} | {(230, 26, 217)}
+    checked = 0
+    for rgb in colours:
+        a, b = hue_mask(fast, hue_of(rgb), tol=8), hue_mask(ref, hue_of(rgb), tol=8)
+        if b.sum() < 10:
+            continue
+        iou = (a & b).sum() / (a | b).sum()
+        assert iou > 0.85, (rgb, iou)
+        checked += 1
+    assert checked >= 3
