@@ -45,6 +45,7 @@ class Kinematics:
         self.upper = m.upperPositionLimit.copy()
         self.velocity_limit = m.velocityLimit.copy()
         self.q = pin.neutral(m)
+        self._stale = False  # True when data.oMf no longer holds every frame at self.q (after hand_state)
         self.update(self.q)
 
     # ---- configuration -------------------------------------------------------------------------------------------
@@ -58,10 +59,13 @@ class Kinematics:
         """Set the current configuration and place every frame (``framesForwardKinematics``)."""
         self.q = np.array(q, dtype=float)
         pin.framesForwardKinematics(self.model, self.data, self.q)
+        self._stale = False
 
     def _placed(self, q: np.ndarray | None) -> None:
         if q is not None and not np.array_equal(q, self.q):
             self.update(q)
+        elif self._stale:
+            self.update(self.q)
 
     # ---- forward kinematics --------------------------------------------------------------------------------------
     def frame_pose(self, name: str, q: np.ndarray | None = None) -> np.ndarray:
@@ -91,7 +95,9 @@ class Kinematics:
         fid = self.frame_ids.get(name, None)
         if fid is None:
             fid = self.model.getFrameId(name)
-        return pin.computeFrameJacobian(self.model, self.data, q, fid, pin.LOCAL_WORLD_ALIGNED)
+        J = pin.computeFrameJacobian(self.model, self.data, q, fid, pin.LOCAL_WORLD_ALIGNED)
+        self._stale = True
+        return J
 
     def hand_state(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(position, rotation, 6 x 7 arm Jacobian) of hand_tcp in one pass (the velocity IK's inputs).
@@ -102,7 +108,8 @@ class Kinematics:
         fid = self.frame_ids[M.HAND_FRAME]
         J = pin.computeFrameJacobian(self.model, self.data, q, fid, pin.LOCAL_WORLD_ALIGNED)
         T = pin.updateFramePlacement(self.model, self.data, fid)
-        self.q = np.array(q, dtype=float)
+        # Only the joints and this frame are placed at q now: the next frame query re-runs the forward kinematics.
+        self._stale = True
         return T.translation.copy(), T.rotation.copy(), J[:, self.arm_index]
 
     def gravity(self, q: np.ndarray) -> np.ndarray:
@@ -131,10 +138,11 @@ class Kinematics:
     def gaze_on_table(self, head_q, q: np.ndarray | None = None) -> np.ndarray | None:
         """Where the optical axis meets the table plane z = 0 (the paper's "gaze direction projected onto the table");
         None if the camera looks at or above the horizon."""
-        base = self.q if q is None else q
-        full = base.copy()
+        current = self.q.copy()
+        full = (current if q is None else np.asarray(q, float)).copy()
         full[self.head_index] = head_q
         T = self.camera_pose(full)
+        self.update(current)  # leave the current configuration as it was
         origin, axis = T[:3, 3], T[:3, 2]
         if axis[2] >= -1e-9:
             return None

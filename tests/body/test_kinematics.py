@@ -7,6 +7,7 @@ import math
 import numpy as np
 
 from body import model as M
+from body.kinematics import Kinematics
 
 
 def test_hand_jacobian_matches_finite_differences(kin):
@@ -76,3 +77,15 @@ def test_every_workspace_point_can_be_centred(kin):
             q = kin.full_q(h, np.zeros(7))
             np.testing.assert_allclose(kin.project(p, q), [kin.intrinsics.cx, kin.intrinsics.cy], atol=1e-4)
             np.testing.assert_allclose(kin.gaze_on_table(h, q)[:2], [x, y], atol=1e-6)
+
+
+def test_frames_stay_consistent_after_a_jacobian_at_another_configuration(kin):
+    qa = kin.full_q([0.1, 0.8], np.radians([30, -50, -90, -95, 30, -40, 80]))
+    qb = qa + 0.2
+    kin.update(qa)
+    cam_a = kin.camera_pose().copy()
+    kin.hand_state(qb)  # places the joints at qb
+    np.testing.assert_allclose(kin.camera_pose(), cam_a, atol=1e-15)
+    np.testing.assert_allclose(kin.hand_position(), kin.hand_position(qa.copy()), atol=1e-15)
+    fresh = Kinematics(kin.intrinsics)
+    np.testing.assert_allclose(kin.hand_position(qa), fresh.hand_position(qa), atol=1e-15)
