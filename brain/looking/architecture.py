@@ -1,0 +1,144 @@
+"""The fields and nodes of the looking system, added to an :class:`~brain.dnf.Architecture` (paper Fig. 2).
+
+Fields (x, y: image cells; pan, tilt: gaze cells):
+
+- ``perceptual`` (x, y, hue): camera input (colour strength) + colour cue along hue; detection regime.
+- ``target`` (x, y): hue-summed perceptual output while ``select`` is on; selects one object (strong global
+  inhibition), with foveal inhibition so that the object already looked at is not chosen again;
+- ``target_memory`` (x, y): holds the selected target's retinal position (self-sustained) through the saccade and
+  the adaptation window, also when the object is gone (memory saccades).
+- ``error`` (x, y): perceptual output after the saccade (gated by ``sbg_done``) with a broad foveal bias: the
+  post-saccadic position of the target, read out as the retinal error.
+- ``motor_memory`` (pan, tilt): the head position, tracked while ``select`` is on and held during the saccade.
+- ``gaze_prediction`` (pan, tilt): motor memory + the integrated motor signal: where the gaze will be.
+
+Nodes, the saccadic burst generator after the brainstem model the paper's refs build on (long-lead burst ``trigger``,
+omnipause ``opn``, excitatory burst ``ebn`` whose output is the velocity profile, inhibitory burst ``ibn`` that ends the
+burst, ``sbg_done`` that holds "saccade finished"), and the organisation of a fixation (``select``, ``err_peak``,
+``adapt`` the adaptation window, ``eof`` end of fixation, which resets target, error and motor memory).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+from brain.dnf import (
+    Architecture,
+    ExternalInput,
+    Field,
+    GaussInput,
+    Kernel,
+    Node,
+    Projection,
+)
+from brain.perception import RetinaParams
+from brain.rate_code import Axis
+
+
+@dataclass(frozen=True)
+class LookingParams:
+    """Sizes, couplings and time constants of the looking system (defaults tuned on CAREN, documented in README)."""
+
+    retina: RetinaParams = field(default_factory=RetinaParams)
+    pan: Axis = Axis(-1.2, 1.2, 40)        # gaze space [rad]; 40 x 30 cells
+    tilt: Axis = Axis(-0.3, 1.5, 30)
+    gain_blocks_retina: tuple[int, int] = (8, 8)   # pooling of the target field onto the gain map
+    gain_blocks_gaze: tuple[int, int] = (4, 5)     # pooling of the motor memory onto the gain map
+    motor_sign: tuple[float, float] = (-1.0, 1.0)  # pan/tilt velocity sign that moves a target at +x/+y to the centre
+    naive_gain_factor: float = 0.5                 # naive gains: this fraction of one image cell's angle per cell
+    burst_integral: float = 0.24                   # integral of f(ebn) over one burst of these nodes [s]
+    tau_adapt: float = 0.15                        # gain adaptation time constant [s]
+    error_offset: float = 2.0                      # r0 of the relative error eps = e sign(r) / (|r| + r0) [cells]
+    camera_weight: float = 5.0
+    cue_weight: float = 3.0
+    fovea_inhibition: float = -8.0
+    fovea_sigma: float = 1.5                       # [cells]
+    tau_field: float = 0.05
+    tau_burst: float = 0.02
+
+
+def add_looking(arch: Architecture, p: LookingParams = LookingParams()) -> None:
+    """Add the looking system's elements and couplings to ``arch``."""
+    X, Y, H = p.retina.shape
+    P, T = p.pan.cells, p.tilt.cells
+    centre = ((X - 1) / 2, (Y - 1) / 2)
+
+    # -- inputs -----------------------------------------------------------------------------------------------------
+    arch.add(ExternalInput("camera", (X, Y, H)))
+    arch.add(ExternalInput("colour_cue", (H,)))
+    arch.add(ExternalInput("look_task", ()))  # the intention "move head" / "look" from behavioural organisation
+    arch.add(GaussInput("head_position", (P, T), amplitude=6.0, center=(P / 2, T / 2), sigma=1.5))
+    arch.add(GaussInput("prediction_input", (P, T), amplitude=0.0, center=(P / 2, T / 2), sigma=1.5))
+    arch.add(GaussInput("fovea", (X, Y), amplitude=1.0, center=centre, sigma=p.fovea_sigma))
+    arch.add(GaussInput("fovea_bias", (X, Y), amplitude=1.0, center=centre, sigma=12.0))
+
+    # -- fields -----------------------------------------------------------------------------------------------------
+    # Detection regime: local excitation only (one separable component keeps this 49k-cell field cheap).
+    arch.add(Field("perceptual", (X, Y, H), tau=p.tau_field, h=-5.0, borders=("zero", "zero", "cyclic"),
+                   kernel=Kernel.gauss(3.0, (1.5, 1.5, 1.0)), global_inhibition=-0.002))
+    arch.connect("camera", "perceptual", p.camera_weight)
+    arch.connect("colour_cue", "perceptual", p.cue_weight, projection=Projection((2,)))
+
+    # Target selection (selective: strong global inhibition, no memory) feeds the target memory (self-sustained).
+    arch.add(Field("target", (X, Y), tau=p.tau_field, h=-5.0, kernel=Kernel.gauss(30.0, 1.5),
+                   global_inhibition=-0.5))
+    arch.connect("perceptual", "target", 6.0, projection=Projection((0, 1, None)), gate="select")
+    arch.connect("fovea", "target", p.fovea_inhibition)
+    arch.connect("eof", "target", -15.0)
+
+    memory = dict(h=-5.0, kernel=Kernel.mexican_hat(40.0, 2.0, 20.0, 4.0), global_inhibition=-0.05)
+    arch.add(Field("target_memory", (X, Y), tau=p.tau_field, **memory))
+    arch.connect("target", "target_memory", 9.0)
+    arch.connect("eof", "target_memory", -60.0)
+
+    arch.add(Field("error", (X, Y), tau=p.tau_field, h=-5.0, kernel=Kernel.gauss(12.0, 2.0), global_inhibition=-0.1))
+    arch.connect("perceptual", "error", 6.0, projection=Projection((0, 1, None)), gate="sbg_done")
+    arch.connect("fovea_bias", "error", 2.0, gate="sbg_done")
+    arch.connect("eof", "error", -15.0)
+
+    arch.add(Field("motor_memory", (P, T), tau=p.tau_field, **memory))
+    arch.connect("head_position", "motor_memory", 1.0, gate="select")
+    arch.connect("eof", "motor_memory", -60.0)
+
+    arch.add(Field("gaze_prediction", (P, T), tau=p.tau_field, **memory))
+    arch.connect("prediction_input", "gaze_prediction", 1.0)
+    arch.connect("trigger", "gaze_prediction", -25.0)  # a new saccade replaces the old prediction
+
+    # -- saccadic burst generator and fixation organisation --------------------------------------------------------
+    node = dict(h=-5.0, tau=p.tau_field)
+    arch.add(Node("select", self_excitation=0.0, **node))  # fixating, ready to pick a target
+    arch.connect("look_task", "select", 3.0)
+    arch.connect("opn", "select", 3.0)
+    arch.connect("sbg_done", "select", -10.0)
+    arch.connect("eof", "select", -10.0)
+
+    arch.add(Node("trigger", self_excitation=2.0, **node))
+    arch.connect("target_memory", "trigger", 3.5, projection=Projection((None, None), "max"))
+    arch.connect("look_task", "trigger", 3.5)
+    arch.connect("sbg_done", "trigger", -10.0)
+
+    arch.add(Node("opn", h=2.0, tau=p.tau_burst))
+    arch.connect("trigger", "opn", -6.0)
+
+    arch.add(Node("ebn", h=-5.0, tau=p.tau_burst, self_excitation=2.0))
+    arch.connect("trigger", "ebn", 7.0)
+    arch.connect("opn", "ebn", -8.0)
+    arch.connect("ibn", "ebn", -12.0)
+
+    arch.add(Node("ibn", h=-5.0, tau=0.1, self_excitation=6.0))  # bistable: once on, it holds the burst off
+    arch.connect("ebn", "ibn", 6.0)
+    arch.connect("opn", "ibn", -8.0)  # ... until the omnipause neurons resume
+
+    arch.add(Node("sbg_done", self_excitation=6.0, **node))
+    arch.connect("ibn", "sbg_done", 7.0)
+    arch.connect("eof", "sbg_done", -12.0)
+
+    arch.add(Node("err_peak", **node))
+    arch.connect("error", "err_peak", 6.0, projection=Projection((None, None), "max"))
+
+    arch.add(Node("adapt", **node))
+    arch.connect("sbg_done", "adapt", 3.5)
+    arch.connect("err_peak", "adapt", 3.5)
+
+    arch.add(Node("eof", h=-5.0, tau=0.3, self_excitation=2.0))
+    arch.connect("sbg_done", "eof", 6.0)

@@ -1,0 +1,157 @@
+"""The looking system at run time: what flows between its fields each step, and the head command it produces.
+
+Between two simulator steps (cedar's non-dynamic steps):
+
+- the camera image becomes the perceptual field's input (:class:`~brain.perception.Retina`), the head joint angles a
+  Gaussian input to the motor memory (rate-to-space code);
+- the target's retinal offset r (centroid of the target field, cells from the image centre) and the gain map's
+  read-out G at target (x) motor memory scale the burst: v_k = s_k G_k r_k f(ebn) / A (A: nominal burst integral);
+- the integral of v since the saccade began, plus the motor memory's peak, is the gaze-prediction field's input;
+- after the saccade, the error field's peak e (cells from the centre) gives the relative error
+  eps_k = e_k sign(r_k) / (|r_k| + r0) that adapts the gain map while the ``adapt`` node is on.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from brain.dnf import Simulator
+from brain.gain_map import AdaptiveGainMap
+from brain.looking.architecture import LookingParams
+from brain.perception import Retina, hue_bin
+from brain.rate_code import block_pool, centroid
+from lookreach.interfaces import CameraIntrinsics
+
+NODES = ("select", "trigger", "opn", "ebn", "ibn", "sbg_done", "err_peak", "adapt", "eof")
+
+
+class LookingSystem:
+    def __init__(self, sim: Simulator, params: LookingParams = LookingParams()):
+        self.sim = sim
+        self.p = params
+        self.retina = Retina(params.retina)
+        X, Y, H = params.retina.shape
+        self.centre = np.array([(X - 1) / 2, (Y - 1) / 2])
+        br, bg = params.gain_blocks_retina, params.gain_blocks_gaze
+        self._retina_cells = (X // br[0], Y // br[1])
+        self._gaze_cells = (params.pan.cells // bg[0], params.tilt.cells // bg[1])
+        self.gain = AdaptiveGainMap(self._retina_cells, self._gaze_cells, params.tau_adapt)
+        self.gain_loaded = False  # a learned map was loaded: keep it when the camera's intrinsics arrive
+        self.intrinsics: CameraIntrinsics | None = None
+        self.integrated = np.zeros(2)
+        self.command = np.zeros(2)
+        self.predicted_gaze = np.full(2, np.nan)
+        self.memory_gaze = np.full(2, np.nan)
+        self.target_offset = np.full(2, np.nan)
+        self.error = np.full(2, np.nan)
+        self._trigger_was_on = False
+        self._eof_was_on = False
+        self.fixations = 0  # completed saccade cycles (rising edges of eof)
+        self.set_cue(None)
+
+    # -- configuration ---------------------------------------------------------------------------------------------
+
+    def naive_gains(self, intrinsics: CameraIntrinsics) -> tuple[float, float]:
+        """The documented naive gains: ``naive_gain_factor`` times the angle of one retina cell [rad per cell]."""
+        X, Y, _ = self.p.retina.shape
+        return (self.p.naive_gain_factor * (intrinsics.width / X) / intrinsics.fx,
+                self.p.naive_gain_factor * (intrinsics.height / Y) / intrinsics.fy)
+
+    def configure(self, intrinsics: CameraIntrinsics) -> None:
+        """Take the camera's intrinsics; the first time (and unless a learned map was loaded) the map goes naive."""
+        if self.intrinsics == intrinsics:
+            return
+        first = self.intrinsics is None
+        self.intrinsics = intrinsics
+        self.gain.set_naive(self.naive_gains(intrinsics), fill=first and not self.gain_loaded)
+
+    def load_gain_map(self, W: np.ndarray) -> None:
+        if W.shape != self.gain.W.shape:
+            raise ValueError(f"gain map has shape {W.shape}, the looking system needs {self.gain.W.shape}")
+        self.gain.W[...] = W
+        self.gain_loaded = True
+
+    def set_cue(self, hue_deg: float | None) -> None:
+        """Bias the perceptual field towards a colour (hue in degrees), or towards every colour (None)."""
+        H = self.p.retina.hue_bins
+        if hue_deg is None:
+            cue = np.ones(H)
+        else:
+            d = np.arange(H) - hue_bin(hue_deg, H)
+            d = (d + H / 2) % H - H / 2
+            cue = np.exp(-0.5 * d**2)
+        self.sim.set_input("colour_cue", cue)
+
+    def set_active(self, on: bool) -> None:
+        """The intention to look (input of the behavioural organisation)."""
+        self.sim.set_input("look_task", 1.0 if on else 0.0)
+
+    # -- per step --------------------------------------------------------------------------------------------------
+
+    def before_step(self, image: np.ndarray, head_q: np.ndarray, intrinsics: CameraIntrinsics) -> None:
+        self.configure(intrinsics)
+        self.sim.set_input("camera", self.retina(image))
+        p = self.p
+        self.sim.set_gauss("head_position", center=(p.pan.to_cell(head_q[0]), p.tilt.to_cell(head_q[1])))
+        if np.all(np.isfinite(self.memory_gaze)):
+            g = self.memory_gaze + self.integrated
+            self.sim.set_gauss("prediction_input", amplitude=6.0, center=(p.pan.to_cell(g[0]), p.tilt.to_cell(g[1])))
+        else:
+            self.sim.set_gauss("prediction_input", amplitude=0.0)
+
+    def after_step(self) -> np.ndarray:
+        """Read the fields after a step; returns the head velocity command (pan, tilt) [rad/s]."""
+        sim, p = self.sim, self.p
+        dt = sim.dt
+        f_target = sim.output("target_memory")
+        r, _ = centroid(f_target)
+        self.target_offset = r - self.centre
+        a = block_pool(f_target, p.gain_blocks_retina)
+        b = block_pool(sim.output("motor_memory"), p.gain_blocks_gaze)
+        mem, _ = centroid(sim.output("motor_memory"))
+        self.memory_gaze = np.array([p.pan.to_value(mem[0]), p.tilt.to_value(mem[1])])
+        pred, _ = centroid(sim.output("gaze_prediction"))
+        self.predicted_gaze = np.array([p.pan.to_value(pred[0]), p.tilt.to_value(pred[1])])
+
+        trigger_on = sim.node("trigger") > 0.5
+        if trigger_on and not self._trigger_was_on:
+            self.integrated[:] = 0.0
+        self._trigger_was_on = trigger_on
+
+        G = self.gain.readout(a, b) if self.intrinsics is not None else None
+        ebn = sim.node("ebn")
+        if G is not None and np.all(np.isfinite(self.target_offset)):
+            self.command = np.asarray(p.motor_sign) * G * self.target_offset * ebn / p.burst_integral
+        else:
+            self.command = np.zeros(2)
+        self.integrated += self.command * dt
+
+        e, _ = centroid(sim.output("error"))
+        self.error = e - self.centre
+        if np.all(np.isfinite(self.target_offset)) and np.all(np.isfinite(self.error)):
+            r = self.target_offset
+            eps = self.error * np.sign(r) / (np.abs(r) + p.error_offset)
+            self.gain.adapt(dt, sim.node("adapt"), eps, a, b)
+
+        eof_on = sim.node("eof") > 0.5
+        if eof_on and not self._eof_was_on:
+            self.fixations += 1
+        self._eof_was_on = eof_on
+        return self.command
+
+    def telemetry(self) -> tuple[dict[str, float], dict[str, tuple[float, ...]]]:
+        nodes = {f"look.{n}": self.sim.node(n) for n in NODES}
+        peaks = {
+            "look.target_offset_cells": tuple(map(float, self.target_offset)),
+            "look.motor_memory_rad": tuple(map(float, self.memory_gaze)),
+            "look.predicted_gaze_rad": tuple(map(float, self.predicted_gaze)),
+        }
+        return nodes, peaks
+
+
+def angle_between(a: np.ndarray, b: np.ndarray) -> float:
+    """Angle [rad] between two 3-D directions."""
+    c = float(np.dot(a, b) / (np.linalg.norm(a) * np.linalg.norm(b)))
+    return math.acos(max(-1.0, min(1.0, c)))

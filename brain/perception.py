@@ -1,0 +1,70 @@
+"""Camera image -> input of the perceptual field over (image x, image y, hue).
+
+The image is shrunk to the field's resolution (area averaging), converted to HSV, and each cell's colour strength
+(saturation x value, zero below ``min_saturation``) is split linearly between the two nearest of ``hue_bins`` cyclic
+hue bins. Grey and dark things (table, arm) give no input; saturated objects and the hand do.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import cv2
+import numpy as np
+
+
+@dataclass(frozen=True)
+class RetinaParams:
+    """Resolution of the perceptual field and the colour-strength thresholds."""
+
+    width: int = 64
+    height: int = 48
+    hue_bins: int = 16
+    min_saturation: float = 0.35
+    min_value: float = 0.15
+
+    @property
+    def shape(self) -> tuple[int, int, int]:
+        return (self.width, self.height, self.hue_bins)
+
+
+def hue_of_rgb(rgb: tuple[int, int, int]) -> float:
+    """Hue [deg, 0..360) of an RGB colour, as OpenCV computes it."""
+    px = np.array([[rgb]], dtype=np.uint8)
+    return float(cv2.cvtColor(px, cv2.COLOR_RGB2HSV)[0, 0, 0]) * 2.0
+
+
+def hue_bin(hue_deg: float, bins: int) -> float:
+    """Fractional hue-bin coordinate of a hue (bin k is centred on hue k * 360 / bins)."""
+    return (hue_deg % 360.0) / 360.0 * bins
+
+
+class Retina:
+    """Preprocesses camera images into a (width, height, hue_bins) array, reusing its buffers."""
+
+    def __init__(self, params: RetinaParams = RetinaParams()):
+        self.params = params
+        self.out = np.zeros(params.shape)
+        self._flat = self.out.reshape(-1)
+        cells = params.width * params.height
+        # Flat index of cell (x, y) in the (x, y, hue) array, in the row-major (y, x) order of the image.
+        ys, xs = np.mgrid[0 : params.height, 0 : params.width]
+        self._base = ((xs * params.height + ys) * params.hue_bins).reshape(-1)
+        self._cells = cells
+
+    def __call__(self, image: np.ndarray) -> np.ndarray:
+        p = self.params
+        if image.ndim != 3 or image.shape[2] != 3 or image.dtype != np.uint8:
+            raise ValueError(f"retina: expected an HxWx3 uint8 RGB image, got {image.shape} {image.dtype}")
+        small = cv2.resize(image, (p.width, p.height), interpolation=cv2.INTER_AREA)
+        hsv = cv2.cvtColor(small, cv2.COLOR_RGB2HSV).reshape(-1, 3).astype(float)
+        sat, val = hsv[:, 1] / 255.0, hsv[:, 2] / 255.0
+        strength = np.where((sat >= p.min_saturation) & (val >= p.min_value), sat * val, 0.0)
+        pos = hsv[:, 0] / 180.0 * p.hue_bins  # OpenCV hue is 0..179 for 0..358 deg
+        lo = np.floor(pos).astype(int) % p.hue_bins
+        frac = pos - np.floor(pos)
+        hi = (lo + 1) % p.hue_bins
+        self.out.fill(0.0)
+        np.add.at(self._flat, self._base + lo, strength * (1.0 - frac))
+        np.add.at(self._flat, self._base + hi, strength * frac)
+        return self.out

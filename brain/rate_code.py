@@ -1,0 +1,49 @@
+"""Conversions between space codes (peaks in fields) and rate codes (numbers), cedar's SpaceToRate/RateToSpace.
+
+A field's peak position is read out as the centroid of its supra-threshold output; a number becomes a field input as
+a Gaussian centred on the corresponding cell. ``Axis`` maps a physical range (e.g. pan angle in rad) onto cells.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+
+@dataclass(frozen=True)
+class Axis:
+    """A field dimension of ``cells`` cells covering [low, high] (cell centres at low + (i + 1/2) * step)."""
+
+    low: float
+    high: float
+    cells: int
+
+    @property
+    def step(self) -> float:
+        return (self.high - self.low) / self.cells
+
+    def to_cell(self, value: float) -> float:
+        return (value - self.low) / self.step - 0.5
+
+    def to_value(self, cell: float) -> float:
+        return self.low + (cell + 0.5) * self.step
+
+
+def centroid(output: np.ndarray, threshold: float = 0.5) -> tuple[np.ndarray, float]:
+    """Centroid [cells] of ``output`` where it exceeds ``threshold``, and the mass there (0 and nan if none)."""
+    w = np.where(output > threshold, output, 0.0)
+    mass = float(w.sum())
+    if mass <= 0.0:
+        return np.full(output.ndim, np.nan), 0.0
+    pos = [float((w.sum(axis=tuple(j for j in range(output.ndim) if j != k)) * np.arange(n)).sum()) / mass
+           for k, n in enumerate(output.shape)]
+    return np.array(pos), mass
+
+
+def block_pool(output: np.ndarray, blocks: tuple[int, ...]) -> np.ndarray:
+    """Sum over non-overlapping blocks (each dimension's size must be a multiple of its block)."""
+    shape = []
+    for n, b in zip(output.shape, blocks, strict=True):
+        shape += [n // b, b]
+    return output.reshape(shape).sum(axis=tuple(range(1, 2 * output.ndim, 2)))
