@@ -221,7 +221,8 @@ class BrainNode(Node):
         except Exception as err:
             # A controller bug must not leave the robot running on its last command: answer with zero.
             self.controller_errors += 1
-            self.log.exception("controller step failed at t=%.3f", obs.time)
+            if self.controller_errors == 1:  # the traceback once; then the rate-limited count
+                self.log.exception("controller step failed at t=%.3f", obs.time)
             self.rejections.add("controller", "error", repr(err))
             command, telemetry = Command.zero(), None
         head = codecs.encode_head_command(command.head_velocity)
