@@ -31,6 +31,10 @@ class BrainConfig:
 
 
 class Brain:
+    """The paper's architecture as a :class:`lookreach.interfaces.Controller` (``modes`` lists its tasks)."""
+
+    modes = MODES
+
     def __init__(self, config: BrainConfig = BrainConfig()):
         if not (math.isfinite(config.dt) and config.dt > 0):
             raise ValueError(f"BrainConfig.dt must be positive, got {config.dt}")
@@ -59,6 +63,17 @@ class Brain:
     def reset(self) -> None:
         """Fields back to rest; learned maps are kept."""
         self.sim.reset()
+        self.looking.reset()
+
+    def snapshot(self) -> dict:
+        """A deep copy of the whole mutable state (fields, nodes, noise generator, learned maps, looking read-outs)."""
+        return {"sim": self.sim.snapshot(), "looking": self.looking.snapshot(), "mode": (self.mode, self.cue)}
+
+    def restore(self, state: dict) -> None:
+        """Return to a state taken by :meth:`snapshot` (same brain configuration)."""
+        self.set_mode(*state["mode"])
+        self.sim.restore(state["sim"])
+        self.looking.restore(state["looking"])
 
     # -- stepping --------------------------------------------------------------------------------------------------
 
@@ -87,3 +102,12 @@ class Brain:
         """Load maps written by :meth:`save_maps`; a missing, corrupted or mismatched file raises MapsError."""
         maps, _ = load_maps(path, expect={"gain_map": self.looking.gain.W.shape})
         self.looking.load_gain_map(maps["gain_map"])
+
+
+def make_brain(seed: int = 0, mode: str = "idle", cue_hue: float | None = None, maps: str | None = None) -> Brain:
+    """Factory for the bus's controller registry (``lookreach brain --controller dnf --option mode=look``)."""
+    brain = Brain(BrainConfig(seed=seed))
+    brain.set_mode(mode, cue_hue)
+    if maps:
+        brain.load_maps(maps)
+    return brain

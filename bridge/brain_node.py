@@ -291,11 +291,18 @@ class BrainNode(Node):
         if "mode" not in req:  # a query without a mode reads the current one
             return {"mode": self.current_mode()}
         mode = req["mode"]
-        if mode not in MODES:
-            raise ControlError(f"mode must be one of {MODES}, got {mode!r}")
+        allowed = tuple(getattr(self.controller, "modes", MODES))
+        if mode not in allowed:
+            raise ControlError(f"mode must be one of {allowed}, got {mode!r}")
         hook = self._hook("set_mode")
         with self._ctrl_lock:
-            hook(mode)
+            if "cue_hue" in req:  # a colour to look for [deg], for controllers that take one
+                cue = req["cue_hue"]
+                if cue is not None and not isinstance(cue, int | float):
+                    raise ControlError(f"'cue_hue' must be a number of degrees or null, got {cue!r}")
+                hook(mode, cue)
+            else:
+                hook(mode)
         self.log.info("mode -> %s", mode)
         return {"mode": self.current_mode() or mode}
 

@@ -60,7 +60,7 @@ def _body_args(p: argparse.ArgumentParser, for_run: bool = False) -> None:
 
 
 def _brain_args(p: argparse.ArgumentParser, for_run: bool = False) -> None:
-    p.add_argument("--controller", default="idle", help="registered controller name or MODULE:FACTORY")
+    p.add_argument("--controller", default="dnf", help="registered controller name or MODULE:FACTORY (default: dnf)")
     p.add_argument(
         "--option", action="append", default=[], metavar="KEY=VALUE", help="controller option (VALUE parsed as JSON)"
     )

@@ -27,6 +27,7 @@ ControllerFactory = Callable[..., Controller]
 # name -> "module:callable"; resolved lazily.
 BUILTIN: dict[str, str] = {
     "idle": "bridge.controllers:IdleController",
+    "dnf": "brain.controller:make_brain",
 }
 
 _registered: dict[str, ControllerFactory] = {}

@@ -53,4 +53,7 @@ def main(argv: list[str] | None = None) -> int:
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    # Run through the imported module, so that commands raising ``lookreach.cli.CliError`` raise this same class.
+    from lookreach.cli import main as _main
+
+    sys.exit(_main())

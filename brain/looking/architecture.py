@@ -47,7 +47,7 @@ class LookingParams:
     motor_sign: tuple[float, float] = (-1.0, 1.0)  # pan/tilt velocity sign that moves a target at +x/+y to the centre
     naive_gain_factor: float = 0.5                 # naive gains: this fraction of one image cell's angle per cell
     burst_integral: float = 0.24                   # integral of f(ebn) over one burst of these nodes [s]
-    tau_adapt: float = 0.15                        # gain adaptation time constant [s]
+    tau_adapt: float = 0.1                         # gain adaptation time constant [s]
     error_offset: float = 2.0                      # r0 of the relative error eps = e sign(r) / (|r| + r0) [cells]
     camera_weight: float = 5.0
     cue_weight: float = 3.0

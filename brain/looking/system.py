@@ -88,6 +88,29 @@ class LookingSystem:
         """The intention to look (input of the behavioural organisation)."""
         self.sim.set_input("look_task", 1.0 if on else 0.0)
 
+    _STATE = ("integrated", "command", "predicted_gaze", "memory_gaze", "target_offset", "error")
+
+    def reset(self) -> None:
+        """Forget the current saccade (the gain map, which is learned, is kept)."""
+        self.integrated[:] = 0.0
+        self.command[:] = 0.0
+        for name in ("predicted_gaze", "memory_gaze", "target_offset", "error"):
+            getattr(self, name)[:] = np.nan
+        self._trigger_was_on = self._eof_was_on = False
+
+    def snapshot(self) -> dict:
+        state = {k: getattr(self, k).copy() for k in self._STATE}
+        state.update(W=self.gain.W.copy(), naive=self.gain.naive, loaded=self.gain_loaded,
+                     intrinsics=self.intrinsics, flags=(self._trigger_was_on, self._eof_was_on, self.fixations))
+        return state
+
+    def restore(self, state: dict) -> None:
+        for k in self._STATE:
+            setattr(self, k, state[k].copy())
+        self.gain.W[...] = state["W"]
+        self.gain.naive, self.gain_loaded, self.intrinsics = state["naive"], state["loaded"], state["intrinsics"]
+        self._trigger_was_on, self._eof_was_on, self.fixations = state["flags"]
+
     # -- per step --------------------------------------------------------------------------------------------------
 
     def before_step(self, image: np.ndarray, head_q: np.ndarray, intrinsics: CameraIntrinsics) -> None:
