@@ -1,0 +1,262 @@
+"""The brain behind an FMU, independent of the FMI version: variable storage, host steps -> Euler steps, state.
+
+Both units (``fmu.slave2``, ``fmu.slave3``) are thin adapters around :class:`BrainUnit`: they register the variables
+of :mod:`fmu.variables` with pythonfmu / pythonfmu3 and forward every FMI call here.
+
+Time: the brain always steps with the fixed internal ``dt``. After a host step ending at ``t + h`` the brain has done
+``floor((t + h - t_start) / dt)`` steps in total, so host steps that are not multiples of ``dt`` carry their remainder
+over exactly (counting from the start, not by adding up step sizes, so no rounding drifts in); inputs are held over a
+host step (zero-order hold), and the outputs are those of the last internal step. A host step shorter than the
+remainder to the next internal step runs no step and leaves the outputs as they were.
+
+Errors: a bad call (NaN input, invalid parameter, a fixed parameter set after initialisation, a maps file that does
+not load) raises :class:`UnitError` with a message naming the variable; pythonfmu logs the message through the
+host's logger and returns ``fmi2Error`` / ``fmi3Error``. The rejected value is not stored, so the unit keeps working.
+"""
+
+from __future__ import annotations
+
+import copy
+import math
+import os
+from dataclasses import replace
+from pathlib import Path
+
+import numpy as np
+
+from brain.controller import MODES, Brain, BrainConfig
+from brain.looking import LookingParams
+from brain.maps import MapsError
+from fmu.variables import LOOKING_PARAMETERS, Var, build_table, retina_of
+from lookreach.interfaces import Observation
+
+#: Where a build with ``--maps`` puts the learned maps inside the FMU's resources folder.
+SHIPPED_MAPS = Path("lookreach_maps") / "maps.npz"
+
+# A host time t + h is "at" an internal step if it is within this fraction of dt of it (hosts add up step sizes in
+# floating point: 0.1 + 0.2 is not 0.3).
+_STEP_TOLERANCE = 1e-6
+
+
+class UnitError(ValueError):
+    """A call the unit refuses; the message tells the host's user what was wrong."""
+
+
+class BrainUnit:
+    def __init__(self, resources: str | os.PathLike | None = None):
+        self.resources = Path(resources) if resources else None
+        self.brain = Brain(BrainConfig())
+        self.table: tuple[Var, ...] = build_table(self.brain)
+        self.vars = {v.name: v for v in self.table}
+        self.retina = retina_of(self.brain.config)
+
+        # Every Real lives in one flat array, so that the adapters get and set many values with one fancy index
+        # (the retina alone is 9216 values per step).
+        reals = [v for v in self.table if v.type == "Real"]
+        self.offset: dict[str, int] = {}
+        owner: list[int] = []
+        for i, v in enumerate(reals):
+            self.offset[v.name] = len(owner)
+            owner += [i] * v.size
+        self._real_vars = reals
+        self._owner = np.array(owner, dtype=np.intp)
+        self.reals = np.zeros(len(owner))
+        self.real = {v.name: self.reals[self.offset[v.name]: self.offset[v.name] + v.size] for v in reals}
+        self.other: dict[str, int | bool | str] = {}
+        for v in self.table:
+            if v.type == "Real":
+                self.real[v.name][:] = v.start if v.start is not None else 0.0
+            else:
+                self.other[v.name] = v.start if v.start is not None else {"Integer": 0, "Boolean": False,
+                                                                          "String": ""}[v.type]
+        # Inputs and parameters may be set; outputs not.
+        self._settable = np.array([v.causality != "output" for v in reals])
+        self._outputs = [(n, self.real[f"nodes.{n}"]) for n in self._names("nodes.")]
+        self._gates = [(n, self.real[f"gates.{n}"]) for n in self._names("gates.")]
+        self._peaks = [(n, self.real[f"peaks.{n}"]) for n in self._names("peaks.")]
+
+        self.initialized = False
+        self.t_start = 0.0
+        self.steps = 0
+        self._task: tuple[int, float | None] | None = None
+        self.intrinsics = None
+
+    def _names(self, prefix: str) -> list[str]:
+        return [v.name[len(prefix):] for v in self.table if v.name.startswith(prefix)]
+
+    # -- values ----------------------------------------------------------------------------------------------------
+
+    def element_name(self, flat: int) -> str:
+        v = self._real_vars[self._owner[flat]]
+        return v.element_names()[flat - self.offset[v.name]]
+
+    def set_reals(self, flat: np.ndarray, values: np.ndarray) -> None:
+        """Set Reals by flat index (all or nothing: a bad value rejects the whole call)."""
+        flat = np.asarray(flat, dtype=np.intp)
+        values = np.asarray(values, dtype=float)
+        if flat.size == 0:
+            return
+        if np.any((flat < 0) | (flat >= self.reals.size)):
+            raise UnitError("set: unknown Real value reference")
+        bad = ~np.isfinite(values)
+        if np.any(bad):
+            k = int(np.argmax(bad))
+            raise UnitError(f"{self.element_name(int(flat[k]))} = {values[k]} rejected: not a finite number "
+                            "(the variable keeps its previous value)")
+        owners = np.unique(self._owner[flat])
+        for i in owners:
+            v = self._real_vars[i]
+            self._check_settable(v)
+            if v.causality == "parameter":
+                sel = self._owner[flat] == i
+                self._check_range(v, values[sel])
+        self.reals[flat] = values
+
+    def get_reals(self, flat: np.ndarray) -> np.ndarray:
+        return self.reals[np.asarray(flat, dtype=np.intp)]
+
+    def set_value(self, name: str, value: int | bool | str) -> None:
+        """Set an Integer, Boolean or String variable."""
+        v = self.vars[name]
+        self._check_settable(v)
+        if v.type == "Integer":
+            value = int(value)
+            if (v.min is not None and value < v.min) or (v.max is not None and value > v.max):
+                raise UnitError(f"{name} = {value} rejected: allowed {v.min}..{v.max} ({v.description})")
+        elif v.type == "Boolean":
+            value = bool(value)
+        else:
+            value = str(value)
+        self.other[name] = value
+
+    def get_value(self, name: str) -> int | bool | str:
+        return self.other[name]
+
+    def _check_settable(self, v: Var) -> None:
+        if v.causality == "output":
+            raise UnitError(f"{v.name} is an output and cannot be set")
+        if v.causality == "parameter" and v.variability == "fixed" and self.initialized:
+            raise UnitError(f"{v.name} is a fixed parameter: it can only be set before initialisation ends")
+
+    @staticmethod
+    def _check_range(v: Var, values: np.ndarray) -> None:
+        if (v.min is not None and np.any(values < v.min)) or (v.max is not None and np.any(values > v.max)):
+            raise UnitError(f"{v.name} = {values.tolist()} rejected: allowed range [{v.min}, {v.max}]")
+
+    # -- life cycle ------------------------------------------------------------------------------------------------
+
+    def setup(self, start_time: float) -> None:
+        if not math.isfinite(start_time):
+            raise UnitError(f"start time {start_time} is not finite")
+        self.t_start = float(start_time)
+
+    def config(self) -> BrainConfig:
+        looking = replace(LookingParams(), **{n: float(self.real[f"looking.{n}"][0]) for n in LOOKING_PARAMETERS})
+        return BrainConfig(dt=float(self.real["dt"][0]), seed=int(self.other["seed"]), looking=looking)
+
+    def maps_file(self) -> Path | None:
+        """The maps to load: ``maps_path`` if set, else the shipped ones if the FMU has some."""
+        path = str(self.other["maps_path"])
+        if path:
+            return Path(path)
+        if self.resources is not None and (self.resources / SHIPPED_MAPS).is_file():
+            return self.resources / SHIPPED_MAPS
+        return None
+
+    def initialize(self) -> None:
+        """End of initialisation: (re)build the brain for the parameters, load maps, take the task."""
+        if int(self.other["seed"]) < 0:
+            raise UnitError(f"seed = {self.other['seed']} rejected: must be >= 0")
+        cfg = self.config()
+        if cfg != self.brain.config:
+            try:
+                self.brain = Brain(cfg)
+            except ValueError as err:
+                raise UnitError(f"invalid parameters: {err}") from None
+        maps = self.maps_file()
+        if maps is not None:
+            try:
+                self.brain.load_maps(maps)
+            except MapsError as err:
+                raise UnitError(f"maps_path: {err}") from None
+        self.intrinsics = self.retina.intrinsics(float(self.real["camera_hfov"][0]))
+        self.initialized = True
+        self._apply_task()
+
+    def _apply_task(self) -> None:
+        cue = float(self.real["cue_hue"][0]) if self.other["use_cue"] else None
+        task = (int(self.other["mode"]), cue)
+        if task != self._task:
+            self.brain.set_mode(MODES[task[0]], cue_hue=cue)
+            self._task = task
+
+    def image(self) -> np.ndarray:
+        """The retina input as the HxWx3 uint8 image the brain takes (the inverse of value / 255)."""
+        rgb = np.rint(np.clip(self.real["retina"], 0.0, 1.0) * 255.0).astype(np.uint8)
+        return rgb.reshape(self.retina.shape)
+
+    def do_step(self, t: float, h: float) -> None:
+        if not self.initialized:
+            raise UnitError("do_step before initialisation ended")
+        if not (math.isfinite(t) and math.isfinite(h) and h >= 0):
+            raise UnitError(f"do_step(t={t}, h={h}) rejected: the step size must be finite and >= 0")
+        dt = self.brain.config.dt
+        target = math.floor((t + h - self.t_start) / dt + _STEP_TOLERANCE)
+        n = target - self.steps
+        if n < 0:
+            raise UnitError(f"do_step(t={t}, h={h}) ends before the unit's time "
+                            f"{self.t_start + self.steps * dt} (roll back with set FMU state instead)")
+        self._apply_task()
+        if n == 0:
+            return
+        image = self.image()
+        head_q, arm_q, hand = self.real["head_q"].copy(), self.real["arm_q"].copy(), self.real["hand_pos"].copy()
+        for _ in range(n):
+            obs = Observation(time=self.t_start + self.steps * dt, image=image, intrinsics=self.intrinsics,
+                              head_q=head_q, arm_q=arm_q, hand_pos=hand)
+            cmd, tel = self.brain.step(obs)
+            self.steps += 1
+        self._write_outputs(cmd, tel)
+
+    def _write_outputs(self, cmd, tel) -> None:
+        self.real["head_velocity"][:] = cmd.head_velocity
+        self.real["hand_velocity"][:] = cmd.hand_velocity
+        self.other["steps"] = self.steps
+        for name, out in self._outputs:
+            out[0] = tel.nodes.get(name, 0.0)
+        for name, out in self._gates:
+            out[0] = tel.gates.get(name, 0.0)
+        for name, out in self._peaks:
+            p = np.asarray(tel.peaks.get(name, ()), dtype=float)
+            valid = p.shape == out.shape and bool(np.all(np.isfinite(p)))
+            out[:] = p if valid else 0.0
+            self.other[f"peak_valid.{name}"] = valid
+
+    def terminate(self) -> None:
+        path = str(self.other["maps_save_path"])
+        if path and self.initialized:
+            try:
+                self.brain.save_maps(path)
+            except (MapsError, OSError) as err:
+                raise UnitError(f"maps_save_path: {err}") from None
+
+    # -- FMU state -------------------------------------------------------------------------------------------------
+
+    def get_state(self) -> dict:
+        """Everything a rollback needs: the brain (fields, nodes, noise generator, maps), variables and time."""
+        return {"brain": self.brain.snapshot(), "reals": self.reals.copy(), "other": dict(self.other),
+                "steps": self.steps, "t_start": self.t_start, "initialized": self.initialized, "task": self._task,
+                "config": self.brain.config}
+
+    def set_state(self, state: dict) -> None:
+        if state["config"] != self.brain.config:
+            # A state taken before initialisation rebuilt the brain with other parameters.
+            self.brain = Brain(state["config"])
+        # Deep copies: the host may set the same state again later.
+        self.brain.restore(copy.deepcopy(state["brain"]))
+        self.reals[:] = state["reals"]
+        self.other = dict(state["other"])
+        self.steps, self.t_start, self.initialized = state["steps"], state["t_start"], state["initialized"]
+        self._task = state["task"]
+        if self.initialized:
+            self.intrinsics = self.retina.intrinsics(float(self.real["camera_hfov"][0]))

@@ -1,0 +1,102 @@
+"""Building the FMUs: stage the project's packages, hand them to pythonfmu / pythonfmu3, write the .fmu.
+
+The FMU carries the brain's code (``brain``, ``lookreach``, ``fmu``) in its ``resources`` folder, which pythonfmu puts
+first on ``sys.path`` when it loads the unit, so a unit runs wherever it is copied to. It does not carry Python: it runs
+on the host's Python (the version pythonfmu's binary was built for, 3.x with the shared libpython) and that Python's
+numpy, opencv-python-headless, threadpoolctl and pyfftw (the brain's run-time dependencies).
+"""
+
+from __future__ import annotations
+
+import shutil
+import tempfile
+import zipfile
+from dataclasses import dataclass
+from pathlib import Path
+
+from fmu.brain_unit import SHIPPED_MAPS
+
+ROOT = Path(__file__).resolve().parent.parent
+#: The packages the unit imports at run time.
+PACKAGES = ("brain", "lookreach", "fmu")
+FMU_NAMES = {2: "LookReachBrain.fmu", 3: "LookReachBrain3.fmu"}
+
+
+class BuildError(RuntimeError):
+    pass
+
+
+@dataclass(frozen=True)
+class BuildResult:
+    path: Path
+    fmi: int
+    maps: Path | None
+
+
+def _stage_package(src: Path, dest: Path, skip: set[str]) -> None:
+    """Copy a package's Python sources (no caches, no build artefacts)."""
+    for f in sorted(src.rglob("*.py")):
+        rel = f.relative_to(src)
+        if "__pycache__" in rel.parts or str(rel) in skip:
+            continue
+        (dest / rel).parent.mkdir(parents=True, exist_ok=True)
+        shutil.copy2(f, dest / rel)
+
+
+def build(out_dir: str | Path, fmi: int = 2, maps: str | Path | None = None) -> BuildResult:
+    """Build the FMI ``fmi`` (2 or 3) unit into ``out_dir``; ``maps`` (a file from Brain.save_maps) is shipped as
+    the unit's default learned maps (the ``maps_path`` parameter still overrides it)."""
+    if fmi not in FMU_NAMES:
+        raise BuildError(f"--fmi must be 2 or 3, got {fmi}")
+    out_dir = Path(out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    maps_path = Path(maps) if maps is not None else None
+    if maps_path is not None:
+        # Refuse a file the brain would refuse at run time (corrupted, other architecture) now, not in the host.
+        from brain.controller import Brain, BrainConfig
+        from brain.maps import MapsError
+
+        try:
+            Brain(BrainConfig()).load_maps(maps_path)
+        except MapsError as err:
+            raise BuildError(str(err)) from None
+
+    script = "slave2.py" if fmi == 2 else "slave3.py"
+    with tempfile.TemporaryDirectory(prefix="lookreach_fmu_") as tmp:
+        stage = Path(tmp) / "stage"
+        for pkg in PACKAGES:
+            # The script itself is the FMU's top-level module; the fmu package carries everything else.
+            _stage_package(ROOT / pkg, stage / pkg, skip={script} if pkg == "fmu" else set())
+        entry = Path(tmp) / script
+        shutil.copy2(ROOT / "fmu" / script, entry)
+        extra = [stage / pkg for pkg in PACKAGES]
+        if maps_path is not None:
+            (stage / SHIPPED_MAPS).parent.mkdir(parents=True)
+            shutil.copy2(maps_path, stage / SHIPPED_MAPS)
+            extra.append(stage / SHIPPED_MAPS.parent)
+        built_dir = Path(tmp) / "out"
+        options = dict(needsExecutionTool=True, canHandleVariableCommunicationStepSize=True,
+                       canBeInstantiatedOnlyOncePerProcess=False)
+        if fmi == 2:
+            from pythonfmu.builder import FmuBuilder
+
+            built = FmuBuilder.build_FMU(entry, dest=built_dir, project_files=extra, canGetAndSetFMUstate=True,
+                                         canSerializeFMUstate=True, **options)
+        else:
+            from pythonfmu3.builder import FmuBuilder as Fmu3Builder
+
+            built = Fmu3Builder.build_FMU(entry, dest=built_dir, project_files=extra, canGetAndSetFMUState=True,
+                                          canSerializeFMUState=True, **options)
+        target = out_dir / FMU_NAMES[fmi]
+        shutil.move(str(built), target)
+    _check(target)
+    return BuildResult(path=target, fmi=fmi, maps=maps_path)
+
+
+def _check(path: Path) -> None:
+    """The unit must carry the packages it imports (a missing one would only show in the host)."""
+    with zipfile.ZipFile(path) as z:
+        names = set(z.namelist())
+    for pkg in PACKAGES:
+        if f"resources/{pkg}/__init__.py" not in names:
+            raise BuildError(f"{path}: resources/{pkg} missing")
