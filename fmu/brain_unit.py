@@ -70,7 +70,6 @@ class BrainUnit:
                 self.other[v.name] = v.start if v.start is not None else {"Integer": 0, "Boolean": False,
                                                                           "String": ""}[v.type]
         # Inputs and parameters may be set; outputs not.
-        self._settable = np.array([v.causality != "output" for v in reals])
         self._outputs = [(n, self.real[f"nodes.{n}"]) for n in self._names("nodes.")]
         self._gates = [(n, self.real[f"gates.{n}"]) for n in self._names("gates.")]
         self._peaks = [(n, self.real[f"peaks.{n}"]) for n in self._names("peaks.")]
@@ -133,8 +132,8 @@ class BrainUnit:
         return self.other[name]
 
     def _check_settable(self, v: Var) -> None:
-        if v.causality == "output":
-            raise UnitError(f"{v.name} is an output and cannot be set")
+        if v.causality not in ("input", "parameter"):
+            raise UnitError(f"{v.name} is an {v.causality} variable and cannot be set")
         if v.causality == "parameter" and v.variability == "fixed" and self.initialized:
             raise UnitError(f"{v.name} is a fixed parameter: it can only be set before initialisation ends")
 
@@ -149,6 +148,7 @@ class BrainUnit:
         if not math.isfinite(start_time):
             raise UnitError(f"start time {start_time} is not finite")
         self.t_start = float(start_time)
+        self.real["time"][0] = self.t_start
 
     def config(self) -> BrainConfig:
         looking = replace(LookingParams(), **{n: float(self.real[f"looking.{n}"][0]) for n in LOOKING_PARAMETERS})
@@ -207,6 +207,7 @@ class BrainUnit:
             raise UnitError(f"do_step(t={t}, h={h}) ends before the unit's time "
                             f"{self.t_start + self.steps * dt} (roll back with set FMU state instead)")
         self._apply_task()
+        self.real["time"][0] = t + h
         if n == 0:
             return
         image = self.image()

@@ -38,7 +38,8 @@ class LookReachBrain(Fmi2Slave):
         self._flat: list[int] = []
         self._name: dict[int, str] = {}
         for v in self.unit.table:
-            self._register(v)
+            if v.causality != "independent":
+                self._register(v)
         self._flat_arr = np.array(self._flat, dtype=np.intp)
         self._units = {v.unit for v in self.unit.table if v.unit}
 

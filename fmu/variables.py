@@ -130,6 +130,9 @@ def build_table(brain: Brain) -> tuple[Var, ...]:
     looking = LookingParams()
     modes = ", ".join(f"{i} = {m}" for i, m in enumerate(MODES))
     v: list[Var] = [
+        # FMI 3.0 needs the independent variable; the FMI 2.0 unit leaves it out (optional there, and pythonfmu's
+        # FMI 2.0 model description has no place for it).
+        Var("time", "Real", "independent", "continuous", "simulation time (end of the last communication step)", "s"),
         # -- parameters ------------------------------------------------------------------------------------------
         Var("dt", "Real", "parameter", "fixed", "internal Euler step of every field and node; each do_step runs as "
             "many steps as fit into the time elapsed since the start (the remainder carries over)", "s",

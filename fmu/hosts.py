@@ -1,0 +1,338 @@
+"""Run the FMI 2.0 unit (or, with fmpy, the FMI 3.0 unit) in a co-simulation host on a fixed input schedule.
+
+    python -P fmu/hosts.py {fmpy,fmpy3,libcosim,ecos} UNIT.fmu OUT.json [--steps N] [--step-size H]
+
+Each host gets the same inputs at the same communication points (:func:`inputs_at`: look mode, a slowly moving head,
+a grey retina with a red object that jumps halfway through) and records every Real and Integer output after each
+step, so the records of different hosts can be compared value by value. ``fmpy`` also accepts ``--steps-file`` with
+irregular step sizes.
+
+The script imports none of the project's packages: the unit must bring its own code (``brain``, ``lookreach``,
+``fmu`` in its resources) - ``-P`` keeps the script's folder off ``sys.path``, and the record says where the unit's
+``brain`` package was loaded from. ecos needs ``libtbb.so.12`` on ``LD_LIBRARY_PATH`` (PyPI ``tbb`` installs it in
+``<venv>/lib``).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import re
+import sys
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+
+@dataclass(frozen=True)
+class Unit:
+    """What a host needs from the model description: value references by name, and the names to record."""
+
+    path: Path
+    fmi: int
+    guid: str
+    vr: dict[str, int]
+    sizes: dict[str, int]
+    types: dict[str, str]
+    retina_shape: tuple[int, ...]
+    recorded: tuple[str, ...]
+
+    @staticmethod
+    def read(path: str | Path) -> Unit:
+        from fmpy import read_model_description
+
+        md = read_model_description(str(path))
+        fmi = int(md.fmiVersion[0])
+        vr = {v.name: v.valueReference for v in md.modelVariables}
+        types = {v.name: v.type for v in md.modelVariables}
+        sizes = {v.name: int(np.prod([int(d.start) for d in v.dimensions])) if fmi == 3 and v.dimensions else 1
+                 for v in md.modelVariables}
+        if fmi == 2:
+            last = max((n for n in vr if n.startswith("retina[")), key=lambda n: vr[n])
+            shape = tuple(int(x) for x in re.findall(r"\d+", last))
+        else:
+            var = next(v for v in md.modelVariables if v.name == "retina")
+            shape = tuple(int(d.start) for d in var.dimensions)
+        recorded = tuple(v.name for v in md.modelVariables if v.causality == "output" and v.type in
+                         ("Real", "Float64", "Integer", "Int32") and not (fmi == 3 and v.dimensions))
+        if fmi == 3:
+            # Arrays are recorded element-wise under FMI 2.0 names, so that records of both units compare directly.
+            recorded += tuple(f"{v.name}[{i + 1}]" for v in md.modelVariables if v.causality == "output"
+                              and v.dimensions for i in range(int(v.dimensions[0].start)))
+        guid = md.guid if fmi == 2 else md.instantiationToken
+        return Unit(Path(path), fmi, guid, vr, sizes, types, shape, recorded)
+
+
+def inputs_at(k: int, steps: int, retina_shape: tuple[int, ...]) -> dict[str, np.ndarray | int]:
+    """The input schedule at communication point ``k`` (of ``steps``)."""
+    rows, cols, _ = retina_shape
+    image = np.full(retina_shape, 0.5)  # grey: no colour strength, as the table
+    r, c = (rows * 3 // 10, cols * 7 // 10) if k < steps // 2 else (rows * 6 // 10, cols // 5)
+    image[r:r + 6, c:c + 6] = (1.0, 0.15, 0.1)
+    return {
+        "mode": 1,
+        "head_q": np.array([0.05 * math.sin(0.1 * k), 0.9 + 0.02 * math.cos(0.07 * k)]),
+        "arm_q": np.zeros(7),
+        "hand_pos": np.array([0.55, -0.40, 0.10]),
+        "retina": image.ravel(),
+    }
+
+
+def _elements(name: str, n: int) -> list[str]:
+    return [f"{name}[{i + 1}]" for i in range(n)]
+
+
+def _scalar_inputs(unit: Unit, inputs: dict) -> tuple[list[str], list[float]]:
+    """FMI 2.0 names and values of the Real inputs (retina elements in row-major order)."""
+    names: list[str] = []
+    values: list[float] = []
+    for key in ("head_q", "arm_q", "hand_pos"):
+        names += _elements(key, inputs[key].size)
+        values += inputs[key].tolist()
+    names += [f"retina[{r + 1},{c + 1},{ch + 1}]" for r, c, ch in np.ndindex(*unit.retina_shape)]
+    values += inputs["retina"].tolist()
+    return names, values
+
+
+def _changed(named: tuple[list[str], list[float]], last: dict[str, float]) -> tuple[list[str], list[float]]:
+    """Only the inputs whose value changed since the last call (a host sets what changed; the retina changes once)."""
+    names, values = [], []
+    for n, x in zip(*named, strict=True):
+        if last.get(n) != x:
+            names.append(n)
+            values.append(x)
+            last[n] = x
+    return names, values
+
+
+def _brain_origin() -> str:
+    mod = sys.modules.get("brain")
+    return getattr(mod, "__file__", "") or ""
+
+
+# -- hosts ---------------------------------------------------------------------------------------------------------
+
+
+def run_fmpy(unit: Unit, step_sizes: list[float]) -> list[list[float]]:
+    """fmpy's FMU2Slave / FMU3Slave, driven call by call."""
+    from fmpy import extract
+    from fmpy.fmi2 import FMU2Slave
+    from fmpy.fmi3 import FMU3Slave
+
+    tmp = extract(str(unit.path))
+    try:
+        cls = FMU2Slave if unit.fmi == 2 else FMU3Slave
+        slave = cls(guid=unit.guid, unzipDirectory=tmp, modelIdentifier="LookReachBrain", instanceName="brain",
+                    fmiCallLogger=None)
+        if unit.fmi == 2:
+            slave.instantiate(loggingOn=True)
+            slave.setupExperiment(startTime=0.0)
+            slave.enterInitializationMode()
+        else:
+            slave.instantiate(loggingOn=True)
+            slave.enterInitializationMode(startTime=0.0)
+        slave.exitInitializationMode()
+        rows = []
+        t = 0.0
+        steps = len(step_sizes)
+        for k, h in enumerate(step_sizes):
+            inputs = inputs_at(k, steps, unit.retina_shape)
+            if unit.fmi == 2:
+                names, values = _scalar_inputs(unit, inputs)
+                slave.setReal([unit.vr[n] for n in names], values)
+                slave.setInteger([unit.vr["mode"]], [inputs["mode"]])
+            else:
+                arrays = ("head_q", "arm_q", "hand_pos", "retina")
+                slave.setFloat64([unit.vr[a] for a in arrays], np.concatenate([inputs[a] for a in arrays]).tolist())
+                slave.setInt32([unit.vr["mode"]], [inputs["mode"]])
+            slave.doStep(currentCommunicationPoint=t, communicationStepSize=h)
+            t += h
+            rows.append(_read_fmpy(unit, slave))
+        slave.terminate()
+        slave.freeInstance()
+    finally:
+        import shutil
+
+        shutil.rmtree(tmp, ignore_errors=True)
+    return rows
+
+
+def _read_fmpy(unit: Unit, slave) -> list[float]:
+    row = []
+    for name in unit.recorded:
+        if unit.fmi == 2:
+            if unit.types[name] == "Integer":
+                row.append(float(slave.getInteger([unit.vr[name]])[0]))
+            else:
+                row.append(slave.getReal([unit.vr[name]])[0])
+        else:
+            base, _, idx = name.partition("[")
+            if idx:
+                values = slave.getFloat64([unit.vr[base]], nValues=unit.sizes[base])
+                row.append(values[int(idx[:-1]) - 1])
+            elif unit.types[name] == "Int32":
+                row.append(float(slave.getInt32([unit.vr[name]])[0]))
+            else:
+                row.append(slave.getFloat64([unit.vr[name]])[0])
+    return row
+
+
+def run_libcosim(unit: Unit, step_sizes: list[float]) -> list[list[float]]:
+    """libcosim (Open Simulation Platform) through libcosimpy: fixed step in nanoseconds, inputs by an override
+    manipulator, outputs by a last-value observer."""
+    from libcosimpy.CosimEnums import CosimVariableType
+    from libcosimpy.CosimExecution import CosimExecution
+    from libcosimpy.CosimLogging import CosimLogLevel, log_output_level
+    from libcosimpy.CosimManipulator import CosimManipulator
+    from libcosimpy.CosimObserver import CosimObserver
+    from libcosimpy.CosimSlave import CosimLocalSlave
+
+    if len(set(step_sizes)) != 1:
+        raise SystemExit("libcosim: fixed step sizes only")
+    log_output_level(CosimLogLevel.WARNING)
+    step_ns = round(step_sizes[0] * 1e9)
+    execution = CosimExecution.from_step_size(step_size=step_ns)
+    index = execution.add_local_slave(CosimLocalSlave(fmu_path=str(unit.path), instance_name="brain"))
+    manipulator = CosimManipulator.create_override()
+    observer = CosimObserver.create_last_value()
+    execution.add_manipulator(manipulator=manipulator)
+    execution.add_observer(observer=observer)
+    ints = [n for n in unit.recorded if unit.types[n] == "Integer"]
+    reals = [n for n in unit.recorded if unit.types[n] != "Integer"]
+    rows = []
+    steps = len(step_sizes)
+    last: dict[str, float] = {}
+    for k in range(steps):
+        inputs = inputs_at(k, steps, unit.retina_shape)
+        names, values = _changed(_scalar_inputs(unit, inputs), last)
+        if names and not manipulator.slave_real_values(index, [unit.vr[n] for n in names], values):
+            raise RuntimeError("libcosim: setting the inputs failed")
+        manipulator.slave_integer_values(index, [unit.vr["mode"]], [inputs["mode"]])
+        if not execution.step():
+            raise RuntimeError(f"libcosim: step {k} failed")
+        got = dict(zip(reals, observer.last_real_values(index, [unit.vr[n] for n in reals]), strict=True))
+        got.update(zip(ints, map(float, observer.last_integer_values(index, [unit.vr[n] for n in ints])),
+                       strict=True))
+        rows.append([got[n] for n in unit.recorded])
+    del CosimVariableType  # imported to fail early if libcosimpy's layout changes
+    execution.stop()
+    return rows
+
+
+def run_ecos(unit: Unit, step_sizes: list[float]) -> list[list[float]]:
+    """ecos through ecospy: fixed step in seconds, variables addressed as ``instance::name``."""
+    from ecospy import EcosSimulation, EcosSimulationStructure
+
+    if len(set(step_sizes)) != 1:
+        raise SystemExit("ecos: fixed step sizes only")
+    structure = EcosSimulationStructure()
+    structure.add_model("brain", str(unit.path))
+    rows = []
+    steps = len(step_sizes)
+    with EcosSimulation(structure=structure, step_size=step_sizes[0]) as sim:
+        sim.init()
+        last: dict[str, float] = {}
+        for k in range(steps):
+            inputs = inputs_at(k, steps, unit.retina_shape)
+            names, values = _changed(_scalar_inputs(unit, inputs), last)
+            for n, x in zip(names, values, strict=True):
+                sim.set_real(f"brain::{n}", x)
+            sim.set_integer("brain::mode", inputs["mode"])
+            sim.step()
+            rows.append([float(sim.get_integer(f"brain::{n}")) if unit.types[n] == "Integer"
+                         else sim.get_real(f"brain::{n}") for n in unit.recorded])
+        sim.terminate()
+    return rows
+
+
+def run_faults(unit: Unit) -> dict:
+    """Bad calls in fmpy (FMI 2.0): invalid parameters, a maps file that does not exist, NaN and out-of-range
+    inputs, setting an output. Each must fail with an error status (fmpy raises) while the process, and the
+    instance that was running, go on. fmpy's default logger prints the unit's messages to stdout."""
+    from fmpy import extract
+    from fmpy.fmi2 import FMU2Slave
+
+    calls: list[tuple[str, str]] = []
+
+    def attempt(what: str, fn, *args) -> None:
+        try:
+            fn(*args)
+            calls.append((what, "ok"))
+        except Exception as err:  # noqa: BLE001 - recorded for the test to judge
+            calls.append((what, f"{type(err).__name__}: {err}"))
+
+    tmp = extract(str(unit.path))
+    vr = unit.vr
+    try:
+        bad = FMU2Slave(guid=unit.guid, unzipDirectory=tmp, modelIdentifier="LookReachBrain", instanceName="bad")
+        bad.instantiate(loggingOn=True)
+        bad.setupExperiment(startTime=0.0)
+        bad.enterInitializationMode()
+        attempt("set dt=-1", bad.setReal, [vr["dt"]], [-1.0])
+        attempt("set dt=nan", bad.setReal, [vr["dt"]], [math.nan])
+        attempt("set maps_path", bad.setString, [vr["maps_path"]], [b"/nonexistent/maps.npz"])
+        attempt("exit init with missing maps", bad.exitInitializationMode)
+        bad.freeInstance()
+
+        good = FMU2Slave(guid=unit.guid, unzipDirectory=tmp, modelIdentifier="LookReachBrain", instanceName="good")
+        good.instantiate(loggingOn=True)
+        good.setupExperiment(startTime=0.0)
+        good.enterInitializationMode()
+        good.exitInitializationMode()
+        t = 0.0
+        for k in range(30):
+            inputs = inputs_at(k, 30, unit.retina_shape)
+            names, values = _scalar_inputs(unit, inputs)
+            if k == 10:
+                attempt("set head_q[1]=nan", good.setReal, [vr["head_q[1]"]], [math.nan])
+                attempt("set retina[1,1,1]=inf", good.setReal, [vr["retina[1,1,1]"]], [math.inf])
+                attempt("set mode=99", good.setInteger, [vr["mode"]], [99])
+                attempt("set output head_velocity[1]", good.setReal, [vr["head_velocity[1]"]], [1.0])
+                attempt("set fixed parameter dt after init", good.setReal, [vr["dt"]], [0.02])
+            else:
+                good.setReal([vr[n] for n in names], values)
+                good.setInteger([vr["mode"]], [inputs["mode"]])
+            attempt(f"doStep {k}", good.doStep, t, 0.01)
+            t += 0.01
+        outputs = good.getReal([vr[n] for n in unit.recorded if unit.types[n] == "Real"])
+        steps = good.getInteger([vr["steps"]])[0]
+        good.terminate()
+        good.freeInstance()
+    finally:
+        import shutil
+
+        shutil.rmtree(tmp, ignore_errors=True)
+    return {"calls": calls, "outputs_finite": bool(np.all(np.isfinite(outputs))), "steps": int(steps)}
+
+
+HOSTS = {"fmpy": run_fmpy, "fmpy3": run_fmpy, "libcosim": run_libcosim, "ecos": run_ecos, "faults": run_faults}
+
+
+def main(argv: list[str] | None = None) -> int:
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("host", choices=sorted(HOSTS))
+    p.add_argument("fmu")
+    p.add_argument("out")
+    p.add_argument("--steps", type=int, default=100)
+    p.add_argument("--step-size", type=float, default=0.01)
+    p.add_argument("--steps-file", help="JSON list of step sizes (fmpy only)")
+    args = p.parse_args(argv)
+    unit = Unit.read(args.fmu)
+    if args.steps_file:
+        step_sizes = [float(x) for x in json.loads(Path(args.steps_file).read_text())]
+    else:
+        step_sizes = [args.step_size] * args.steps
+    if args.host == "faults":
+        record = run_faults(unit)
+    else:
+        rows = HOSTS[args.host](unit, step_sizes)
+        record = {"names": list(unit.recorded), "times": np.cumsum(step_sizes).tolist(), "rows": rows}
+    record.update(host=args.host, fmi=unit.fmi, brain_from=_brain_origin())
+    Path(args.out).write_text(json.dumps(record))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,152 @@
+"""The FMI 3.0 co-simulation unit (pythonfmu3): the same brain as :mod:`fmu.slave2`, with array variables.
+
+Arrays are single variables here (``retina`` is one Float64 of dimensions 48 x 64 x 3, ``head_q`` one of 2). As for
+the FMI 2.0 unit, get/set go through one numpy index into the brain unit's storage, outputs are ``initial="exact"``,
+and the whole brain is saved and restored by get/set FMU state.
+"""
+
+from __future__ import annotations
+
+import pickle
+from xml.etree.ElementTree import Element
+
+import numpy as np
+from pythonfmu3 import Fmi3Causality, Fmi3Initial, Fmi3Slave, Fmi3Variability
+from pythonfmu3.fmi3slave import Fmi3StepResult
+from pythonfmu3.unit import Unit
+from pythonfmu3.variables import Boolean, Dimension, Float64, Int32, String
+
+from fmu.brain_unit import BrainUnit
+from fmu.variables import MODEL_NAME, UNITS, Var
+
+_TYPES = {"Real": Float64, "Integer": Int32, "Boolean": Boolean, "String": String}
+
+
+class LookReachBrain(Fmi3Slave):
+    def __init__(self, **kwargs):
+        super().__init__(**kwargs)
+        self.modelName = MODEL_NAME
+        self.author = "lookreach"
+        self.description = ("Dynamic Neural Field brain of a robot that learns to look and to reach (lookreach): "
+                            "camera retina and proprioception in, head and hand velocity commands out")
+        self.license = "BSD-3-Clause"
+        self.version = "0.1.0"
+        self.unit = BrainUnit(self.resources)
+        used = sorted({v.unit for v in self.unit.table if v.unit})
+        self.register_units([Unit(name, factor=UNITS[name][1], **UNITS[name][0]) for name in used])
+        # Value reference -> flat indices into unit.reals (Float64) / variable (every type).
+        self._index: list[np.ndarray] = []
+        self._var: list[Var] = []
+        for v in self.unit.table:
+            self._register(v)
+
+    def _register(self, v: Var) -> None:
+        kw = dict(causality=getattr(Fmi3Causality, v.causality), variability=getattr(Fmi3Variability, v.variability),
+                  description=v.description)
+        if v.causality == "output":
+            kw["initial"] = Fmi3Initial.exact
+        if v.shape:
+            kw["dimensions"] = [Dimension(start=str(n)) for n in v.shape]
+        if v.type == "Real":
+            kw["unit"] = v.unit
+            off = self.unit.offset[v.name]
+            idx = np.arange(off, off + v.size, dtype=np.intp)
+            getter = (lambda i=idx: self.unit.reals[i].tolist()) if v.shape else (lambda i=off: self.unit.reals[i])
+        else:
+            idx = np.empty(0, dtype=np.intp)
+            getter = lambda n=v.name: self.unit.get_value(n)  # noqa: E731
+        var = _TYPES[v.type](v.name, **kw)
+        var.getter = getter
+        self._index.append(idx)
+        self._var.append(v)
+        self.register_variable(var, nested=False)
+
+    # -- values ----------------------------------------------------------------------------------------------------
+
+    def _flat(self, vrs) -> np.ndarray:
+        for vr in vrs:
+            if self._var[vr].type != "Real":
+                raise TypeError(f"value reference {vr} ({self._var[vr].name}) is not a Float64")
+        return np.concatenate([self._index[vr] for vr in vrs]) if len(vrs) else np.empty(0, dtype=np.intp)
+
+    def get_float64(self, vrs):
+        return self.unit.get_reals(self._flat(vrs)).tolist()
+
+    def set_float64(self, vrs, values):
+        flat = self._flat(vrs)
+        if len(values) != flat.size:
+            raise ValueError(f"set_float64: {len(values)} values for {flat.size} elements")
+        self.unit.set_reals(flat, values)
+
+    def _checked(self, vr: int, kind: str) -> str:
+        v = self._var[vr]
+        if v.type != kind:
+            raise TypeError(f"value reference {vr} ({v.name}) is not of type {kind}")
+        return v.name
+
+    def get_int32(self, vrs):
+        return [int(self.unit.get_value(self._checked(vr, "Integer"))) for vr in vrs]
+
+    def set_int32(self, vrs, values):
+        for vr, value in zip(vrs, values, strict=True):
+            self.unit.set_value(self._checked(vr, "Integer"), value)
+
+    def get_boolean(self, vrs):
+        return [bool(self.unit.get_value(self._checked(vr, "Boolean"))) for vr in vrs]
+
+    def set_boolean(self, vrs, values):
+        for vr, value in zip(vrs, values, strict=True):
+            self.unit.set_value(self._checked(vr, "Boolean"), value)
+
+    def get_string(self, vrs):
+        return [str(self.unit.get_value(self._checked(vr, "String"))) for vr in vrs]
+
+    def set_string(self, vrs, values):
+        for vr, value in zip(vrs, values, strict=True):
+            self.unit.set_value(self._checked(vr, "String"), value)
+
+    # -- life cycle ------------------------------------------------------------------------------------------------
+
+    def setup_experiment(self, start_time):
+        self.unit.setup(start_time)
+
+    def exit_initialization_mode(self):
+        self.unit.initialize()
+
+    def do_step(self, current_time, step_size):
+        self.unit.do_step(current_time, step_size)
+        return Fmi3StepResult()
+
+    def terminate(self):
+        self.unit.terminate()
+
+    def _get_fmu_state(self):
+        return self.unit.get_state()
+
+    def _set_fmu_state(self, state):
+        self.unit.set_state(state)
+
+    @staticmethod
+    def _fmu_state_to_bytes(state) -> bytes:
+        # numpy arrays and the brain's snapshot objects: pickle (see fmu.slave2).
+        return pickle.dumps(state, protocol=pickle.HIGHEST_PROTOCOL)
+
+    @staticmethod
+    def _fmu_state_from_bytes(data: bytes):
+        return pickle.loads(data)
+
+    # -- model description ----------------------------------------------------------------------------------------
+
+    def to_xml(self, model_options=None) -> Element:
+        root = super().to_xml(model_options or {})
+        for el in root.find("ModelVariables"):
+            v = self._var[int(el.get("valueReference"))]
+            if v.shape and v.type == "Real":
+                # pythonfmu3 cuts start strings longer than 1000 characters down to their first character.
+                el.set("start", " ".join(repr(float(x)) for x in self.unit.real[v.name]))
+            if v.type in ("Real", "Integer"):
+                if v.min is not None:
+                    el.set("min", repr(float(v.min)) if v.type == "Real" else str(v.min))
+                if v.max is not None:
+                    el.set("max", repr(float(v.max)) if v.type == "Real" else str(v.max))
+        return root
