@@ -38,6 +38,9 @@ SHIPPED_MAPS = Path("lookreach_maps") / "maps.npz"
 _STEP_TOLERANCE = 1e-6
 
 
+_INPUT, _PARAMETER, _NOT_SETTABLE = 0, 1, 2
+
+
 class UnitError(ValueError):
     """A call the unit refuses; the message tells the host's user what was wrong."""
 
@@ -60,6 +63,9 @@ class BrainUnit:
             owner += [i] * v.size
         self._real_vars = reals
         self._owner = np.array(owner, dtype=np.intp)
+        # Per element: what setting it takes (checked with one index per call instead of per variable).
+        kind = {"input": _INPUT, "parameter": _PARAMETER}
+        self._kind = np.array([kind.get(reals[i].causality, _NOT_SETTABLE) for i in owner], dtype=np.int8)
         self.reals = np.zeros(len(owner))
         self.real = {v.name: self.reals[self.offset[v.name]: self.offset[v.name] + v.size] for v in reals}
         self.other: dict[str, int | bool | str] = {}
@@ -69,7 +75,6 @@ class BrainUnit:
             else:
                 self.other[v.name] = v.start if v.start is not None else {"Integer": 0, "Boolean": False,
                                                                           "String": ""}[v.type]
-        # Inputs and parameters may be set; outputs not.
         self._outputs = [(n, self.real[f"nodes.{n}"]) for n in self._names("nodes.")]
         self._gates = [(n, self.real[f"gates.{n}"]) for n in self._names("gates.")]
         self._peaks = [(n, self.real[f"peaks.{n}"]) for n in self._names("peaks.")]
@@ -102,13 +107,14 @@ class BrainUnit:
             k = int(np.argmax(bad))
             raise UnitError(f"{self.element_name(int(flat[k]))} = {values[k]} rejected: not a finite number "
                             "(the variable keeps its previous value)")
-        owners = np.unique(self._owner[flat])
-        for i in owners:
-            v = self._real_vars[i]
-            self._check_settable(v)
-            if v.causality == "parameter":
-                sel = self._owner[flat] == i
-                self._check_range(v, values[sel])
+        kinds = self._kind[flat]
+        special = np.flatnonzero(kinds != _INPUT)
+        if special.size:
+            owners = self._owner[flat[special]]
+            for i in np.unique(owners):
+                v = self._real_vars[i]
+                self._check_settable(v)
+                self._check_range(v, values[special[owners == i]])
         self.reals[flat] = values
 
     def get_reals(self, flat: np.ndarray) -> np.ndarray:
@@ -140,7 +146,10 @@ class BrainUnit:
     @staticmethod
     def _check_range(v: Var, values: np.ndarray) -> None:
         if (v.min is not None and np.any(values < v.min)) or (v.max is not None and np.any(values > v.max)):
-            raise UnitError(f"{v.name} = {values.tolist()} rejected: allowed range [{v.min}, {v.max}]")
+            shown = values.tolist() if values.size > 1 else float(values[0])
+            lo = -math.inf if v.min is None else v.min
+            hi = math.inf if v.max is None else v.max
+            raise UnitError(f"{v.name} = {shown} rejected: must be within [{lo}, {hi}] ({v.description})")
 
     # -- life cycle ------------------------------------------------------------------------------------------------
 

@@ -1,0 +1,171 @@
+"""A co-simulation master: the brain FMU (FMI 2.0, through fmpy's FMU2Slave) and the simulated body stepped together.
+
+:class:`FmuController` makes the unit look like :class:`brain.controller.Brain` - ``step(observation) -> (command,
+telemetry)``, the :class:`lookreach.interfaces.Controller` protocol - so :func:`run_loop` drives the in-process Brain
+and the FMU the same way, and a bus run (later: reaching with learned maps) only has to produce a
+:class:`Trajectory` to be compared with these.
+
+Order within a control period (Gauss-Seidel, as the in-process loop): the unit gets the observation at ``t`` and
+steps ``[t, t + dt]``; its outputs are the command it computed from that observation; the body then applies this
+command for ``[t, t + dt]``. (A Jacobi master would apply it one period later.)
+
+The retina input is the camera image shrunk to the retina's size by area averaging, the same operation the brain
+applies to a full image, so the unit sees exactly what an in-process brain sees.
+"""
+
+from __future__ import annotations
+
+import math
+import shutil
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import cv2
+import numpy as np
+
+from brain.controller import MODES
+from fmu.variables import Retina
+from lookreach.interfaces import Command, Controller, Observation, Telemetry
+
+
+class BulkReals:
+    """fmi2SetReal / fmi2GetReal for a fixed list of value references, straight from / into numpy buffers (fmpy's
+    ``setReal`` builds a ctypes array from a Python list on every call: ~3 ms for the 9228 inputs)."""
+
+    def __init__(self, slave, vrs: list[int]):
+        from fmpy.fmi2 import fmi2Real, fmi2ValueReference
+
+        self.slave = slave
+        self._vr = (fmi2ValueReference * len(vrs))(*vrs)
+        self.values = np.zeros(len(vrs))
+        self._buf = (fmi2Real * len(vrs)).from_buffer(self.values)
+
+    def set(self, values: np.ndarray) -> None:
+        self.values[:] = values
+        self.slave.fmi2SetReal(self.slave.component, self._vr, len(self._vr), self._buf)
+
+    def get(self) -> np.ndarray:
+        self.slave.fmi2GetReal(self.slave.component, self._vr, len(self._vr), self._buf)
+        return self.values.copy()
+
+
+def retina_vector(image: np.ndarray, retina: Retina) -> np.ndarray:
+    """The FMU's retina input for a camera image: area-averaged to the retina's size, RGB row-major, value / 255."""
+    small = cv2.resize(image, (retina.width, retina.height), interpolation=cv2.INTER_AREA)
+    return small.reshape(-1).astype(float) / 255.0
+
+
+@dataclass(frozen=True)
+class Trajectory:
+    """One closed-loop run: per control period the observation time, head/arm/hand state before the command, the
+    command, and the node activations."""
+
+    time: np.ndarray
+    head_q: np.ndarray
+    hand_pos: np.ndarray
+    head_velocity: np.ndarray
+    hand_velocity: np.ndarray
+    nodes: dict[str, np.ndarray] = field(default_factory=dict)
+
+
+def run_loop(controller: Controller, body, steps: int) -> Trajectory:
+    """``steps`` control periods of ``controller`` against ``body`` (a :class:`body.Body`), from ``body.reset()``."""
+    obs = body.reset()
+    rows: dict[str, list] = {k: [] for k in ("time", "head_q", "hand_pos", "head_velocity", "hand_velocity")}
+    nodes: dict[str, list[float]] = {}
+    for _ in range(steps):
+        cmd, tel = controller.step(obs)
+        for k, x in (("time", obs.time), ("head_q", obs.head_q), ("hand_pos", obs.hand_pos),
+                     ("head_velocity", cmd.head_velocity), ("hand_velocity", cmd.hand_velocity)):
+            rows[k].append(np.copy(x))
+        for name, value in tel.nodes.items():
+            nodes.setdefault(name, []).append(value)
+        obs = body.step(cmd)
+    return Trajectory(**{k: np.array(v) for k, v in rows.items()}, nodes={k: np.array(v) for k, v in nodes.items()})
+
+
+class FmuController:
+    """The FMI 2.0 brain unit behind the Controller protocol (one unit instance, hosted by fmpy in this process).
+
+    ``dt`` is the communication step (the body's control period); ``parameters`` are set before initialisation
+    (e.g. ``{"seed": 1, "maps_path": "maps.npz"}``).
+    """
+
+    def __init__(self, fmu_path: str | Path, dt: float, mode: str = "look", cue_hue: float | None = None,
+                 parameters: dict[str, float | int | bool | str] | None = None, instance_name: str = "brain"):
+        from fmpy import extract, read_model_description
+        from fmpy.fmi2 import FMU2Slave
+
+        if mode not in MODES:
+            raise ValueError(f"unknown mode {mode!r} (known: {', '.join(MODES)})")
+        self.dt = dt
+        md = read_model_description(str(fmu_path))
+        self._vars = {v.name: v for v in md.modelVariables}
+        self.vr = {n: v.valueReference for n, v in self._vars.items()}
+        last = max((n for n in self.vr if n.startswith("retina[")), key=lambda n: self.vr[n])
+        rows, cols, _ = (int(x) for x in last[len("retina["):-1].split(","))
+        self.retina = Retina(width=cols, height=rows)
+        self._unzipped = extract(str(fmu_path))
+        self.slave = FMU2Slave(guid=md.guid, unzipDirectory=self._unzipped,
+                               modelIdentifier=md.coSimulation.modelIdentifier, instanceName=instance_name)
+        self.slave.instantiate(loggingOn=True)
+        self._closed = False
+        self._parameters = dict(parameters or {})
+        if cue_hue is not None:
+            self._parameters.update(use_cue=True, cue_hue=float(cue_hue))
+        self._mode = MODES.index(mode)
+        self._initialize()
+        self._inputs = ([f"head_q[{i}]" for i in (1, 2)] + [f"arm_q[{i}]" for i in range(1, 8)]
+                        + [f"hand_pos[{i}]" for i in (1, 2, 3)]
+                        + [f"retina[{r},{c},{k}]" for r in range(1, rows + 1) for c in range(1, cols + 1)
+                           for k in (1, 2, 3)])
+        self._in = BulkReals(self.slave, [self.vr[n] for n in self._inputs])
+        self._out_names = [n for n, v in self._vars.items() if v.causality == "output" and v.type == "Real"]
+        self._out = BulkReals(self.slave, [self.vr[n] for n in self._out_names])
+
+    def _initialize(self) -> None:
+        self.slave.setupExperiment(startTime=0.0)
+        self.slave.enterInitializationMode()
+        for name, value in self._parameters.items():
+            self.set(name, value)
+        self.set("mode", self._mode)
+        self.slave.exitInitializationMode()
+        self.time = 0.0
+
+    def set(self, name: str, value: float | int | bool | str) -> None:
+        kind = self._vars[name].type
+        setter = {"Real": self.slave.setReal, "Integer": self.slave.setInteger, "Boolean": self.slave.setBoolean,
+                  "String": self.slave.setString}[kind]
+        setter([self.vr[name]], [value.encode() if isinstance(value, str) else value])
+
+    def step(self, obs: Observation) -> tuple[Command, Telemetry]:
+        self._in.set(np.concatenate([obs.head_q, obs.arm_q, obs.hand_pos, retina_vector(obs.image, self.retina)]))
+        # The unit counts internal steps from the start time; the observation time is the communication point.
+        if not math.isclose(obs.time, self.time, abs_tol=1e-6):
+            raise ValueError(f"observation at t = {obs.time} s, the unit is at {self.time} s")
+        self.slave.doStep(currentCommunicationPoint=self.time, communicationStepSize=self.dt)
+        self.time += self.dt
+        out = dict(zip(self._out_names, self._out.get().tolist(), strict=True))
+        cmd = Command(head_velocity=[out["head_velocity[1]"], out["head_velocity[2]"]],
+                      hand_velocity=[out[f"hand_velocity[{i}]"] for i in (1, 2, 3)])
+        nodes = {n[len("nodes."):]: x for n, x in out.items() if n.startswith("nodes.")}
+        gates = {n[len("gates."):]: x for n, x in out.items() if n.startswith("gates.")}
+        return cmd, Telemetry(time=obs.time, nodes=nodes, gates=gates)
+
+    def reset(self) -> None:
+        """fmi2Reset (the unit goes back to its instantiated state), then the same initialisation as at the start."""
+        self.slave.reset()
+        self._initialize()
+
+    def close(self) -> None:
+        if not self._closed:
+            self._closed = True
+            self.slave.terminate()
+            self.slave.freeInstance()
+            shutil.rmtree(self._unzipped, ignore_errors=True)
+
+    def __enter__(self) -> FmuController:
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
