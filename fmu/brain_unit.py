@@ -10,8 +10,14 @@ host step (zero-order hold), and the outputs are those of the last internal step
 remainder to the next internal step runs no step and leaves the outputs as they were.
 
 Errors: a bad call (NaN input, invalid parameter, a fixed parameter set after initialisation, a maps file that does
-not load) raises :class:`UnitError` with a message naming the variable; pythonfmu logs the message through the
-host's logger and returns ``fmi2Error`` / ``fmi3Error``. The rejected value is not stored, so the unit keeps working.
+not load) raises :class:`UnitError` with a message naming the variable; the rejected value is not stored. The
+adapters must not let it reach pythonfmu: pythonfmu 0.7 / pythonfmu3 0.3 turn any Python exception into ``Fatal``
+and release the Python instance on the way (its ``handle_py_exception`` decrements the instance's reference count),
+so the next call into the same instance uses freed memory and the host process crashes. Instead, the adapters log
+the message with status Error through the host's logger and :meth:`BrainUnit.fail` keeps it: the next ``do_step``
+does not step and reports the error (``fmi2Discard`` - the only non-fatal failure a pythonfmu 0.7 step can return -
+and ``fmi3Error``), after which the unit goes on with the values it kept. A unit whose initialisation failed
+refuses every step with the reason.
 """
 
 from __future__ import annotations
@@ -80,6 +86,8 @@ class BrainUnit:
         self._peaks = [(n, self.real[f"peaks.{n}"]) for n in self._names("peaks.")]
 
         self.initialized = False
+        self.init_error: str | None = None
+        self.pending_error: str | None = None
         self.t_start = 0.0
         self.steps = 0
         self._task: tuple[int, float | None] | None = None
@@ -172,8 +180,19 @@ class BrainUnit:
             return self.resources / SHIPPED_MAPS
         return None
 
+    def fail(self, message: str) -> None:
+        """Keep a rejected call's reason for the next do_step (see the module docstring)."""
+        self.pending_error = message
+
     def initialize(self) -> None:
         """End of initialisation: (re)build the brain for the parameters, load maps, take the task."""
+        try:
+            self._initialize()
+        except UnitError as err:
+            self.init_error = str(err)
+            raise
+
+    def _initialize(self) -> None:
         if int(self.other["seed"]) < 0:
             raise UnitError(f"seed = {self.other['seed']} rejected: must be >= 0")
         cfg = self.config()
@@ -205,8 +224,13 @@ class BrainUnit:
         return rgb.reshape(self.retina.shape)
 
     def do_step(self, t: float, h: float) -> None:
+        """Advance to ``t + h``; raises UnitError (and does not step) after a rejected call or a failed init."""
+        if self.pending_error is not None:
+            message, self.pending_error = self.pending_error, None
+            raise UnitError(f"step from t = {t} not done: an earlier call was rejected ({message})")
         if not self.initialized:
-            raise UnitError("do_step before initialisation ended")
+            reason = f": {self.init_error}" if self.init_error else " (exit initialisation mode first)"
+            raise UnitError(f"the unit is not initialised{reason}")
         if not (math.isfinite(t) and math.isfinite(h) and h >= 0):
             raise UnitError(f"do_step(t={t}, h={h}) rejected: the step size must be finite and >= 0")
         dt = self.brain.config.dt
@@ -259,6 +283,9 @@ class BrainUnit:
                 "config": self.brain.config}
 
     def set_state(self, state: dict) -> None:
+        if not isinstance(state, dict) or "brain" not in state:
+            raise UnitError("set FMU state: not a state of this unit")
+        self.pending_error = None  # a rollback replaces everything since the state was taken
         if state["config"] != self.brain.config:
             # A state taken before initialisation rebuilt the brain with other parameters.
             self.brain = Brain(state["config"])

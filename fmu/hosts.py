@@ -249,8 +249,8 @@ def run_ecos(unit: Unit, step_sizes: list[float]) -> list[list[float]]:
 
 def run_faults(unit: Unit) -> dict:
     """Bad calls in fmpy (FMI 2.0): invalid parameters, a maps file that does not exist, NaN and out-of-range
-    inputs, setting an output. Each must fail with an error status (fmpy raises) while the process, and the
-    instance that was running, go on. fmpy's default logger prints the unit's messages to stdout."""
+    inputs, setting an output or a fixed parameter after initialisation. Each call is followed by a step, and the
+    status of both is recorded; fmpy's default logger prints the unit's messages to stdout."""
     from fmpy import extract
     from fmpy.fmi2 import FMU2Slave
 
@@ -266,45 +266,56 @@ def run_faults(unit: Unit) -> dict:
     tmp = extract(str(unit.path))
     vr = unit.vr
     try:
+        # An instance whose initialisation fails: it refuses to step, the process goes on.
         bad = FMU2Slave(guid=unit.guid, unzipDirectory=tmp, modelIdentifier="LookReachBrain", instanceName="bad")
         bad.instantiate(loggingOn=True)
         bad.setupExperiment(startTime=0.0)
         bad.enterInitializationMode()
-        attempt("set dt=-1", bad.setReal, [vr["dt"]], [-1.0])
-        attempt("set dt=nan", bad.setReal, [vr["dt"]], [math.nan])
-        attempt("set maps_path", bad.setString, [vr["maps_path"]], [b"/nonexistent/maps.npz"])
+        attempt("set maps_path", bad.setString, [vr["maps_path"]], ["/nonexistent/maps.npz"])
         attempt("exit init with missing maps", bad.exitInitializationMode)
+        attempt("step after failed init", bad.doStep, 0.0, 0.01)
+        attempt("step again after failed init", bad.doStep, 0.0, 0.01)
+        bad.terminate()
         bad.freeInstance()
 
         good = FMU2Slave(guid=unit.guid, unzipDirectory=tmp, modelIdentifier="LookReachBrain", instanceName="good")
         good.instantiate(loggingOn=True)
         good.setupExperiment(startTime=0.0)
         good.enterInitializationMode()
+        attempt("set dt=-1", good.setReal, [vr["dt"]], [-1.0])
+        attempt("set dt=nan", good.setReal, [vr["dt"]], [math.nan])
         good.exitInitializationMode()
+        attempt("step after bad parameters", good.doStep, 0.0, 0.01)
+        bad_calls = {
+            3: ("set head_q[1]=nan", good.setReal, [vr["head_q[1]"]], [math.nan]),
+            6: ("set retina[1,1,1]=inf", good.setReal, [vr["retina[1,1,1]"]], [math.inf]),
+            9: ("set mode=99", good.setInteger, [vr["mode"]], [99]),
+            12: ("set output head_velocity[1]", good.setReal, [vr["head_velocity[1]"]], [1.0]),
+            15: ("set fixed parameter dt after init", good.setReal, [vr["dt"]], [0.02]),
+        }
         t = 0.0
         for k in range(30):
             inputs = inputs_at(k, 30, unit.retina_shape)
             names, values = _scalar_inputs(unit, inputs)
-            if k == 10:
-                attempt("set head_q[1]=nan", good.setReal, [vr["head_q[1]"]], [math.nan])
-                attempt("set retina[1,1,1]=inf", good.setReal, [vr["retina[1,1,1]"]], [math.inf])
-                attempt("set mode=99", good.setInteger, [vr["mode"]], [99])
-                attempt("set output head_velocity[1]", good.setReal, [vr["head_velocity[1]"]], [1.0])
-                attempt("set fixed parameter dt after init", good.setReal, [vr["dt"]], [0.02])
-            else:
-                good.setReal([vr[n] for n in names], values)
-                good.setInteger([vr["mode"]], [inputs["mode"]])
+            good.setReal([vr[n] for n in names], values)
+            good.setInteger([vr["mode"]], [inputs["mode"]])
+            if k in bad_calls:
+                what, fn, *args = bad_calls[k]
+                attempt(what, fn, *args)
+                attempt(f"step after {what}", good.doStep, t, 0.01)  # refused: nothing is stepped
             attempt(f"doStep {k}", good.doStep, t, 0.01)
             t += 0.01
         outputs = good.getReal([vr[n] for n in unit.recorded if unit.types[n] == "Real"])
-        steps = good.getInteger([vr["steps"]])[0]
+        record = {"calls": calls, "outputs_finite": bool(np.all(np.isfinite(outputs))),
+                  "steps": int(good.getInteger([vr["steps"]])[0]), "dt": good.getReal([vr["dt"]])[0],
+                  "mode": int(good.getInteger([vr["mode"]])[0]), "head_q1": good.getReal([vr["head_q[1]"]])[0]}
         good.terminate()
         good.freeInstance()
     finally:
         import shutil
 
         shutil.rmtree(tmp, ignore_errors=True)
-    return {"calls": calls, "outputs_finite": bool(np.all(np.isfinite(outputs))), "steps": int(steps)}
+    return record
 
 
 HOSTS = {"fmpy": run_fmpy, "fmpy3": run_fmpy, "libcosim": run_libcosim, "ecos": run_ecos, "faults": run_faults}

@@ -136,7 +136,7 @@ class FmuController:
         kind = self._vars[name].type
         setter = {"Real": self.slave.setReal, "Integer": self.slave.setInteger, "Boolean": self.slave.setBoolean,
                   "String": self.slave.setString}[kind]
-        setter([self.vr[name]], [value.encode() if isinstance(value, str) else value])
+        setter([self.vr[name]], [value])
 
     def step(self, obs: Observation) -> tuple[Command, Telemetry]:
         self._in.set(np.concatenate([obs.head_q, obs.arm_q, obs.hand_pos, retina_vector(obs.image, self.retina)]))

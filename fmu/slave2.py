@@ -15,9 +15,10 @@ from xml.etree.ElementTree import Element, SubElement
 
 import numpy as np
 from pythonfmu import Fmi2Causality, Fmi2Initial, Fmi2Slave, Fmi2Variability
+from pythonfmu.enums import Fmi2Status
 from pythonfmu.variables import Boolean, Integer, Real, String
 
-from fmu.brain_unit import BrainUnit
+from fmu.brain_unit import BrainUnit, UnitError
 from fmu.variables import MODEL_NAME, UNITS, Var
 
 _TYPES = {"Real": Real, "Integer": Integer, "Boolean": Boolean, "String": String}
@@ -71,12 +72,6 @@ class LookReachBrain(Fmi2Slave):
             raise TypeError(f"value references {np.asarray(vrs)[flat < 0].tolist()} are not Reals")
         return flat
 
-    def get_real(self, vrs):
-        return self.unit.get_reals(self._reals(vrs)).tolist()
-
-    def set_real(self, vrs, values):
-        self.unit.set_reals(self._reals(vrs), values)
-
     def _get(self, vrs, kind: str):
         return [self.unit.get_value(self._checked(vr, kind)) for vr in vrs]
 
@@ -90,46 +85,68 @@ class LookReachBrain(Fmi2Slave):
             raise TypeError(f"value reference {vr} ({name}) is not of type {kind}")
         return name
 
+    # Every call from pythonfmu goes through _guard: no exception may reach pythonfmu (see fmu.brain_unit).
+
+    def _guard(self, fn, *args, default=None):
+        try:
+            return fn(*args)
+        except Exception as err:  # noqa: BLE001
+            message = str(err) if isinstance(err, UnitError) else f"{type(err).__name__}: {err}"
+            self.unit.fail(message)
+            self.log(message, Fmi2Status.error)
+            return default
+
+    def get_real(self, vrs):
+        return self._guard(lambda: self.unit.get_reals(self._reals(vrs)).tolist(), default=[0.0] * len(vrs))
+
+    def set_real(self, vrs, values):
+        self._guard(lambda: self.unit.set_reals(self._reals(vrs), values))
+
     def get_integer(self, vrs):
-        return [int(x) for x in self._get(vrs, "Integer")]
+        return self._guard(lambda: [int(x) for x in self._get(vrs, "Integer")], default=[0] * len(vrs))
 
     def set_integer(self, vrs, values):
-        self._set(vrs, values, "Integer")
+        self._guard(self._set, vrs, values, "Integer")
 
     def get_boolean(self, vrs):
-        return [bool(x) for x in self._get(vrs, "Boolean")]
+        return self._guard(lambda: [bool(x) for x in self._get(vrs, "Boolean")], default=[False] * len(vrs))
 
     def set_boolean(self, vrs, values):
-        self._set(vrs, values, "Boolean")
+        self._guard(self._set, vrs, values, "Boolean")
 
     def get_string(self, vrs):
-        return [str(x) for x in self._get(vrs, "String")]
+        return self._guard(lambda: [str(x) for x in self._get(vrs, "String")], default=[""] * len(vrs))
 
     def set_string(self, vrs, values):
-        self._set(vrs, values, "String")
+        self._guard(self._set, vrs, values, "String")
 
     # -- life cycle ------------------------------------------------------------------------------------------------
 
     def setup_experiment(self, start_time, stop_time=None, tolerance=None):
-        self.unit.setup(start_time)
+        self._guard(self.unit.setup, start_time)
 
     def exit_initialization_mode(self):
-        self.unit.initialize()
+        self._guard(self.unit.initialize)
 
     def do_step(self, current_time, step_size):
-        self.unit.do_step(current_time, step_size)
-        return True
+        try:
+            self.unit.do_step(current_time, step_size)
+            return True
+        except Exception as err:  # noqa: BLE001
+            message = str(err) if isinstance(err, UnitError) else f"{type(err).__name__}: {err}"
+            self.log(message, Fmi2Status.error)
+            return False  # fmi2Discard
 
     def terminate(self):
-        self.unit.terminate()
+        self._guard(self.unit.terminate)
 
     # -- FMU state (pythonfmu keeps the returned object alive until the host frees it) -----------------------------
 
     def _get_fmu_state(self):
-        return self.unit.get_state()
+        return self._guard(self.unit.get_state)
 
     def _set_fmu_state(self, state):
-        self.unit.set_state(state)
+        self._guard(self.unit.set_state, state)
 
     @staticmethod
     def _fmu_state_to_bytes(state) -> bytes:

@@ -11,12 +11,12 @@ import pickle
 from xml.etree.ElementTree import Element
 
 import numpy as np
-from pythonfmu3 import Fmi3Causality, Fmi3Initial, Fmi3Slave, Fmi3Variability
+from pythonfmu3 import Fmi3Causality, Fmi3Initial, Fmi3Slave, Fmi3Status, Fmi3Variability
 from pythonfmu3.fmi3slave import Fmi3StepResult
 from pythonfmu3.unit import Unit
 from pythonfmu3.variables import Boolean, Dimension, Float64, Int32, String
 
-from fmu.brain_unit import BrainUnit
+from fmu.brain_unit import BrainUnit, UnitError
 from fmu.variables import MODEL_NAME, UNITS, Var
 
 _TYPES = {"Real": Float64, "Integer": Int32, "Boolean": Boolean, "String": String}
@@ -69,62 +69,86 @@ class LookReachBrain(Fmi3Slave):
                 raise TypeError(f"value reference {vr} ({self._var[vr].name}) is not a Float64")
         return np.concatenate([self._index[vr] for vr in vrs]) if len(vrs) else np.empty(0, dtype=np.intp)
 
-    def get_float64(self, vrs):
-        return self.unit.get_reals(self._flat(vrs)).tolist()
-
-    def set_float64(self, vrs, values):
-        flat = self._flat(vrs)
-        if len(values) != flat.size:
-            raise ValueError(f"set_float64: {len(values)} values for {flat.size} elements")
-        self.unit.set_reals(flat, values)
-
     def _checked(self, vr: int, kind: str) -> str:
         v = self._var[vr]
         if v.type != kind:
             raise TypeError(f"value reference {vr} ({v.name}) is not of type {kind}")
         return v.name
 
+    def _set_floats(self, vrs, values) -> None:
+        flat = self._flat(vrs)
+        if len(values) != flat.size:
+            raise UnitError(f"set_float64: {len(values)} values for {flat.size} elements")
+        self.unit.set_reals(flat, values)
+
+    def _get(self, vrs, kind: str, cast):
+        return [cast(self.unit.get_value(self._checked(vr, kind))) for vr in vrs]
+
+    def _set(self, vrs, values, kind: str) -> None:
+        for vr, value in zip(vrs, values, strict=True):
+            self.unit.set_value(self._checked(vr, kind), value)
+
+    # Every call from pythonfmu3 goes through _guard: no exception may reach it (see fmu.brain_unit).
+
+    def _guard(self, fn, *args, default=None):
+        try:
+            return fn(*args)
+        except Exception as err:  # noqa: BLE001
+            message = str(err) if isinstance(err, UnitError) else f"{type(err).__name__}: {err}"
+            self.unit.fail(message)
+            self.log(message, Fmi3Status.error)
+            return default
+
+    def get_float64(self, vrs):
+        n = sum(int(self._index[vr].size) or 1 for vr in vrs)
+        return self._guard(lambda: self.unit.get_reals(self._flat(vrs)).tolist(), default=[0.0] * n)
+
+    def set_float64(self, vrs, values):
+        self._guard(self._set_floats, vrs, values)
+
     def get_int32(self, vrs):
-        return [int(self.unit.get_value(self._checked(vr, "Integer"))) for vr in vrs]
+        return self._guard(self._get, vrs, "Integer", int, default=[0] * len(vrs))
 
     def set_int32(self, vrs, values):
-        for vr, value in zip(vrs, values, strict=True):
-            self.unit.set_value(self._checked(vr, "Integer"), value)
+        self._guard(self._set, vrs, values, "Integer")
 
     def get_boolean(self, vrs):
-        return [bool(self.unit.get_value(self._checked(vr, "Boolean"))) for vr in vrs]
+        return self._guard(self._get, vrs, "Boolean", bool, default=[False] * len(vrs))
 
     def set_boolean(self, vrs, values):
-        for vr, value in zip(vrs, values, strict=True):
-            self.unit.set_value(self._checked(vr, "Boolean"), value)
+        self._guard(self._set, vrs, values, "Boolean")
 
     def get_string(self, vrs):
-        return [str(self.unit.get_value(self._checked(vr, "String"))) for vr in vrs]
+        return self._guard(self._get, vrs, "String", str, default=[""] * len(vrs))
 
     def set_string(self, vrs, values):
-        for vr, value in zip(vrs, values, strict=True):
-            self.unit.set_value(self._checked(vr, "String"), value)
+        self._guard(self._set, vrs, values, "String")
 
     # -- life cycle ------------------------------------------------------------------------------------------------
 
     def setup_experiment(self, start_time):
-        self.unit.setup(start_time)
+        self._guard(self.unit.setup, start_time)
 
     def exit_initialization_mode(self):
-        self.unit.initialize()
+        self._guard(self.unit.initialize)
 
     def do_step(self, current_time, step_size):
-        self.unit.do_step(current_time, step_size)
-        return Fmi3StepResult()
+        try:
+            self.unit.do_step(current_time, step_size)
+            return Fmi3StepResult()
+        except Exception as err:  # noqa: BLE001
+            message = str(err) if isinstance(err, UnitError) else f"{type(err).__name__}: {err}"
+            self.log(message, Fmi3Status.error)
+            return Fmi3StepResult(status=Fmi3Status.error)
 
     def terminate(self):
-        self.unit.terminate()
+        self._guard(self.unit.terminate)
 
     def _get_fmu_state(self):
-        return self.unit.get_state()
+        return self._guard(self.unit.get_state)
 
     def _set_fmu_state(self, state):
-        self.unit.set_state(state)
+        self._guard(self.unit.set_state, state)
 
     @staticmethod
     def _fmu_state_to_bytes(state) -> bytes:
