@@ -1,0 +1,42 @@
+"""The co-simulation master (FMU + Body) reproduces the in-process Brain + Body run."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from body import Body, BodyConfig, load_scene
+from brain.controller import Brain, BrainConfig
+from fmu.master import FmuController, run_loop
+
+STEPS = 200
+
+
+@pytest.fixture(scope="module")
+def body():
+    return Body(BodyConfig(), scene=load_scene("one"))
+
+
+@pytest.fixture(scope="module")
+def in_process(body):
+    brain = Brain(BrainConfig(dt=body.config.dt, seed=0))
+    brain.set_mode("look")
+    return run_loop(brain, body, STEPS)
+
+
+def test_master_gives_the_head_trajectory_of_the_in_process_brain(fmu2, body, in_process):
+    with FmuController(fmu2, dt=body.config.dt, mode="look") as brain:
+        run = run_loop(brain, body, STEPS)
+        # the unit went through a reset and runs the same again
+        brain.reset()
+        rerun = run_loop(brain, body, STEPS)
+    ref = in_process
+    # the run is a real look: a saccade moved the head by more than 0.05 rad
+    assert np.abs(ref.head_q - ref.head_q[0]).max() > 0.05
+    assert ref.nodes["look.ebn"].max() > 0.9
+    for got in (run, rerun):
+        np.testing.assert_allclose(got.head_q, ref.head_q, rtol=0, atol=1e-9)
+        np.testing.assert_allclose(got.head_velocity, ref.head_velocity, rtol=0, atol=1e-9)
+        np.testing.assert_allclose(got.hand_pos, ref.hand_pos, rtol=0, atol=1e-9)
+        for name, values in ref.nodes.items():
+            np.testing.assert_allclose(got.nodes[name], values, rtol=0, atol=1e-9, err_msg=name)
