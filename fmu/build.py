@@ -1,9 +1,9 @@
 """Building the FMUs: stage the project's packages, hand them to pythonfmu / pythonfmu3, write the .fmu.
 
 The FMU carries the brain's code (``brain``, ``lookreach``, ``fmu``) in its ``resources`` folder, which pythonfmu puts
-first on ``sys.path`` when it loads the unit, so a unit runs wherever it is copied to. It does not carry Python: it runs
-on the host's Python (the version pythonfmu's binary was built for, 3.x with the shared libpython) and that Python's
-numpy, opencv-python-headless, threadpoolctl and pyfftw (the brain's run-time dependencies).
+first on ``sys.path`` when it loads the unit, so a unit runs wherever it is copied to. It does not carry Python: the
+pythonfmu binary takes the Python C API from the hosting process (a Python host: fmpy, libcosimpy, ecospy), and that
+Python needs numpy, opencv-python-headless, threadpoolctl and pyfftw (the brain's run-time dependencies).
 """
 
 from __future__ import annotations
