@@ -81,9 +81,11 @@ class Brain:
         self.looking.before_step(obs.image, obs.head_q, obs.intrinsics)
         self.sim.step()
         head = self.looking.after_step()
-        nodes, peaks = self.looking.telemetry()
+        nodes, peaks, counters = self.looking.telemetry()
+        peaks["head_q"] = tuple(map(float, obs.head_q))  # what the brain saw: lets an observer pair events and pose
         gates = {"look.adapt": nodes["look.adapt"]}
-        return Command(head_velocity=head, hand_velocity=np.zeros(3)), Telemetry(obs.time, nodes, peaks, gates)
+        command = Command(head_velocity=head, hand_velocity=np.zeros(3))
+        return command, Telemetry(obs.time, nodes, peaks, gates, counters)
 
     # -- learned maps ----------------------------------------------------------------------------------------------
 

@@ -1,16 +1,22 @@
 """The adaptive saccade gain map of the looking system (paper Fig. 2; the paper's refs [9]-[11]).
 
-For each motor component k (pan, tilt), G_k(r, m) is a gain over coarse retinal target position r and head position m
-before the saccade. It is read out where the target DNF and the motor-memory DNF have their peaks,
+The map holds, for each coarse retinal target position r and head position m before the saccade, a 2 x 2 gain
+matrix M(r, m) from the target's retinal offset (x, y cells from the image centre) to the saccade's amplitude (pan,
+tilt). A matrix, not two numbers, because a pan-tilt head couples the axes: panning while looking down also moves
+the image vertically. The map is read out where the target DNF and the motor-memory DNF have their peaks,
 
-    G_k = sum W_k(r, m) a(r) b(m) / sum a(r) b(m),     a = pooled f(target), b = pooled f(motor memory),
+    M = sum W(r, m) a(r) b(m) / sum a(r) b(m),     a = pooled f(target memory), b = pooled f(motor memory),
 
-and adapted after each saccade by the post-saccadic error, in that same region:
+and the burst generator's output is scaled by M @ offset. After each saccade it adapts, in that region (widened by
+smoothing), towards the matrix the saccade should have had:
 
-    tau_a dW_k/dt = c_adapt(t) * eps_k(t) * g0 * a(r) b(m) / max(a b)
+    tau_a dW/dt = c_adapt(t) * (M* - W) * s(r, m),    s = (a (x) b) smoothed, divided by its maximum,
+    M* = M + M e r^T / (|r|^2 + r0^2)
 
-with eps_k the relative post-saccadic error of component k (positive when the saccade fell short) and g0 the naive
-gain, so a full adaptation window moves the gain by about eps_k * g0 * T / tau_a.
+with r the pre-saccadic offset and e the post-saccadic retinal error: the residual, translated into motor space by the
+current map itself (as a corrective saccade would be), is added along r (the smallest change of M that would have
+brought the target to the centre). r0 keeps nearly-aligned targets from making large changes; errors larger than the
+saccade are ignored.
 """
 
 from __future__ import annotations
@@ -19,38 +25,60 @@ import numpy as np
 
 
 class AdaptiveGainMap:
-    """W[k, rx, ry, mp, mt]; ``naive`` (g0 per component) must be set (:meth:`set_naive`) before it is used."""
+    """W[k, j, rx, ry, gp, gt] (motor component k, retinal component j); call :meth:`set_naive` before use."""
 
-    def __init__(self, retina_cells: tuple[int, int], gaze_cells: tuple[int, int], tau: float):
-        self.W = np.zeros((2, *retina_cells, *gaze_cells))
+    def __init__(self, retina_cells: tuple[int, int], gaze_cells: tuple[int, int], tau: float,
+                 spread: tuple[float, float] = (2.0, 1.0)):
+        self.W = np.zeros((2, 2, *retina_cells, *gaze_cells))
         self.naive: tuple[float, float] | None = None
         self.tau = tau
         self._P = np.empty((*retina_cells, *gaze_cells))
+        # Gaussian smoothing matrices along the retina dimensions (spread[0]) and the gaze dimensions (spread[1]).
+        self._smooth = [self._gauss_matrix(n, spread[0]) for n in retina_cells]
+        self._smooth += [self._gauss_matrix(n, spread[1]) for n in gaze_cells]
+
+    @staticmethod
+    def _gauss_matrix(n: int, sigma: float) -> np.ndarray:
+        if sigma <= 0:
+            return np.eye(n)
+        i = np.arange(n)
+        return np.exp(-0.5 * ((i[:, None] - i[None, :]) / sigma) ** 2)
 
     def set_naive(self, naive: tuple[float, float], fill: bool) -> None:
-        """Set the step scale g0 and, with ``fill``, reset the whole map to it (a naive, untrained map)."""
+        """Remember the naive diagonal gains (signed) and, with ``fill``, reset the whole map to diag(naive)."""
         self.naive = naive
         if fill:
-            self.W[0].fill(naive[0])
-            self.W[1].fill(naive[1])
+            self.W.fill(0.0)
+            self.W[0, 0] = naive[0]
+            self.W[1, 1] = naive[1]
 
     def _region(self, a: np.ndarray, b: np.ndarray) -> float:
         np.multiply.outer(a, b, out=self._P)
         return float(self._P.sum())
 
     def readout(self, a: np.ndarray, b: np.ndarray) -> np.ndarray | None:
-        """(G_pan, G_tilt) at the region a (x) b, or None when either field has no peak."""
+        """The 2 x 2 gain matrix at the region a (x) b, or None when either field has no peak."""
         total = self._region(a, b)
         if total <= 1e-9:
             return None
         return np.tensordot(self.W, self._P, axes=4) / total
 
-    def adapt(self, dt: float, c_adapt: float, eps: np.ndarray, a: np.ndarray, b: np.ndarray) -> None:
+    @staticmethod
+    def target_matrix(M: np.ndarray, r: np.ndarray, e: np.ndarray, r0: float) -> np.ndarray:
+        """M*: the gain matrix the saccade from offset r, which left error e, should have had.
+
+        An error larger than the offset the saccade started from (and than r0) is not this saccade's error (the
+        object moved, another one was taken for it): it teaches nothing, M* = M."""
+        if float(np.linalg.norm(e)) > max(float(np.linalg.norm(r)), r0):
+            return M
+        return M + np.outer(M @ e, r) / (float(r @ r) + r0**2)
+
+    def adapt(self, dt: float, c_adapt: float, M_star: np.ndarray, a: np.ndarray, b: np.ndarray) -> None:
         """One Euler step of the adaptation equation (nothing when the gate is closed or a field has no peak)."""
-        if c_adapt <= 0.0 or self.naive is None or not np.all(np.isfinite(eps)):
+        if c_adapt <= 0.0 or not np.all(np.isfinite(M_star)):
             return
         if self._region(a, b) <= 1e-9:
             return
-        P = self._P / self._P.max()
-        for k in range(2):
-            self.W[k] += (dt / self.tau) * c_adapt * eps[k] * self.naive[k] * P
+        S = np.einsum("ia,jb,kc,ld,abcd->ijkl", *self._smooth, self._P, optimize=True)
+        S *= (dt / self.tau) * c_adapt / S.max()
+        self.W += (M_star[:, :, None, None, None, None] - self.W) * S

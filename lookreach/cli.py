@@ -14,7 +14,9 @@ import sys
 from lookreach import __version__
 
 # Packages that may add commands, in the order their commands are listed.
-COMMAND_MODULES = ("lookreach.demo", "brain.cli", "body.cli", "bridge.cli", "fmu.cli", "benchmarks.cli")
+COMMAND_MODULES = (
+    "lookreach.demo", "experiments.cli", "brain.cli", "body.cli", "bridge.cli", "fmu.cli", "benchmarks.cli",
+)
 
 
 class CliError(Exception):

@@ -115,12 +115,14 @@ class Command:
 
 @dataclass(frozen=True)
 class Telemetry:
-    """What the brain reports about itself: node activations (sigmoided outputs), peak positions, learning gates."""
+    """What the brain reports about itself: node activations (sigmoided outputs), peak positions, learning gates,
+    and event counters (e.g. completed saccades), which let an observer that misses messages still count events."""
 
     time: float = 0.0
     nodes: dict[str, float] = field(default_factory=dict)
     peaks: dict[str, tuple[float, ...]] = field(default_factory=dict)
     gates: dict[str, float] = field(default_factory=dict)
+    counters: dict[str, int] = field(default_factory=dict)
 
 
 class Controller(Protocol):

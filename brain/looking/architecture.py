@@ -44,11 +44,11 @@ class LookingParams:
     tilt: Axis = Axis(-0.3, 1.5, 30)
     gain_blocks_retina: tuple[int, int] = (8, 8)   # pooling of the target field onto the gain map
     gain_blocks_gaze: tuple[int, int] = (4, 5)     # pooling of the motor memory onto the gain map
-    motor_sign: tuple[float, float] = (-1.0, 1.0)  # pan/tilt velocity sign that moves a target at +x/+y to the centre
+    motor_sign: tuple[float, float] = (-1.0, 1.0)  # sign of the naive pan/tilt gains (turn towards +x / +y)
     naive_gain_factor: float = 0.5                 # naive gains: this fraction of one image cell's angle per cell
     burst_integral: float = 0.24                   # integral of f(ebn) over one burst of these nodes [s]
-    tau_adapt: float = 0.1                         # gain adaptation time constant [s]
-    error_offset: float = 2.0                      # r0 of the relative error eps = e sign(r) / (|r| + r0) [cells]
+    tau_adapt: float = 0.15                        # gain adaptation time constant [s]
+    error_offset: float = 2.0                      # r0: offsets below it say little about the gain [cells]
     camera_weight: float = 5.0
     cue_weight: float = 3.0
     fovea_inhibition: float = -8.0

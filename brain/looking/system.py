@@ -4,11 +4,11 @@ Between two simulator steps (cedar's non-dynamic steps):
 
 - the camera image becomes the perceptual field's input (:class:`~brain.perception.Retina`), the head joint angles a
   Gaussian input to the motor memory (rate-to-space code);
-- the target's retinal offset r (centroid of the target field, cells from the image centre) and the gain map's
-  read-out G at target (x) motor memory scale the burst: v_k = s_k G_k r_k f(ebn) / A (A: nominal burst integral);
+- the target's retinal offset r (centroid of the target memory, cells from the image centre) and the gain map's
+  read-out M (a 2 x 2 matrix) at target (x) motor memory scale the burst: v = M r f(ebn) / A (A: the burst's integral);
 - the integral of v since the saccade began, plus the motor memory's peak, is the gaze-prediction field's input;
-- after the saccade, the error field's peak e (cells from the centre) gives the relative error
-  eps_k = e_k sign(r_k) / (|r_k| + r0) that adapts the gain map while the ``adapt`` node is on.
+- after the saccade, the percept inside the error field's peak, at e (cells from the centre), says which gain the
+  saccade should have had (:meth:`AdaptiveGainMap.target_matrix`); the map moves towards it while ``adapt`` is on.
 """
 
 from __future__ import annotations
@@ -46,18 +46,24 @@ class LookingSystem:
         self.memory_gaze = np.full(2, np.nan)
         self.target_offset = np.full(2, np.nan)
         self.error = np.full(2, np.nan)
+        self.gain_in_use = np.full((2, 2), np.nan)
+        self.gain_at_saccade = np.full((2, 2), np.nan)
         self._trigger_was_on = False
         self._eof_was_on = False
         self.fixations = 0  # completed saccade cycles (rising edges of eof)
+        self.saccades = 0  # completed saccades (rising edges of sbg_done)
+        self._done_was_on = False
         self.set_cue(None)
 
     # -- configuration ---------------------------------------------------------------------------------------------
 
     def naive_gains(self, intrinsics: CameraIntrinsics) -> tuple[float, float]:
-        """The documented naive gains: ``naive_gain_factor`` times the angle of one retina cell [rad per cell]."""
+        """The documented naive gains: ``naive_gain_factor`` times the angle of one retina cell [rad per cell], with
+        the sign that turns the head towards a target at +x / +y (``motor_sign``); no cross-coupling."""
         X, Y, _ = self.p.retina.shape
-        return (self.p.naive_gain_factor * (intrinsics.width / X) / intrinsics.fx,
-                self.p.naive_gain_factor * (intrinsics.height / Y) / intrinsics.fy)
+        s = self.p.motor_sign
+        return (s[0] * self.p.naive_gain_factor * (intrinsics.width / X) / intrinsics.fx,
+                s[1] * self.p.naive_gain_factor * (intrinsics.height / Y) / intrinsics.fy)
 
     def configure(self, intrinsics: CameraIntrinsics) -> None:
         """Take the camera's intrinsics; the first time (and unless a learned map was loaded) the map goes naive."""
@@ -88,20 +94,22 @@ class LookingSystem:
         """The intention to look (input of the behavioural organisation)."""
         self.sim.set_input("look_task", 1.0 if on else 0.0)
 
-    _STATE = ("integrated", "command", "predicted_gaze", "memory_gaze", "target_offset", "error")
+    _STATE = ("integrated", "command", "predicted_gaze", "memory_gaze", "target_offset", "error", "gain_in_use",
+              "gain_at_saccade")
 
     def reset(self) -> None:
         """Forget the current saccade (the gain map, which is learned, is kept)."""
         self.integrated[:] = 0.0
         self.command[:] = 0.0
-        for name in ("predicted_gaze", "memory_gaze", "target_offset", "error"):
+        for name in ("predicted_gaze", "memory_gaze", "target_offset", "error", "gain_in_use", "gain_at_saccade"):
             getattr(self, name)[:] = np.nan
-        self._trigger_was_on = self._eof_was_on = False
+        self._trigger_was_on = self._eof_was_on = self._done_was_on = False
 
     def snapshot(self) -> dict:
         state = {k: getattr(self, k).copy() for k in self._STATE}
+        flags = (self._trigger_was_on, self._eof_was_on, self._done_was_on, self.fixations, self.saccades)
         state.update(W=self.gain.W.copy(), naive=self.gain.naive, loaded=self.gain_loaded,
-                     intrinsics=self.intrinsics, flags=(self._trigger_was_on, self._eof_was_on, self.fixations))
+                     intrinsics=self.intrinsics, flags=flags)
         return state
 
     def restore(self, state: dict) -> None:
@@ -109,7 +117,7 @@ class LookingSystem:
             setattr(self, k, state[k].copy())
         self.gain.W[...] = state["W"]
         self.gain.naive, self.gain_loaded, self.intrinsics = state["naive"], state["loaded"], state["intrinsics"]
-        self._trigger_was_on, self._eof_was_on, self.fixations = state["flags"]
+        (self._trigger_was_on, self._eof_was_on, self._done_was_on, self.fixations, self.saccades) = state["flags"]
 
     # -- per step --------------------------------------------------------------------------------------------------
 
@@ -143,35 +151,45 @@ class LookingSystem:
             self.integrated[:] = 0.0
         self._trigger_was_on = trigger_on
 
-        G = self.gain.readout(a, b) if self.intrinsics is not None else None
+        M = self.gain.readout(a, b) if self.intrinsics is not None else None
+        self.gain_in_use = M if M is not None else np.full((2, 2), np.nan)
         ebn = sim.node("ebn")
-        if G is not None and np.all(np.isfinite(self.target_offset)):
-            self.command = np.asarray(p.motor_sign) * G * self.target_offset * ebn / p.burst_integral
+        if M is not None and np.all(np.isfinite(self.target_offset)):
+            self.command = (M @ self.target_offset) * (ebn / p.burst_integral)
         else:
             self.command = np.zeros(2)
         self.integrated += self.command * dt
 
-        e, _ = centroid(sim.output("error"))
+        # The error field selects the target after the saccade (biased towards the fovea); the position is read from
+        # the unbiased percept inside the selected region.
+        percept = sim.output("perceptual").sum(axis=2)
+        e, _ = centroid(percept * sim.output("error"), threshold=0.05)
         self.error = e - self.centre
+        if sim.node("sbg_done") > 0.5 and not self._done_was_on:
+            self.gain_at_saccade = self.gain_in_use.copy()  # what scaled the burst that just ended
         if np.all(np.isfinite(self.target_offset)) and np.all(np.isfinite(self.error)):
-            r = self.target_offset
-            eps = self.error * np.sign(r) / (np.abs(r) + p.error_offset)
-            self.gain.adapt(dt, sim.node("adapt"), eps, a, b)
+            M_star = self.gain.target_matrix(self.gain_at_saccade, self.target_offset, self.error, p.error_offset)
+            self.gain.adapt(dt, sim.node("adapt"), M_star, a, b)
 
+        done_on = sim.node("sbg_done") > 0.5
+        if done_on and not self._done_was_on:
+            self.saccades += 1
+        self._done_was_on = done_on
         eof_on = sim.node("eof") > 0.5
         if eof_on and not self._eof_was_on:
             self.fixations += 1
         self._eof_was_on = eof_on
         return self.command
 
-    def telemetry(self) -> tuple[dict[str, float], dict[str, tuple[float, ...]]]:
+    def telemetry(self) -> tuple[dict[str, float], dict[str, tuple[float, ...]], dict[str, int]]:
         nodes = {f"look.{n}": self.sim.node(n) for n in NODES}
         peaks = {
             "look.target_offset_cells": tuple(map(float, self.target_offset)),
             "look.motor_memory_rad": tuple(map(float, self.memory_gaze)),
             "look.predicted_gaze_rad": tuple(map(float, self.predicted_gaze)),
+            "look.gain": tuple(map(float, self.gain_in_use.reshape(-1))),
         }
-        return nodes, peaks
+        return nodes, peaks, {"look.saccades": self.saccades, "look.fixations": self.fixations}
 
 
 def angle_between(a: np.ndarray, b: np.ndarray) -> float:

@@ -1,0 +1,108 @@
+"""Learning to look (paper Fig. 2, refs [9]-[11]): saccade gain adaptation from naive gains.
+
+The experiment places one object of the chosen colour at a random position on the table; the brain, looking for that
+colour, selects it, saccades, measures its own post-saccadic error and adapts its gain map. After each saccade cycle
+(end of fixation) the object moves to a new random position. Per saccade the report gives the target, the
+post-saccadic error (the angle between optical axis and object, and the object's distance from the image centre in
+pixels, measured with the robot's model) and the predicted vs the reached gaze.
+"""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass
+
+import numpy as np
+
+from body import SceneObject
+from body.scene import NAMED_COLOURS
+from brain.perception import hue_of_rgb
+from experiments.measure import gaze_difference_deg, gaze_error_deg, pixel_error
+
+WORKSPACE = ((0.40, 0.80), (-0.30, 0.30))
+OBJECT = "target"
+
+
+@dataclass(frozen=True)
+class LearnLookConfig:
+    saccades: int = 150
+    seed: int = 0
+    colour: str = "red"
+    size: float = 0.05  # sphere diameter [m]
+    workspace: tuple[tuple[float, float], tuple[float, float]] = WORKSPACE
+    replace_after_steps: int = 300  # no saccade for this long (object in the fovea or out of view): move it
+    max_steps: int = 200_000
+
+
+def _place(rig, rng: np.random.Generator, cfg: LearnLookConfig) -> np.ndarray:
+    (x0, x1), (y0, y1) = cfg.workspace
+    x, y = float(rng.uniform(x0, x1)), float(rng.uniform(y0, y1))
+    rig.remove(OBJECT)
+    rig.add(SceneObject(OBJECT, cfg.colour, "sphere", cfg.size, (x, y)))
+    return np.array([x, y, cfg.size / 2])
+
+
+def run_learn_look(rig, cfg: LearnLookConfig, progress=None) -> dict:
+    """Run the experiment on ``rig`` (see :mod:`experiments.rig`); returns the report."""
+    rng = np.random.default_rng(cfg.seed)
+    kin = rig.kinematics
+    rig.set_mode("look", hue_of_rgb(NAMED_COLOURS[cfg.colour]) if cfg.colour in NAMED_COLOURS else None)
+    target = _place(rig, rng, cfg)
+    records: list[dict] = []
+    trace: list[dict] = []  # node activations and head angles around the first saccades (for the figure)
+    saccades = fixations = 0
+    last_event = 0
+    pending: dict | None = None
+    for step in range(cfg.max_steps):
+        tel = rig.step()
+        head_q = np.array(tel.peaks["head_q"])
+        if len(trace) < 600:
+            trace.append({"t": tel.time, "head_q": head_q.tolist(),
+                          **{k: v for k, v in tel.nodes.items() if k.startswith("look.")}})
+        n_sacc, n_fix = tel.counters.get("look.saccades", 0), tel.counters.get("look.fixations", 0)
+        if n_sacc > saccades:
+            saccades = n_sacc
+            pending = {
+                "index": len(records),
+                "time": tel.time,
+                "target": {"x": float(target[0]), "y": float(target[1])},
+                "error_deg": gaze_error_deg(kin, head_q, target),
+                "error_px": pixel_error(kin, head_q, target),
+                "gain": list(tel.peaks.get("look.gain", (np.nan, np.nan))),
+            }
+            last_event = step
+        if n_fix > fixations:
+            fixations = n_fix
+            if pending is not None:
+                predicted = tel.peaks.get("look.predicted_gaze_rad", (np.nan, np.nan))
+                pending["predicted_gaze_rad"] = list(predicted)
+                pending["reached_gaze_rad"] = head_q.tolist()
+                pending["prediction_error_deg"] = gaze_difference_deg(predicted, head_q)
+                records.append(pending)
+                pending = None
+                if progress:
+                    progress(len(records))
+                if len(records) >= cfg.saccades:
+                    break
+            target = _place(rig, rng, cfg)
+            last_event = step
+        elif step - last_event > cfg.replace_after_steps:
+            target = _place(rig, rng, cfg)
+            last_event = step
+    return {"experiment": "learn-look", "config": asdict(cfg), "saccades": records, "trace": trace,
+            "summary": summarise(records)}
+
+
+def summarise(records: list[dict], window: int = 20) -> dict:
+    err = np.array([r["error_deg"] for r in records])
+    pred = np.array([r["prediction_error_deg"] for r in records])
+    if err.size == 0:
+        return {"n": 0}
+    w = min(window, err.size)
+    return {
+        "n": int(err.size),
+        "initial_median_error_deg": float(np.median(err[:w])),
+        "final_median_error_deg": float(np.median(err[-w:])),
+        "final_median_error_px": float(np.median([r["error_px"] for r in records[-w:]])),
+        "median_prediction_error_deg": float(np.nanmedian(pred[-w:])),
+        "window": w,
+    }

@@ -1,0 +1,38 @@
+"""Ground-truth measurements with the robot's model (the experiment's view, never the brain's)."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from body.kinematics import Kinematics
+
+
+def camera_pose(kin: Kinematics, head_q) -> np.ndarray:
+    q = kin.q.copy()
+    q[kin.head_index] = head_q
+    return kin.camera_pose(q)
+
+
+def gaze_error_deg(kin: Kinematics, head_q, point) -> float:
+    """Angle between the camera's optical axis and the direction to ``point`` [deg]."""
+    T = camera_pose(kin, head_q)
+    d = np.asarray(point, float) - T[:3, 3]
+    c = float(np.dot(d, T[:3, 2]) / np.linalg.norm(d))
+    return math.degrees(math.acos(max(-1.0, min(1.0, c))))
+
+
+def pixel_error(kin: Kinematics, head_q, point) -> float:
+    """Distance of ``point``'s projection from the principal point [px] (inf if behind the camera)."""
+    q = kin.q.copy()
+    q[kin.head_index] = head_q
+    uv = kin.project(np.asarray(point, float), q)
+    K = kin.intrinsics
+    d = float(np.hypot(uv[0] - K.cx, uv[1] - K.cy))
+    return d if math.isfinite(d) else math.inf
+
+
+def gaze_difference_deg(a, b) -> float:
+    """|(pan, tilt)_a - (pan, tilt)_b| [deg]."""
+    return math.degrees(float(np.linalg.norm(np.asarray(a, float) - np.asarray(b, float))))

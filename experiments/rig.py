@@ -1,0 +1,185 @@
+"""Rigs: one brain and one body, stepped together in one process or as two processes over the bus.
+
+Both rigs expose the same small surface: ``step() -> Telemetry`` (one control period), scene edits, the brain's mode,
+saving its maps, and the robot's kinematics for ground-truth measurements (the experiment measures with the body's
+model; the brain never sees it).
+"""
+
+from __future__ import annotations
+
+import json
+import queue
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+from body import Body, BodyConfig, Scene, SceneObject
+from body.kinematics import Kinematics
+from lookreach.interfaces import Telemetry
+
+
+class RigError(RuntimeError):
+    """The rig cannot go on (a process died, the bus stopped answering)."""
+
+
+def _object_dict(obj: SceneObject) -> dict:
+    return obj.to_dict()
+
+
+class InProcessRig:
+    """Brain and body in this process, stepped alternately (deterministic for a seed, no bus)."""
+
+    def __init__(self, brain, body_config: BodyConfig | None = None, scene: Scene | None = None):
+        self.brain = brain
+        self.body = Body(body_config or BodyConfig(), scene=scene or Scene())
+        self.kinematics: Kinematics = self.body.kinematics
+        self.obs = self.body.reset()
+
+    def step(self) -> Telemetry:
+        command, telemetry = self.brain.step(self.obs)
+        self.obs = self.body.step(command)
+        return telemetry
+
+    def add(self, obj: SceneObject) -> None:
+        self.body.scene.add(obj)
+
+    def remove(self, name: str) -> None:
+        if name in self.body.scene:
+            self.body.scene.remove(name)
+
+    def set_mode(self, mode: str, cue_hue: float | None = None) -> None:
+        self.brain.set_mode(mode, cue_hue)
+
+    def save_maps(self, path: Path) -> None:
+        self.brain.save_maps(path)
+
+    def close(self) -> None:
+        pass
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()
+
+
+class BusRig:
+    """``lookreach body`` and ``lookreach brain`` as two processes in lockstep over a Zenoh session on loopback.
+
+    The rig's own session subscribes to the brain's telemetry (one message per period, in order) and sends the
+    experiment's control requests (scene edits, brain mode, maps).
+    """
+
+    def __init__(self, *, ns: str = "caren", seed: int = 0, brain_options: dict | None = None,
+                 startup_timeout: float = 60.0, step_timeout: float = 20.0):
+        from bridge.keys import Keys
+        from bridge.launcher import ENTRY
+        from bridge.session import SessionConfig, free_port, open_session
+
+        self.keys = Keys(ns)
+        self.step_timeout = step_timeout
+        body_port, brain_port = free_port(), free_port()
+        body_ep, brain_ep = f"tcp/127.0.0.1:{body_port}", f"tcp/127.0.0.1:{brain_port}"
+        options = []
+        for k, v in (brain_options or {}).items():
+            options += ["--option", f"{k}={json.dumps(v)}"]
+        py = sys.executable
+        self.procs: dict[str, subprocess.Popen] = {}
+        self.procs["body"] = subprocess.Popen(
+            [py, *ENTRY, "body", "--ns", ns, "--mode", "lockstep", "--listen", body_ep, "--scene", "empty"],
+            stdin=subprocess.DEVNULL)
+        self.procs["brain"] = subprocess.Popen(
+            [py, *ENTRY, "brain", "--ns", ns, "--mode", "lockstep", "--listen", brain_ep, "--connect", body_ep,
+             "--controller", "dnf", "--seed", str(seed), *options], stdin=subprocess.DEVNULL)
+        self.session = open_session(SessionConfig(connect=(body_ep, brain_ep)))
+        self._telemetry: queue.Queue = queue.Queue()
+        self._sub = self.session.declare_subscriber(self.keys.telemetry, self._on_telemetry)
+        self.kinematics = Kinematics(default_intrinsics())
+        deadline = time.monotonic() + startup_timeout
+        while True:
+            self._check_alive()
+            try:
+                self.control("brain/status")
+                break
+            except Exception:
+                if time.monotonic() > deadline:
+                    self.close()
+                    raise RigError(f"the brain did not answer within {startup_timeout} s") from None
+                time.sleep(0.2)
+
+    def _on_telemetry(self, sample) -> None:
+        from bridge.codecs import decode_telemetry
+
+        try:
+            self._telemetry.put(decode_telemetry(sample.payload.to_bytes()))
+        except Exception:  # a malformed message is the bus's business (counted there); skip it here
+            pass
+
+    def _check_alive(self) -> None:
+        for name, proc in self.procs.items():
+            if proc.poll() is not None:
+                raise RigError(f"the {name} process exited with status {proc.returncode}")
+
+    def control(self, what: str, payload: dict | None = None) -> dict:
+        from bridge.control import request
+
+        return request(self.session, self.keys.sub(f"control/{what}"), payload)
+
+    def step(self) -> Telemetry:
+        try:
+            doc = self._telemetry.get(timeout=self.step_timeout)
+        except queue.Empty:
+            self._check_alive()
+            raise RigError(f"no telemetry for {self.step_timeout} s") from None
+        nan = float("nan")
+        return Telemetry(
+            time=float(doc["time"]),
+            nodes={k: (nan if v is None else float(v)) for k, v in doc.get("nodes", {}).items()},
+            peaks={k: tuple(nan if x is None else float(x) for x in v) for k, v in doc.get("peaks", {}).items()},
+            gates={k: (nan if v is None else float(v)) for k, v in doc.get("gates", {}).items()},
+            counters={k: int(v) for k, v in doc.get("counters", {}).items()},
+        )
+
+    def add(self, obj: SceneObject) -> None:
+        self.control("scene/add", {"object": _object_dict(obj)})
+
+    def remove(self, name: str) -> None:
+        names = [o["name"] for o in self.control("scene/list")["objects"]]
+        if name in names:
+            self.control("scene/remove", {"name": name})
+
+    def set_mode(self, mode: str, cue_hue: float | None = None) -> None:
+        self.control("brain/mode", {"mode": mode, "cue_hue": cue_hue})
+
+    def save_maps(self, path: Path) -> None:
+        self.control("brain/maps/save", {"path": str(Path(path).resolve())})
+
+    def close(self) -> None:
+        try:
+            self._sub.undeclare()
+        except Exception:
+            pass
+        self.session.close()
+        for proc in self.procs.values():
+            if proc.poll() is None:
+                proc.terminate()
+        for proc in self.procs.values():
+            try:
+                proc.wait(timeout=10)
+            except subprocess.TimeoutExpired:
+                proc.kill()
+                proc.wait()
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()
+
+
+def default_intrinsics():
+    from body.camera import intrinsics_for
+
+    cfg = BodyConfig()
+    return intrinsics_for(cfg.image_width, cfg.image_height, cfg.hfov_deg)
