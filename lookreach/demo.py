@@ -1,8 +1,10 @@
 """``lookreach demo``: the main job of ``make demo``.
 
-Until the looking and reaching experiments exist, the demo shows the three regimes every module of the brain is made
-of (detection, selection, working memory) as space-time plots of 1-D fields, writes them to ``OUT/field_regimes.png``
-and the measured peak counts to ``OUT/field_regimes.json``.
+1. The three regimes every module of the brain is made of (detection, selection, working memory), as space-time plots
+   of 1-D fields: ``OUT/field_regimes.png`` and the measured peak counts in ``OUT/field_regimes.json``.
+2. Learning to look: saccade gain adaptation from naive gains, brain and body as two processes over the bus in
+   lockstep (``lookreach learn-look``): ``OUT/looking/``.
+3. ``OUT/index.html`` links the reports and figures.
 """
 
 from __future__ import annotations
@@ -33,6 +35,8 @@ def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("demo", help="run the main demonstration and write its figures and reports")
     p.add_argument("--out", type=Path, default=Path("results"), help="output folder (default: results)")
     p.add_argument("--seed", type=int, default=1, help="noise seed (default: 1)")
+    p.add_argument("--saccades", type=int, default=200, help="saccades of the learn-look run (default: 200)")
+    p.add_argument("--fields-only", action="store_true", help="only the field-regime figure (seconds, no robot)")
     p.set_defaults(func=_run)
 
 
@@ -88,4 +92,24 @@ def _run(args: argparse.Namespace) -> int:
     plt.close(fig)
     (args.out / "field_regimes.json").write_text(json.dumps(summary, indent=2) + "\n")
     print(f"wrote {png} and {args.out / 'field_regimes.json'}: {summary}")
-    return 0
+    if args.fields_only:
+        return 0
+    from lookreach.cli import main as lookreach
+
+    looking = args.out / "looking"
+    status = lookreach(["learn-look", "--saccades", str(args.saccades), "--seed", str(args.seed),
+                        "--report", str(looking / "report.json"), "--out", str(looking)])
+    _write_index(args.out)
+    return status
+
+
+def _write_index(out: Path) -> None:
+    rows = []
+    for path in sorted(out.rglob("*")):
+        if path.suffix in (".png", ".json", ".npz") and path.name != "index.html":
+            rel = path.relative_to(out)
+            img = f'<br><img src="{rel}" style="max-width:900px">' if path.suffix == ".png" else ""
+            rows.append(f'<li><a href="{rel}">{rel}</a>{img}</li>')
+    html = ("<!doctype html><meta charset=utf-8><title>lookreach results</title>"
+            "<h1>lookreach results</h1><ul>" + "\n".join(rows) + "</ul>\n")
+    (out / "index.html").write_text(html)

@@ -39,7 +39,7 @@ def test_bench_json_has_the_documented_shape():
 
 
 def test_demo_writes_its_figure_and_measured_regimes(tmp_path):
-    assert main(["demo", "--out", str(tmp_path)]) == 0
+    assert main(["demo", "--out", str(tmp_path), "--fields-only"]) == 0
     assert (tmp_path / "field_regimes.png").stat().st_size > 10_000
     summary = json.loads((tmp_path / "field_regimes.json").read_text())
     assert summary["detection"] == {"peaks_with_input": 1, "peaks_after_removal": 0}

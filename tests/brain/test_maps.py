@@ -1,0 +1,47 @@
+"""Learned maps are saved atomically with metadata; bad files are rejected with a clear error."""
+
+import numpy as np
+import pytest
+
+from brain.maps import MapsError, load_maps, save_maps
+
+
+def test_round_trip_keeps_maps_and_metadata(tmp_path):
+    W = np.random.default_rng(0).random((2, 2, 3, 4))
+    path = save_maps(tmp_path / "m.npz", {"gain_map": W}, {"note": "x"})
+    maps, meta = load_maps(path, expect={"gain_map": W.shape})
+    assert np.array_equal(maps["gain_map"], W)
+    assert meta["note"] == "x" and meta["format"] == "lookreach-maps"
+    assert [p.name for p in tmp_path.iterdir()] == ["m.npz"]  # no temporary file left behind
+
+
+def test_truncated_file_is_rejected(tmp_path):
+    path = save_maps(tmp_path / "m.npz", {"gain_map": np.ones((2, 3))}, {})
+    path.write_bytes(path.read_bytes()[:100])
+    with pytest.raises(MapsError, match="not a readable lookreach maps file"):
+        load_maps(path)
+
+
+def test_shape_mismatch_and_missing_map_are_rejected(tmp_path):
+    path = save_maps(tmp_path / "m.npz", {"gain_map": np.ones((2, 3))}, {})
+    with pytest.raises(MapsError, match=r"'gain_map' has shape \(2, 3\).*needs \(4, 4\)"):
+        load_maps(path, expect={"gain_map": (4, 4)})
+    with pytest.raises(MapsError, match="'hebbian' is missing"):
+        load_maps(path, expect={"hebbian": (1,)})
+
+
+def test_nan_maps_are_neither_saved_nor_loaded_and_the_old_file_survives(tmp_path):
+    path = save_maps(tmp_path / "m.npz", {"gain_map": np.ones(3)}, {})
+    with pytest.raises(MapsError, match="NaN"):
+        save_maps(path, {"gain_map": np.array([1.0, np.nan, 2.0])}, {})
+    maps, _ = load_maps(path)
+    assert np.array_equal(maps["gain_map"], np.ones(3))
+
+
+def test_missing_file_and_foreign_npz(tmp_path):
+    with pytest.raises(MapsError, match="no such maps file"):
+        load_maps(tmp_path / "nope.npz")
+    foreign = tmp_path / "f.npz"
+    np.savez(foreign, meta=np.array('{"format": "other"}'), a=np.ones(2))
+    with pytest.raises(MapsError, match="not a lookreach maps file"):
+        load_maps(foreign)
