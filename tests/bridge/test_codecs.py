@@ -113,10 +113,10 @@ def test_encoding_checks():
 
 
 def test_telemetry_and_diagnostics_documents():
-    tel = Telemetry(1.5, {"reach": 0.9, "bad": math.nan}, {"target": (1.0, 2.0)}, {"learn": 0.0})
+    tel = Telemetry(1.5, {"reach": 0.9, "bad": math.nan}, {"target": (1.0, 2.0)}, {"learn": 0.0}, {"reaches": 3})
     doc = codecs.decode_telemetry(codecs.encode_telemetry(tel, 7, {"mode": "reach"}))
     assert doc == {"stamp_ns": 7, "time": 1.5, "nodes": {"reach": 0.9, "bad": None}, "peaks": {"target": [1.0, 2.0]},
-                   "gates": {"learn": 0.0}, "mode": "reach"}
+                   "gates": {"learn": 0.0}, "counters": {"reaches": 3}, "mode": "reach"}
     status = codecs.Status("lookreach/body", 1, "2 rejected", "caren", {"rejected/x:y": "2"})
     assert codecs.decode_diagnostics(codecs.encode_diagnostics(3, [status])) == (3, [status])
 
