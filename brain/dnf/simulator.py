@@ -51,6 +51,18 @@ def gauss_pattern(shape, amplitude, center, sigma, borders) -> np.ndarray:
     return amplitude * np.exp(total)
 
 
+def euler_step(u, acc, h, rate, noise, noise_scale, rng: np.random.Generator) -> None:
+    """u += dt/tau (-u + h + acc) + q sqrt(dt)/tau xi, in place (``acc`` is overwritten; rate = dt/tau)."""
+    np.subtract(acc, u, out=acc)
+    np.add(acc, h, out=acc)
+    np.multiply(acc, rate, out=acc)
+    np.add(u, acc, out=u)
+    if noise is not None:
+        rng.standard_normal(out=noise)
+        np.multiply(noise, noise_scale, out=noise)
+        np.add(u, noise, out=u)
+
+
 class _FieldRT:
     """Run-time buffers of one field."""
 
@@ -81,14 +93,7 @@ class _FieldRT:
         offset = self.spec.h
         if self.spec.global_inhibition:
             offset += self.spec.global_inhibition * float(out.sum())
-        np.subtract(acc, self.u, out=acc)
-        np.add(acc, offset, out=acc)
-        np.multiply(acc, self.rate, out=acc)
-        np.add(self.u, acc, out=self.u)
-        if self.noise is not None:
-            rng.standard_normal(out=self.noise)
-            np.multiply(self.noise, self.noise_scale, out=self.noise)
-            np.add(self.u, self.noise, out=self.u)
+        euler_step(self.u, acc, offset, self.rate, self.noise, self.noise_scale, rng)
 
 
 class _NodesRT:
@@ -135,14 +140,7 @@ class _NodesRT:
         np.multiply(self.c_exc, self.out, out=acc)
         for conn in self.incoming:
             conn.add_into(conn.target_acc)
-        np.subtract(acc, self.u, out=acc)
-        np.add(acc, self.h, out=acc)
-        np.multiply(acc, self.rate, out=acc)
-        np.add(self.u, acc, out=self.u)
-        if self.noise is not None:
-            rng.standard_normal(out=self.noise)
-            np.multiply(self.noise, self.noise_scale, out=self.noise)
-            np.add(self.u, self.noise, out=self.u)
+        euler_step(self.u, acc, self.h, self.rate, self.noise, self.noise_scale, rng)
 
 
 class _Contraction:

@@ -48,6 +48,7 @@ class LookingParams:
     naive_gain_factor: float = 0.5                 # naive gains: this fraction of one image cell's angle per cell
     burst_integral: float = 0.24                   # integral of f(ebn) over one burst of these nodes [s]
     tau_adapt: float = 0.15                        # gain adaptation time constant [s]
+    gain_spread: tuple[float, float] = (2.0, 1.0)  # smoothing of an adaptation along retina / gaze [map cells]
     error_offset: float = 2.0                      # r0: offsets below it say little about the gain [cells]
     camera_weight: float = 5.0
     cue_weight: float = 3.0

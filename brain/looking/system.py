@@ -37,7 +37,7 @@ class LookingSystem:
         br, bg = params.gain_blocks_retina, params.gain_blocks_gaze
         self._retina_cells = (X // br[0], Y // br[1])
         self._gaze_cells = (params.pan.cells // bg[0], params.tilt.cells // bg[1])
-        self.gain = AdaptiveGainMap(self._retina_cells, self._gaze_cells, params.tau_adapt)
+        self.gain = AdaptiveGainMap(self._retina_cells, self._gaze_cells, params.tau_adapt, params.gain_spread)
         self.gain_loaded = False  # a learned map was loaded: keep it when the camera's intrinsics arrive
         self.intrinsics: CameraIntrinsics | None = None
         self.integrated = np.zeros(2)
