@@ -325,6 +325,7 @@ def telemetry_document(telemetry: Telemetry, stamp_ns: int, extra: dict | None =
         "nodes": {k: float(v) for k, v in telemetry.nodes.items()},
         "peaks": {k: [float(x) for x in v] for k, v in telemetry.peaks.items()},
         "gates": {k: float(v) for k, v in telemetry.gates.items()},
+        "counters": {k: int(v) for k, v in telemetry.counters.items()},
     }
     if extra:
         doc.update(extra)
