@@ -1,8 +1,10 @@
 """Camera image -> input of the perceptual field over (image x, image y, hue).
 
 The image is shrunk to the field's resolution (area averaging), converted to HSV, and each cell's colour strength
-(saturation x value, zero below ``min_saturation``) is split linearly between the two nearest of ``hue_bins`` cyclic
-hue bins. Grey and dark things (table, arm) give no input; saturated objects and the hand do.
+(its saturation, where saturation and value exceed their minimum) is split linearly between the two nearest of
+``hue_bins`` cyclic hue bins. Grey and dark things (table, arm) give no input; saturated objects and the hand do, about
+equally whatever their hue and shading (shading lowers the value, not the saturation), so that the colour cue, not the
+colour itself, decides which objects pass the perceptual field's threshold.
 """
 
 from __future__ import annotations
@@ -59,7 +61,7 @@ class Retina:
         small = cv2.resize(image, (p.width, p.height), interpolation=cv2.INTER_AREA)
         hsv = cv2.cvtColor(small, cv2.COLOR_RGB2HSV).reshape(-1, 3).astype(float)
         sat, val = hsv[:, 1] / 255.0, hsv[:, 2] / 255.0
-        strength = np.where((sat >= p.min_saturation) & (val >= p.min_value), sat * val, 0.0)
+        strength = np.where((sat >= p.min_saturation) & (val >= p.min_value), sat, 0.0)
         pos = hsv[:, 0] / 180.0 * p.hue_bins  # OpenCV hue is 0..179 for 0..358 deg
         lo = np.floor(pos).astype(int) % p.hue_bins
         frac = pos - np.floor(pos)

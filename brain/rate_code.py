@@ -30,9 +30,12 @@ class Axis:
         return self.low + (cell + 0.5) * self.step
 
 
-def centroid(output: np.ndarray, threshold: float = 0.5) -> tuple[np.ndarray, float]:
-    """Centroid [cells] of ``output`` where it exceeds ``threshold``, and the mass there (0 and nan if none)."""
-    w = np.where(output > threshold, output, 0.0)
+def centroid(output: np.ndarray, threshold: float = 0.1) -> tuple[np.ndarray, float]:
+    """Centroid [cells] of ``output`` - ``threshold`` where positive, and that mass (nan and 0 if none).
+
+    Subtracting the threshold (rather than cutting at it) makes the estimate move continuously as a peak moves
+    between cells, and keeps the sigmoid's resting tails from pulling it towards the middle of the field."""
+    w = np.maximum(output - threshold, 0.0)
     mass = float(w.sum())
     if mass <= 0.0:
         return np.full(output.ndim, np.nan), 0.0

@@ -40,15 +40,15 @@ class LookingParams:
     """Sizes, couplings and time constants of the looking system (defaults tuned on CAREN, documented in README)."""
 
     retina: RetinaParams = field(default_factory=RetinaParams)
-    pan: Axis = Axis(-1.2, 1.2, 40)        # gaze space [rad]; 40 x 30 cells
-    tilt: Axis = Axis(-0.3, 1.5, 30)
+    pan: Axis = Axis(-1.0, 1.0, 48)        # gaze space [rad], 48 x 30 cells: the table and the hand with margin
+    tilt: Axis = Axis(0.3, 1.4, 30)
     gain_blocks_retina: tuple[int, int] = (8, 8)   # pooling of the target field onto the gain map
-    gain_blocks_gaze: tuple[int, int] = (4, 5)     # pooling of the motor memory onto the gain map
+    gain_blocks_gaze: tuple[int, int] = (8, 5)     # pooling of the motor memory onto the gain map
     motor_sign: tuple[float, float] = (-1.0, 1.0)  # sign of the naive pan/tilt gains (turn towards +x / +y)
     naive_gain_factor: float = 0.5                 # naive gains: this fraction of one image cell's angle per cell
     burst_integral: float = 0.24                   # integral of f(ebn) over one burst of these nodes [s]
     tau_adapt: float = 0.15                        # gain adaptation time constant [s]
-    gain_spread: tuple[float, float] = (2.0, 1.0)  # smoothing of an adaptation along retina / gaze [map cells]
+    gain_spread: tuple[float, float] = (1.0, 0.5)  # smoothing of an adaptation along retina / gaze [map cells]
     error_offset: float = 2.0                      # r0: offsets below it say little about the gain [cells]
     camera_weight: float = 5.0
     cue_weight: float = 3.0

@@ -4,7 +4,8 @@ Between two simulator steps (cedar's non-dynamic steps):
 
 - the camera image becomes the perceptual field's input (:class:`~brain.perception.Retina`), the head joint angles a
   Gaussian input to the motor memory (rate-to-space code);
-- the target's retinal offset r (centroid of the target memory, cells from the image centre) and the gain map's
+- the target's retinal offset r (cells from the image centre, taken when the saccade is triggered from the percept
+  inside the target memory's peak, and held by the memory through the saccade) and the gain map's
   read-out M (a 2 x 2 matrix) at target (x) motor memory scale the burst: v = M r f(ebn) / A (A: the burst's integral);
 - the integral of v since the saccade began, plus the motor memory's peak, is the gaze-prediction field's input;
 - after the saccade, the percept inside the error field's peak, at e (cells from the centre), says which gain the
@@ -137,8 +138,18 @@ class LookingSystem:
         sim, p = self.sim, self.p
         dt = sim.dt
         f_target = sim.output("target_memory")
-        r, _ = centroid(f_target)
-        self.target_offset = r - self.centre
+        percept = sim.output("perceptual").sum(axis=2)
+        trigger_on = sim.node("trigger") > 0.5
+        if trigger_on and not self._trigger_was_on:
+            # The saccade's target offset, taken when it is triggered: the percept inside the target memory's peak
+            # (unbiased by the fields' interactions), or the memory itself when the object is already gone.
+            r, mass = centroid(percept * f_target, threshold=0.05)
+            if mass <= 0.0:
+                r, _ = centroid(f_target)
+            self.target_offset = r - self.centre
+        elif not (trigger_on or sim.node("sbg_done") > 0.5):
+            r, _ = centroid(f_target)
+            self.target_offset = r - self.centre
         a = block_pool(f_target, p.gain_blocks_retina)
         b = block_pool(sim.output("motor_memory"), p.gain_blocks_gaze)
         mem, _ = centroid(sim.output("motor_memory"))
@@ -146,7 +157,6 @@ class LookingSystem:
         pred, _ = centroid(sim.output("gaze_prediction"))
         self.predicted_gaze = np.array([p.pan.to_value(pred[0]), p.tilt.to_value(pred[1])])
 
-        trigger_on = sim.node("trigger") > 0.5
         if trigger_on and not self._trigger_was_on:
             self.integrated[:] = 0.0
         self._trigger_was_on = trigger_on
@@ -162,7 +172,6 @@ class LookingSystem:
 
         # The error field selects the target after the saccade (biased towards the fovea); the position is read from
         # the unbiased percept inside the selected region.
-        percept = sim.output("perceptual").sum(axis=2)
         e, _ = centroid(percept * sim.output("error"), threshold=0.05)
         self.error = e - self.centre
         if sim.node("sbg_done") > 0.5 and not self._done_was_on:
