@@ -1,7 +1,8 @@
 """The brain as a controller: one DNF architecture, one simulator, stepped once per observation.
 
 ``Brain.step(observation) -> (command, telemetry)`` is all the bus node and the FMU call. The architecture is built
-from the paper's modules (looking now; reaching and behavioural organisation build on it) into one network.
+from the paper's modules into one network: looking (brain.looking), reaching and behavioural organisation
+(brain.reaching). Modes switch the organisation's task inputs (the paper switches between its two networks by hand).
 """
 
 from __future__ import annotations
@@ -15,10 +16,22 @@ import numpy as np
 from brain.dnf import Architecture, Simulator
 from brain.looking import LookingParams, LookingSystem, add_looking
 from brain.maps import MapsError, load_maps, save_maps
+from brain.reaching import (
+    Obstacle,
+    OrganisationParams,
+    ReachingParams,
+    ReachingSystem,
+    add_organisation,
+    add_reaching,
+    grid_goals,
+)
 from lookreach.interfaces import Command, Observation, Telemetry
 from lookreach.runtime import limit_blas_threads
 
+#: The modes the FMU's integer ``mode`` variable enumerates (fmu/variables.py); the bus takes ``Brain.modes``.
 MODES = ("idle", "look")
+#: Every task of the brain: the looking modes and the two networks of the paper's Fig. 4.
+ALL_MODES = MODES + ("learn", "reach")
 
 
 @dataclass(frozen=True)
@@ -28,12 +41,15 @@ class BrainConfig:
     dt: float = 0.01
     seed: int = 0
     looking: LookingParams = field(default_factory=LookingParams)
+    reaching: ReachingParams = field(default_factory=ReachingParams)
+    organisation: OrganisationParams = field(default_factory=OrganisationParams)
+    learn_grid: float = 0.10  # spacing of the learning goals over the workspace [m] (brain.reaching.goals)
 
 
 class Brain:
     """The paper's architecture as a :class:`lookreach.interfaces.Controller` (``modes`` lists its tasks)."""
 
-    modes = MODES
+    modes = ALL_MODES
 
     def __init__(self, config: BrainConfig = BrainConfig()):
         if not (math.isfinite(config.dt) and config.dt > 0):
@@ -42,9 +58,13 @@ class Brain:
         limit_blas_threads()
         arch = Architecture()
         add_looking(arch, config.looking)
+        add_organisation(arch, config.organisation)
+        add_reaching(arch, (config.looking.pan, config.looking.tilt), config.reaching)
         self.network = arch.build(dt=config.dt)
         self.sim = Simulator(self.network, seed=config.seed)
         self.looking = LookingSystem(self.sim, config.looking)
+        self.reaching = ReachingSystem(self.sim, config.reaching, config.looking)
+        self.reaching.set_goals(grid_goals(config.learn_grid))
         self.mode = "idle"
         self.cue: float | None = None
         self.set_mode("idle")
@@ -52,63 +72,115 @@ class Brain:
     # -- tasks -----------------------------------------------------------------------------------------------------
 
     def set_mode(self, mode: str, cue_hue: float | None = None) -> None:
-        """``idle`` (hold still) or ``look`` (saccade to salient objects, of hue ``cue_hue`` if given)."""
-        if mode not in MODES:
-            raise ValueError(f"unknown brain mode {mode!r} (known: {', '.join(MODES)})")
+        """``idle`` (hold still), ``look`` (saccade to salient objects, of hue ``cue_hue`` if given), ``learn``
+        (the look-and-learn network of Fig. 4b over the learning goals; the cue is the hand's colour) or ``reach``
+        (the reach network of Fig. 4a: look at an object of hue ``cue_hue``, then reach for it)."""
+        if mode not in ALL_MODES:
+            raise ValueError(f"unknown brain mode {mode!r} (known: {', '.join(ALL_MODES)})")
         self.mode = mode
         self.cue = cue_hue
-        self.looking.set_cue(cue_hue)
+        if mode == "learn":
+            # The hand is small in the retina (a weak colour input): its hue is cued more strongly than an object's.
+            self.looking.set_cue(self.config.reaching.hand_hue_deg)
+            self.sim.set_input("colour_cue", self.config.reaching.hand_cue_gain * self.sim.output("colour_cue"))
+        else:
+            self.looking.set_cue(cue_hue)
         self.looking.set_active(mode == "look")
+        self.reaching.set_task(mode if mode in ("learn", "reach") else None)
+
+    def set_learning_goals(self, goals) -> None:
+        """Replace the learning goals [(x, y) m] (default: the grid of ``BrainConfig.learn_grid``), from the first."""
+        self.reaching.set_goals(goals)
+
+    def set_obstacles(self, obstacles) -> None:
+        """Obstacles for the arm's heading dynamics: (x, y[, radius]) [m] in the table plane (given, not perceived)."""
+        self.reaching.obstacles = [o if isinstance(o, Obstacle) else Obstacle(*map(float, o)) for o in obstacles]
 
     def reset(self) -> None:
         """Fields back to rest; learned maps are kept."""
         self.sim.reset()
         self.looking.reset()
+        self.reaching.reset()
+        self.set_mode(self.mode, self.cue)
 
     def snapshot(self) -> dict:
         """A deep copy of the whole mutable state (fields, nodes, noise generator, learned maps, looking read-outs)."""
-        return {"sim": self.sim.snapshot(), "looking": self.looking.snapshot(), "mode": (self.mode, self.cue)}
+        return {"sim": self.sim.snapshot(), "looking": self.looking.snapshot(), "reaching": self.reaching.snapshot(),
+                "mode": (self.mode, self.cue)}
 
     def restore(self, state: dict) -> None:
         """Return to a state taken by :meth:`snapshot` (same brain configuration)."""
         self.set_mode(*state["mode"])
         self.sim.restore(state["sim"])
         self.looking.restore(state["looking"])
+        self.reaching.restore(state["reaching"])
 
     # -- stepping --------------------------------------------------------------------------------------------------
 
     def step(self, obs: Observation) -> tuple[Command, Telemetry]:
+        reaching = self.reaching
+        if reaching.task is not None:  # the organisation's "move head" intention drives the looking system
+            self.sim.set_input("look_task", reaching.look_drive())
         self.looking.before_step(obs.image, obs.head_q, obs.intrinsics)
+        reaching.before_step(obs.head_q, obs.hand_pos)
         self.sim.step()
         head = self.looking.after_step()
+        hand = reaching.after_step(obs.hand_pos)
         nodes, peaks, counters = self.looking.telemetry()
+        r_nodes, r_peaks, r_counters = reaching.telemetry()
+        nodes.update(r_nodes)
+        peaks.update(r_peaks)
+        counters.update(r_counters)
         peaks["head_q"] = tuple(map(float, obs.head_q))  # what the brain saw: lets an observer pair events and pose
-        gates = {"look.adapt": nodes["look.adapt"]}
-        command = Command(head_velocity=head, hand_velocity=np.zeros(3))
+        peaks["hand_pos"] = tuple(map(float, obs.hand_pos))
+        gates = {"look.adapt": nodes["look.adapt"], "reach.c_learn": nodes["org.learn_window"]}
+        command = Command(head_velocity=head, hand_velocity=hand.copy())
         return command, Telemetry(obs.time, nodes, peaks, gates, counters)
 
     # -- learned maps ----------------------------------------------------------------------------------------------
 
     def maps(self) -> dict[str, np.ndarray]:
-        return {"gain_map": self.looking.gain.W.copy()}
+        return {"gain_map": self.looking.gain.W.copy(), "reach_map": self.sim.weights("reach.map").copy()}
 
     def save_maps(self, path: str | Path) -> Path:
         """Write the learned maps atomically (see :mod:`brain.maps`)."""
         if self.looking.intrinsics is None:
             raise MapsError("nothing learned yet: the brain has not seen a camera image")
-        meta = {"looking": {"retina": list(self.config.looking.retina.shape),
-                            "naive_gains": list(self.looking.gain.naive)}}
+        lp, rp = self.config.looking, self.config.reaching
+        meta = {"looking": {"retina": list(lp.retina.shape), "naive_gains": list(self.looking.gain.naive)},
+                "reaching": {"axes": ["pan", "tilt", "x_hand", "y_hand"],
+                             "gaze_axes": [[a.low, a.high, a.cells] for a in self.reaching.gaze_axes],
+                             "hand_axes": [[a.low, a.high, a.cells] for a in (rp.hand_x, rp.hand_y)],
+                             "tau_learn": rp.tau_learn, "learning_acts": self.reaching.learning_acts}}
         return save_maps(path, self.maps(), meta)
 
     def load_maps(self, path: str | Path) -> None:
-        """Load maps written by :meth:`save_maps`; a missing, corrupted or mismatched file raises MapsError."""
-        maps, _ = load_maps(path, expect={"gain_map": self.looking.gain.W.shape})
+        """Load maps written by :meth:`save_maps` (a gain-map-only file leaves the reach map as it is); a missing,
+        corrupted or mismatched file raises MapsError."""
+        maps, meta = load_maps(path, expect={"gain_map": self.looking.gain.W.shape})
+        if "reach_map" in maps:
+            need = tuple(self.sim.weights("reach.map").shape)
+            if tuple(maps["reach_map"].shape) != need:
+                raise MapsError(f"{path}: map 'reach_map' has shape {maps['reach_map'].shape}, this architecture "
+                                f"needs {need}")
+            axes = meta.get("reaching", {}).get("hand_axes")
+            rp = self.config.reaching
+            if axes is not None and axes != [[a.low, a.high, a.cells] for a in (rp.hand_x, rp.hand_y)]:
+                raise MapsError(f"{path}: reach map learned over hand axes {axes}, this brain uses others")
         self.looking.load_gain_map(maps["gain_map"])
+        if "reach_map" in maps:
+            self.sim.set_weights("reach.map", maps["reach_map"])
 
 
-def make_brain(seed: int = 0, mode: str = "idle", cue_hue: float | None = None, maps: str | None = None) -> Brain:
-    """Factory for the bus's controller registry (``lookreach brain --controller dnf --option mode=look``)."""
-    brain = Brain(BrainConfig(seed=seed))
+def make_brain(seed: int = 0, mode: str = "idle", cue_hue: float | None = None, maps: str | None = None,
+               grid: float = 0.10, goals: list | None = None, obstacles: list | None = None) -> Brain:
+    """Factory for the bus's controller registry (``lookreach brain --controller dnf --option mode=look``);
+    ``grid`` / ``goals`` set the learning goals, ``obstacles`` [[x, y, r], ...] the arm's obstacles."""
+    brain = Brain(BrainConfig(seed=seed, learn_grid=float(grid)))
+    if goals:
+        brain.set_learning_goals(goals)
+    if obstacles:
+        brain.set_obstacles(obstacles)
     brain.set_mode(mode, cue_hue)
     if maps:
         brain.load_maps(maps)

@@ -1,4 +1,4 @@
-"""Experiment commands: ``lookreach learn-look`` (more follow with reaching)."""
+"""Experiment commands: ``lookreach learn-look``, ``lookreach learn`` (the gaze -> hand map), ``lookreach reach``."""
 
 from __future__ import annotations
 
@@ -10,7 +10,7 @@ from pathlib import Path
 
 def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("learn-look", help="saccade gain adaptation from naive gains (report, figures, gain map)")
-    p.add_argument("--saccades", type=_positive_int, default=150, help="number of saccades (default: 150)")
+    p.add_argument("--saccades", type=_positive_int, default=300, help="number of saccades (default: 300)")
     p.add_argument("--scene", help="scene whose objects stay on the table as distractors (name or JSON file)")
     p.add_argument("--colour", default="red", help="colour of the target object (a named colour, default red)")
     p.add_argument("--seed", type=int, default=0, help="seed of object placement and neural noise")
@@ -19,6 +19,25 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--in-process", action="store_true",
                    help="run brain and body in this process instead of two processes over the bus")
     p.set_defaults(func=_learn_look)
+
+    p = sub.add_parser("learn", help="look-and-learn the gaze -> hand map over a grid of hand goals (Figs. 5, 7)")
+    p.add_argument("--grid", type=_positive_float, default=0.10, help="spacing of the hand goals [m] (default 0.10)")
+    p.add_argument("--out", type=Path, required=True, help="maps file to write (gain map and gaze -> hand map)")
+    p.add_argument("--report", type=Path, required=True, help="JSON report to write (figures go beside it)")
+    p.add_argument("--gains", type=Path, help="a learned gain map (maps file); without it learn-look runs first")
+    p.add_argument("--saccades", type=_positive_int, default=150, help="learn-look saccades when no --gains")
+    p.add_argument("--seed", type=int, default=0, help="seed of the neural noise and the learn-look placement")
+    p.add_argument("--in-process", action="store_true", help="brain and body in this process (no bus)")
+    p.set_defaults(func=_learn)
+
+    p = sub.add_parser("reach", help="reach for objects placed at given targets with learned maps (Figs. 6, 8)")
+    p.add_argument("--maps", type=Path, required=True, help="maps file written by 'lookreach learn'")
+    p.add_argument("--targets", type=Path, required=True, help='JSON file: [{"x": .., "y": ..}, ...] [m]')
+    p.add_argument("--report", type=Path, required=True, help="JSON report to write (a figure goes beside it)")
+    p.add_argument("--colour", default="red", help="colour of the objects (a named colour, default red)")
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--in-process", action="store_true", help="brain and body in this process (no bus)")
+    p.set_defaults(func=_reach)
 
 
 def _positive_int(text: str) -> int:
@@ -29,6 +48,16 @@ def _positive_int(text: str) -> int:
     if n <= 0:
         raise argparse.ArgumentTypeError(f"expected a positive integer, got {n}")
     return n
+
+
+def _positive_float(text: str) -> float:
+    try:
+        x = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a positive number, got {text!r}") from None
+    if not (math.isfinite(x) and x > 0):
+        raise argparse.ArgumentTypeError(f"expected a positive number, got {text}")
+    return x
 
 
 def _json_safe(x):
@@ -100,4 +129,108 @@ def _learn_look(args: argparse.Namespace) -> int:
     print(f"{s['n']} saccades: median post-saccadic error {s['initial_median_error_deg']:.2f} deg (first "
           f"{s['window']}) -> {s['final_median_error_deg']:.2f} deg (last {s['window']}); predicted vs reached gaze "
           f"{s['median_prediction_error_deg']:.2f} deg; report {args.report}, gain map {gains}")
+    return 0
+
+
+def _brain_rig(in_process: bool, seed: int, grid: float | None = None, maps: Path | None = None):
+    """A rig whose brain has the learning goals of ``grid`` and, if given, the maps of ``maps`` loaded."""
+    from brain.maps import MapsError
+    from experiments.rig import BusRig, InProcessRig
+    from lookreach.cli import CliError
+
+    if maps is not None and not maps.is_file():
+        raise CliError(f"{maps}: no such maps file")
+    if in_process:
+        from brain.controller import Brain, BrainConfig
+
+        brain = Brain(BrainConfig(seed=seed, learn_grid=grid or 0.10))
+        if maps is not None:
+            try:
+                brain.load_maps(maps)
+            except MapsError as err:
+                raise CliError(str(err)) from None
+        return InProcessRig(brain)
+    options: dict = {"grid": grid or 0.10}
+    if maps is not None:
+        options["maps"] = str(maps.resolve())
+    return BusRig(seed=seed, brain_options=options)
+
+
+def _learn(args: argparse.Namespace) -> int:
+    from tqdm import tqdm
+
+    from brain.maps import load_maps
+    from brain.reaching import grid_goals
+    from experiments import reach_figures
+    from experiments.learn_look import LearnLookConfig, run_learn_look
+    from experiments.reach import LearnConfig, run_learn
+
+    n_goals = len(grid_goals(args.grid))
+    rig = _brain_rig(args.in_process, args.seed, args.grid, args.gains)
+    with rig:
+        look = None
+        if args.gains is None:
+            with tqdm(total=args.saccades, desc="learn-look", unit="saccade") as bar:
+                look = run_learn_look(rig, LearnLookConfig(saccades=args.saccades, seed=args.seed),
+                                      progress=lambda n: bar.update(n - bar.n))
+        with tqdm(total=n_goals, desc="learning acts", unit="act") as bar:
+            report = run_learn(rig, LearnConfig(), progress=lambda n: bar.update(n - bar.n))
+        rig.save_maps(args.out.resolve())
+    report["grid"] = args.grid
+    report["maps"] = str(args.out)
+    if look is not None:
+        report["learn_look_summary"] = look["summary"]
+    maps, _ = load_maps(args.out)
+    base = args.report.with_suffix("")
+    report["figures"] = {
+        "intentions": str(reach_figures.intentions(report, base.with_name(base.name + "_intentions.png"))),
+        "map": str(reach_figures.map_tiles(maps["reach_map"], base.with_name(base.name + "_map.png"))),
+    }
+    write_json(args.report, report)
+    s = report["summary"]
+    print(f"{s['n']} learning acts ({s['acts_in_order']} in the paper's order) in {s['sim_time_s']:.1f} s of robot "
+          f"time; maps {args.out}, report {args.report}")
+    return 0
+
+
+def _load_targets(path: Path) -> list[tuple[float, float]]:
+    from lookreach.cli import CliError
+
+    try:
+        doc = json.loads(path.read_text())
+    except (OSError, ValueError) as err:
+        raise CliError(f"--targets: {err}") from None
+    items = doc.get("targets") if isinstance(doc, dict) else doc
+    try:
+        targets = [(float(t["x"]), float(t["y"])) for t in items]
+    except (TypeError, KeyError, ValueError):
+        raise CliError('--targets: expected a JSON list of {"x": .., "y": ..} [m]') from None
+    if not targets or not all(math.isfinite(v) for t in targets for v in t):
+        raise CliError("--targets: no targets, or a non-finite coordinate")
+    return targets
+
+
+def _reach(args: argparse.Namespace) -> int:
+    from tqdm import tqdm
+
+    from body.scene import NAMED_COLOURS
+    from experiments import reach_figures
+    from experiments.reach import ReachConfig, run_reach
+    from lookreach.cli import CliError
+
+    if args.colour not in NAMED_COLOURS:
+        raise CliError(f"--colour: unknown colour {args.colour!r} (known: {', '.join(NAMED_COLOURS)})")
+    targets = _load_targets(args.targets)
+    cfg = ReachConfig(targets=tuple(targets), colour=args.colour)
+    rig = _brain_rig(args.in_process, args.seed, maps=args.maps)
+    with rig, tqdm(total=len(targets), desc="reaches", unit="target") as bar:
+        report = run_reach(rig, cfg, progress=lambda n: bar.update(n - bar.n))
+    report["maps"] = str(args.maps)
+    base = args.report.with_suffix("")
+    report["figures"] = {"errors": str(reach_figures.reach_errors(report, base.with_name(base.name + "_errors.png")))}
+    write_json(args.report, report)
+    s = report["summary"]
+    mean = "-" if s["mean_error_m"] is None else f"{100 * s['mean_error_m']:.1f} cm"
+    peak = "-" if s["max_error_m"] is None else f"{100 * s['max_error_m']:.1f} cm"
+    print(f"{s['reached']}/{s['n']} targets reached; error mean {mean}, max {peak}; report {args.report}")
     return 0

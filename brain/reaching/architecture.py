@@ -1,0 +1,90 @@
+"""The fields of reaching, added to the same :class:`~brain.dnf.Architecture` as looking (paper Fig. 1, Sec. III-C).
+
+- ``reach.gaze`` (pan, tilt): the gaze direction, fed by the head's proprioception (a Gaussian at head_q, on the
+  looking system's gaze axes); input-driven, so it always follows the head.
+- ``reach.hand`` (x_hand, y_hand): the proprioceptive hand position in the table plane, fed by obs.hand_pos[:2].
+- ``reach.map``: the 4-D coupling W(pan, tilt, x_hand, y_hand) between them, learned by Eq. (2) with
+  c_learn = output of ``org.learn_window`` (the robot looks at its hand during a learning act); read out from the gaze
+  field into hand space, I(x, y) = sum_(pan, tilt) W f(u_gaze).
+- ``reach.hand_target`` (x, y): the hand target. It is boosted by the "move hand" intention (no peak without it) and
+  receives the map's read-out while reaching (gated by ``org.reach``) or the internally generated proprioceptive goal
+  while learning (gated by ``org.learn``). Its centroid is the arm's target.
+
+Both gaze and hand fields use a logistic sigmoid of moderate slope: graded outputs make Eq. (2)'s learning regions
+finite Gaussian-like blobs, so the read-out between two learned grid nodes is a weighted mixture of both, and the hand
+target's centroid interpolates (the "local generalisation" of the paper's Sec. IV).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+from brain.dnf import Architecture, Field, GaussInput, HebbianCoupling, Kernel, Logistic
+from brain.rate_code import Axis
+from brain.reaching.arm import ArmParams
+
+
+@dataclass(frozen=True)
+class ReachingParams:
+    """Hand space: the workspace x in [0.40, 0.80] m, y in [-0.30, 0.30] m of base_link with 4 cm margin, 2 cm cells.
+    The gaze space is the looking system's (LookingParams.pan / tilt)."""
+
+    hand_x: Axis = Axis(0.36, 0.84, 24)
+    hand_y: Axis = Axis(-0.34, 0.34, 34)
+    # Widths of the proprioceptive Gaussian inputs [cells] (pan, tilt). Over the table, 10 cm of hand x is about
+    # 2 tilt cells and 10 cm of y 3-4 pan cells: blobs of this width make neighbouring learned nodes overlap, so the
+    # read-out between them mixes both (narrower blobs snap to the nearest node, wider ones pull towards the middle).
+    gaze_sigma: tuple[float, float] = (2.5, 2.5)
+    gaze_refine: tuple[int, int] = (1, 1)  # cells of the reaching gaze field per looking gaze cell (pan, tilt)
+    hand_sigma: float = 2.5
+    input_amplitude: float = 7.0
+    sigmoid_beta: float = 1.5
+    tau_field: float = 0.05
+    tau_learn: float = 0.1           # Eq. (2) [s]
+    learn_threshold: float = 0.1     # Eq. (2) runs where both outputs exceed this
+    readout_weight: float = 1.5      # map read-out -> hand target (read-outs between learned nodes peak near 2.5)
+    goal_amplitude: float = 5.0      # internally generated goal -> hand target
+    # Hand target: weak interactions, an input-driven read-out whose centroid averages the mixture (a selective field
+    # snaps to the nearest learned node instead of interpolating).
+    target_excitation: float = 1.0
+    target_inhibition: float = -0.01
+    boost: float = 3.0               # move hand intention -> hand target (the field's peaks need it)
+    saturation: float = 0.03         # Eq. (2) has saturated when max |P (P - W)| is below this
+    hand_hue_deg: float = 304.0      # the hand's colour (magenta), the cue while looking at the hand
+    hand_cue_gain: float = 1.6       # the hand's cue relative to an object's (the hand covers few retina cells)
+    arm: ArmParams = field(default_factory=ArmParams)
+
+
+def gaze_axes(looking: tuple[Axis, Axis], p: ReachingParams) -> tuple[Axis, Axis]:
+    """The reaching gaze field's axes: the looking system's gaze space, refined by ``p.gaze_refine``."""
+    return tuple(Axis(a.low, a.high, a.cells * k) for a, k in zip(looking, p.gaze_refine, strict=True))
+
+
+def add_reaching(arch: Architecture, gaze: tuple[Axis, Axis], p: ReachingParams | None = None) -> None:
+    """Add gaze, hand and hand-target fields and the 4-D map (needs the organisation's nodes)."""
+    p = p or ReachingParams()
+    gaze = gaze_axes(gaze, p)
+    G = (gaze[0].cells, gaze[1].cells)
+    Hs = (p.hand_x.cells, p.hand_y.cells)
+    sig = Logistic(p.sigmoid_beta)
+    arch.add(GaussInput("reach.gaze_input", G, amplitude=p.input_amplitude, center=(G[0] / 2, G[1] / 2),
+                        sigma=p.gaze_sigma))
+    arch.add(GaussInput("reach.hand_input", Hs, amplitude=p.input_amplitude, center=(Hs[0] / 2, Hs[1] / 2),
+                        sigma=p.hand_sigma))
+    arch.add(GaussInput("reach.goal", Hs, amplitude=0.0, center=(Hs[0] / 2, Hs[1] / 2), sigma=p.hand_sigma))
+
+    # Input-driven fields (weak local excitation, no memory): they follow the body.
+    arch.add(Field("reach.gaze", G, tau=p.tau_field, h=-5.0, sigmoid=sig, kernel=Kernel.gauss(1.0, 1.0)))
+    arch.connect("reach.gaze_input", "reach.gaze")
+    arch.add(Field("reach.hand", Hs, tau=p.tau_field, h=-5.0, sigmoid=sig, kernel=Kernel.gauss(1.0, 1.0)))
+    arch.connect("reach.hand_input", "reach.hand")
+
+    arch.add(HebbianCoupling("reach.map", pre="reach.gaze", post="reach.hand", tau_learn=p.tau_learn,
+                             gate="org.learn_window", threshold=p.learn_threshold))
+
+    # The hand target: no memory either, so a new read-out or a new goal replaces the old peak.
+    arch.add(Field("reach.hand_target", Hs, tau=p.tau_field, h=-5.0, sigmoid=sig,
+                   kernel=Kernel.gauss(p.target_excitation, 2.0), global_inhibition=p.target_inhibition))
+    arch.connect("reach.map", "reach.hand_target", p.readout_weight, gate="org.reach")
+    arch.connect("reach.goal", "reach.hand_target", 1.0, gate="org.learn")
+    arch.connect("org.move_hand", "reach.hand_target", p.boost)

@@ -1,0 +1,151 @@
+"""Learning to reach (paper Sec. IV, Figs. 5-8): look-and-learn over a grid of hand goals, then reach for objects.
+
+``run_learn``: the brain in mode ``learn`` works through its internally generated goals (brain.reaching.goals); each
+act moves the hand, looks at it and learns Eq. (2) until saturation. The report has per act the goal, the hand and
+the gaze during the learning window, and the onset / offset times of the intention nodes (Fig. 7), plus whether they
+came in the paper's order (move hand -> look at hand -> learning window -> next act).
+
+``run_reach``: per target one object is placed there, the brain (mode ``reach``, cued to the object's colour) finds
+it, looks, and reaches; the hand position when the reach's CoS comes on is compared with the target in the table
+plane. Objects are upright cylinders whose visible middle is at about the height of the hand's visible (magenta)
+part, which is what the map associates gaze with: the hand's height is constant (paper Sec. III-C), so a gaze
+direction names a point of the hand plane; an object seen at another height is reached short or long by parallax.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import asdict, dataclass, field
+
+import numpy as np
+
+from body import SceneObject
+from body.scene import NAMED_COLOURS
+from brain.perception import hue_of_rgb
+
+TRACED = ("org.learn", "org.move_hand", "org.move_head", "org.learn_window", "org.cos_learn", "org.cos_move_hand",
+          "org.cos_move_head", "org.hand_first", "org.learn_done", "org.reach", "org.cos_reach", "org.head_first")
+OBJECT = "reach_target"
+
+
+@dataclass(frozen=True)
+class LearnConfig:
+    max_steps: int = 200_000
+    trace_every: int = 1  # record the node activations every this many steps
+
+
+def _onsets(trace: list[dict], key: str, t0: float, t1: float) -> tuple[float | None, float | None]:
+    """First rise above 0.5 in [t0, t1) and the fall after it."""
+    on = off = None
+    for row in trace:
+        if not t0 <= row["t"] < t1:
+            continue
+        if on is None and row[key] > 0.5:
+            on = row["t"]
+        elif on is not None and off is None and row[key] <= 0.5:
+            off = row["t"]
+    return on, off
+
+
+def act_phases(trace: list[dict]) -> list[dict]:
+    """Split the recorded time course into learning acts (rising edges of org.learn) and time each intention."""
+    starts = [r["t"] for i, r in enumerate(trace)
+              if r["org.learn"] > 0.5 and (i == 0 or trace[i - 1]["org.learn"] <= 0.5)]
+    acts = []
+    for k, t0 in enumerate(starts):
+        t1 = starts[k + 1] if k + 1 < len(starts) else float("inf")
+        ph = {n: _onsets(trace, f"org.{n}", t0, t1) for n in ("move_hand", "move_head", "learn_window", "cos_learn")}
+        order = [t0, ph["move_hand"][0], ph["move_head"][0], ph["learn_window"][0], ph["cos_learn"][0]]
+        in_order = all(x is not None for x in order) and all(a < b for a, b in zip(order, order[1:], strict=False))
+        # the precondition: the head moves only after the hand movement has finished
+        hand_first = in_order and ph["move_hand"][1] is not None and ph["move_hand"][1] <= ph["move_head"][0]
+        acts.append({"start": t0, **{f"{n}_on": v[0] for n, v in ph.items()},
+                     **{f"{n}_off": v[1] for n, v in ph.items()}, "in_order": bool(in_order and hand_first)})
+    return acts
+
+
+def run_learn(rig, cfg: LearnConfig = LearnConfig(), progress=None) -> dict:
+    """Look-and-learn over the brain's goals until none are left."""
+    rig.set_mode("learn")
+    trace: list[dict] = []
+    acts: list[dict] = []
+    done = 0
+    window: list[tuple] = []
+    tel = rig.step()
+    total = tel.counters.get("org.goals_left", 0)
+    t_wall = time.monotonic()
+    for step in range(cfg.max_steps):
+        tel = rig.step()
+        if step % cfg.trace_every == 0:
+            trace.append({"t": tel.time, **{k: tel.nodes.get(k, 0.0) for k in TRACED}})
+        if tel.nodes.get("org.learn_window", 0.0) > 0.5 and tel.nodes.get("org.cos_learn", 0.0) <= 0.5:
+            window.append((tel.peaks["hand_pos"][:2], tel.peaks["head_q"], tel.peaks.get("reach.goal_m")))
+        n = tel.counters.get("org.learning_acts", 0)
+        if n > done:
+            done = n
+            hand, head, goal = window[-1] if window else ((np.nan,) * 2, (np.nan,) * 2, (np.nan,) * 2)
+            acts.append({"index": n - 1, "time": tel.time, "goal": list(goal), "hand": list(hand),
+                         "gaze_rad": list(head), "window_steps": len(window)})
+            window = []
+            if progress:
+                progress(done)
+        if tel.counters.get("org.goals_left", 1) == 0 and done >= total:
+            break
+    phases = act_phases(trace)
+    for a, ph in zip(acts, phases, strict=False):
+        a["phases"] = ph
+    return {"experiment": "learn", "config": asdict(cfg), "acts": acts, "trace": trace[:: max(1, len(trace) // 4000)],
+            "summary": {"n": len(acts), "acts_in_order": int(sum(p["in_order"] for p in phases[: len(acts)])),
+                        "sim_time_s": tel.time, "wall_time_s": time.monotonic() - t_wall}}
+
+
+@dataclass(frozen=True)
+class ReachConfig:
+    targets: tuple[tuple[float, float], ...] = ((0.6, 0.0),)
+    colour: str = "red"
+    size: tuple[float, float] = (0.05, 0.25)  # cylinder [diameter, height] (see the module docstring)
+    max_steps_per_target: int = 3000
+    restart: bool = True  # in process: body and brain state (not the maps) back to the start before each target
+    obstacles: tuple = field(default_factory=tuple)
+
+
+def run_reach(rig, cfg: ReachConfig, progress=None) -> dict:
+    """Reach for one object at each target in turn (the hand starts where the last reach ended)."""
+    kin = rig.kinematics
+    rig.set_mode("reach", hue_of_rgb(NAMED_COLOURS[cfg.colour]))
+    results = []
+    reaches = None
+    for i, (x, y) in enumerate(cfg.targets):
+        if i and cfg.restart and hasattr(rig, "body"):
+            # In process: every reach starts from the initial posture (the bus has no body reset: there the hand
+            # starts where the last reach ended, and an object that is already in the fovea gets no new saccade).
+            rig.brain.reset()
+            rig.obs = rig.body.reset()
+            reaches = None
+        rig.remove(OBJECT)
+        rig.add(SceneObject(OBJECT, cfg.colour, "cylinder", cfg.size, (float(x), float(y))))
+        tel = rig.step()
+        if reaches is None:
+            reaches = tel.counters.get("org.reaches", 0)
+        t0 = tel.time
+        ok = False
+        for _ in range(cfg.max_steps_per_target):
+            tel = rig.step()
+            if tel.counters.get("org.reaches", 0) > reaches:
+                reaches = tel.counters["org.reaches"]
+                ok = True
+                break
+        hand = np.array(tel.peaks["hand_pos"][:2])
+        gaze = kin.gaze_on_table(np.array(tel.peaks["head_q"]))
+        results.append({"index": i, "target": {"x": float(x), "y": float(y)}, "reached": ok,
+                        "hand": hand.tolist(), "error_m": float(np.hypot(*(hand - (x, y)))),
+                        "gaze_on_table": None if gaze is None else [float(gaze[0]), float(gaze[1])],
+                        "hand_target_m": list(tel.peaks.get("reach.hand_target_m", (np.nan, np.nan))),
+                        "time_s": tel.time - t0})
+        if progress:
+            progress(i + 1)
+    err = np.array([r["error_m"] for r in results if r["reached"]])
+    summary = {"n": len(results), "reached": int(err.size),
+               "mean_error_m": float(err.mean()) if err.size else None,
+               "max_error_m": float(err.max()) if err.size else None}
+    return {"experiment": "reach", "config": asdict(cfg), "targets": results, "summary": summary}

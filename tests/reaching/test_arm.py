@@ -1,0 +1,64 @@
+"""Eq. (3): the heading converges to the target direction, the hand reaches the target, obstacles are avoided."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from brain.reaching import ArmParams, HeadingDynamics, Obstacle, grid_goals
+from brain.reaching.arm import wrap
+
+
+def _drive(arm: HeadingDynamics, start, target, obstacles=(), dt=0.01, steps=1500):
+    hand = np.array(start, float)
+    path = [hand.copy()]
+    for _ in range(steps):
+        v = arm.step(dt, hand, target, 1.0, obstacles)
+        hand = hand + v[:2] * dt
+        path.append(hand.copy())
+        if arm.at_target:
+            break
+    return np.array(path)
+
+
+def test_heading_relaxes_to_the_target_direction_from_any_start():
+    for phi0 in (-3.0, -1.0, 0.5, 2.9):
+        arm = HeadingDynamics()
+        arm.phi = phi0
+        for _ in range(100):  # 1 s, with zero drive: only the heading moves
+            arm.step(0.01, (0.5, 0.0), (0.5, 0.3), 0.0)
+        assert abs(wrap(arm.phi - math.pi / 2)) < 1e-3
+        assert np.allclose(arm.velocity, 0.0)
+
+
+def test_hand_reaches_the_target_and_slows_down_near_it():
+    arm = HeadingDynamics()
+    path = _drive(arm, (0.45, -0.2), (0.7, 0.15))
+    assert arm.at_target
+    assert np.linalg.norm(path[-1] - (0.7, 0.15)) < ArmParams().tolerance
+    speeds = np.linalg.norm(np.diff(path, axis=0), axis=1) / 0.01
+    assert speeds.max() <= ArmParams().v_max + 1e-9
+    assert speeds[-1] < 0.5 * speeds.max()  # relaxation: slow at arrival
+
+
+def test_hand_goes_around_an_obstacle_on_the_straight_line():
+    start, target = (0.45, 0.0), (0.80, 0.0)
+    ob = Obstacle(0.62, 0.005, 0.03)
+    straight = _drive(HeadingDynamics(), start, target)
+    clearance_straight = np.min(np.hypot(straight[:, 0] - ob.x, straight[:, 1] - ob.y))
+    assert clearance_straight < ob.radius  # without the obstacle term the line goes through it
+    arm = HeadingDynamics()
+    path = _drive(arm, start, target, obstacles=[ob])
+    assert arm.at_target
+    clearance = np.min(np.hypot(path[:, 0] - ob.x, path[:, 1] - ob.y))
+    assert clearance > ob.radius + 0.5 * ArmParams().hand_radius
+
+
+def test_learning_goals_are_a_serpentine_grid_over_the_workspace():
+    goals = grid_goals(0.10)
+    assert len(goals) == 5 * 7
+    steps = np.linalg.norm(np.diff(np.array(goals), axis=0), axis=1)
+    assert np.allclose(steps, 0.10)  # successive goals are neighbours
+    assert min(g[0] for g in goals) == 0.40 and max(g[0] for g in goals) == 0.80
+    assert min(g[1] for g in goals) == -0.30 and max(g[1] for g in goals) == 0.30

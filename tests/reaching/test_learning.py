@@ -1,0 +1,87 @@
+"""Look-and-learn (Fig. 4b, Fig. 7), reaching after learning (Figs. 6, 8), and the maps file with the 4-D coupling."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from brain.controller import Brain, BrainConfig
+from brain.maps import MapsError, load_maps, save_maps
+from experiments.reach import ReachConfig, act_phases, run_reach
+from experiments.rig import InProcessRig
+from tests.reaching.conftest import GOALS
+
+# The paper's Fig. 6 reports below 5 cm everywhere after learning on the whole 10 cm grid. This test learns only a
+# 3 x 3 grid after a short gain adaptation (60 saccades), so it allows each reach 7 cm and their mean 5 cm; a brain
+# that does not use the map is off by tens of centimetres (the hand starts 40 cm away).
+ERROR_BOUND_M = 0.07
+MEAN_ERROR_BOUND_M = 0.05
+
+
+def test_every_learning_act_runs_move_hand_then_look_then_learn_then_the_next_act(learned_reach):
+    report, _, _ = learned_reach
+    assert report["summary"]["n"] == len(GOALS)
+    phases = act_phases(report["trace"])
+    assert len(phases) >= len(GOALS)
+    for ph in phases[: len(GOALS)]:
+        assert ph["move_hand_on"] < ph["move_head_on"] < ph["learn_window_on"] < ph["cos_learn_on"]
+        assert ph["move_hand_off"] <= ph["move_head_on"]  # "hand first": the head waits for the hand
+        assert ph["move_head_off"] <= ph["learn_window_on"] + 0.05  # learning starts when the look is done
+    starts = [ph["start"] for ph in phases]
+    for ph, nxt in zip(phases[: len(GOALS) - 1], starts[1:], strict=False):
+        assert ph["cos_learn_on"] < nxt  # the next act begins after the learning CoS
+
+
+def test_the_hand_went_to_each_goal_in_order_and_the_gaze_followed_it(learned_reach):
+    report, _, _ = learned_reach
+    for act, goal in zip(report["acts"], GOALS, strict=True):
+        assert np.allclose(act["goal"], goal)
+        assert np.linalg.norm(np.subtract(act["hand"], goal)) < 0.02
+        assert act["window_steps"] > 0
+    pans = [a["gaze_rad"][0] for a in report["acts"]]
+    # the goals sweep y back and forth: the head's pan follows (base_link +y is to the robot's left)
+    assert np.sign(pans[2] - pans[0]) == -np.sign(pans[5] - pans[3])
+
+
+def test_reaching_between_the_learned_nodes_lands_within_the_bound(learned_reach):
+    _, path, _ = learned_reach
+    brain = Brain(BrainConfig(seed=5))
+    brain.load_maps(path)
+    rig = InProcessRig(brain)
+    targets = ((0.55, 0.05), (0.65, -0.05), (0.6, 0.0))
+    report = run_reach(rig, ReachConfig(targets=targets))
+    assert report["summary"]["reached"] == len(targets)
+    errors = [r["error_m"] for r in report["targets"]]
+    assert max(errors) < ERROR_BOUND_M, errors
+    assert np.mean(errors) < MEAN_ERROR_BOUND_M, errors
+    # the gaze went to the object, not somewhere else: its table point is beyond the object along the line of sight
+    for r in report["targets"]:
+        g, t = np.array(r["gaze_on_table"]), np.array([r["target"]["x"], r["target"]["y"]])
+        assert np.linalg.norm(g[1] - t[1]) < 0.05
+
+
+def test_an_unlearned_map_does_not_reach(tmp_path):
+    rig = InProcessRig(Brain(BrainConfig(seed=5)))
+    report = run_reach(rig, ReachConfig(targets=((0.6, 0.0),), max_steps_per_target=600))
+    assert report["summary"]["reached"] == 0
+
+
+def test_maps_round_trip_with_the_coupling(learned_reach, tmp_path):
+    _, path, rig = learned_reach
+    maps, meta = load_maps(path)
+    W = maps["reach_map"]
+    assert W.ndim == 4 and W.max() > 0.5
+    assert meta["reaching"]["axes"] == ["pan", "tilt", "x_hand", "y_hand"]
+    fresh = Brain(BrainConfig(seed=9))
+    assert fresh.sim.weights("reach.map").max() == 0.0
+    fresh.load_maps(path)
+    assert np.array_equal(fresh.sim.weights("reach.map"), W)
+    assert np.array_equal(fresh.looking.gain.W, maps["gain_map"])
+    # a gain-map-only file (learn-look's) keeps the coupling as it is
+    only_gains = save_maps(tmp_path / "gains.npz", {"gain_map": maps["gain_map"]}, {})
+    fresh.load_maps(only_gains)
+    assert np.array_equal(fresh.sim.weights("reach.map"), W)
+    # a coupling of another shape is refused
+    bad = save_maps(tmp_path / "bad.npz", {"gain_map": maps["gain_map"], "reach_map": W[:, :, :-1]}, {})
+    with pytest.raises(MapsError, match="reach_map"):
+        fresh.load_maps(bad)
