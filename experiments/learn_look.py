@@ -24,7 +24,7 @@ OBJECT = "target"
 
 @dataclass(frozen=True)
 class LearnLookConfig:
-    saccades: int = 150
+    saccades: int = 300
     seed: int = 0
     colour: str = "red"
     size: float = 0.05  # sphere diameter [m]

@@ -35,7 +35,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("demo", help="run the main demonstration and write its figures and reports")
     p.add_argument("--out", type=Path, default=Path("results"), help="output folder (default: results)")
     p.add_argument("--seed", type=int, default=1, help="noise seed (default: 1)")
-    p.add_argument("--saccades", type=int, default=200, help="saccades of the learn-look run (default: 200)")
+    p.add_argument("--saccades", type=int, default=300, help="saccades of the learn-look run (default: 300)")
     p.add_argument("--fields-only", action="store_true", help="only the field-regime figure (seconds, no robot)")
     p.set_defaults(func=_run)
 

@@ -70,8 +70,9 @@ class Architecture:
         projection: Projection | None = None,
         kernel=None,
         gate: str | None = None,
+        pattern: str | None = None,
     ) -> Connection:
-        conn = Connection(source, target, weight, projection, kernel, gate)
+        conn = Connection(source, target, weight, projection, kernel, gate, pattern)
         self.connections.append(conn)
         return conn
 
@@ -183,6 +184,11 @@ class Architecture:
         if conn.gate is not None:
             self._need_scalar(conn.gate, where, "gate")
         src_shape, tgt_shape = self.shape_of(conn.source), self.shape_of(conn.target)
+        if conn.pattern is not None:
+            pat = self._need(conn.pattern, where, "pattern")
+            if not isinstance(pat, GaussInput | ExternalInput) or self.shape_of(conn.pattern) != src_shape:
+                raise ArchitectureError(f"{where}: pattern '{conn.pattern}' must be an input of the source's shape "
+                                        f"{src_shape}")
         if conn.projection is not None:
             projected_shape(conn.projection, src_shape, tgt_shape, where)
         elif src_shape != tgt_shape and src_shape != ():

@@ -138,6 +138,8 @@ class Connection:
     """An input c_i I_i of Eq. (1): ``weight`` times the (projected, optionally smoothed) output of ``source``.
 
     ``gate`` names a 0-D element whose output multiplies the connection (an intention node switching a coupling on).
+    ``pattern`` names a GaussInput or ExternalInput of the source's shape whose values weight the source cell by
+    cell before the projection (a synaptic weight pattern, e.g. "what is at the fovea").
     """
 
     source: str
@@ -146,6 +148,7 @@ class Connection:
     projection: Projection | None = None
     kernel: Kernel | None = None
     gate: str | None = None
+    pattern: str | None = None
 
 
 Element = Field | Node | GaussInput | ExternalInput | MemoryTrace | HebbianCoupling

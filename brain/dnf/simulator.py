@@ -164,8 +164,12 @@ class _ConnectionRT:
     """A compiled connection: contraction (shared), permutation and expansion planned once, buffers preallocated."""
 
     def __init__(self, spec: Connection, source_out: np.ndarray, target_acc: np.ndarray, gate_out, tgt_shape,
-                 contractions: dict, clock: list[int]):
+                 contractions: dict, clock: list[int], pattern: np.ndarray | None = None):
         self.spec = spec
+        self.pattern = pattern
+        self.raw = source_out
+        if pattern is not None:  # the weighted source lives in a buffer of its own, refreshed before each use
+            source_out = np.empty(source_out.shape)
         self.src = source_out
         self.target_acc = target_acc
         self.gate_out = gate_out
@@ -178,7 +182,8 @@ class _ConnectionRT:
             axes = tuple(i for i, d in enumerate(dims) if d is None)
             kept = [d for d in dims if d is not None]
             if axes:
-                key = (spec.source, axes, spec.projection.contraction)
+                # A weighted source is this connection's own: its contraction is not shared.
+                key = (spec.source, id(self) if pattern is not None else None, axes, spec.projection.contraction)
                 if key not in contractions:
                     contractions[key] = _Contraction(source_out, axes, spec.projection.contraction)
                 self.contraction = contractions[key]
@@ -208,6 +213,8 @@ class _ConnectionRT:
             w *= float(self.gate_out)
             if w == 0.0:
                 return
+        if self.pattern is not None:
+            np.multiply(self.raw, self.pattern, out=self.src)
         base = self.contraction.compute(self.clock[0]) if self.contraction is not None else self.src
         if self.scalar:
             value = w * float(base)
@@ -357,8 +364,9 @@ class Simulator:
             else:
                 rt = self._nodes
                 acc = self._nodes.view_acc(spec.target)
+            pattern = self.output(spec.pattern) if spec.pattern else None
             conn = _ConnectionRT(spec, self.output(spec.source), acc, gate, network.shape_of(spec.target),
-                                 contractions, self._clock)
+                                 contractions, self._clock, pattern)
             rt.incoming.append(conn)
         self._field_list = list(self._fields.values())
         self._coupling_list = list(self._couplings.values())

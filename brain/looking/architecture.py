@@ -11,6 +11,8 @@ Fields (x, y: image cells; pan, tilt: gaze cells):
   post-saccadic position of the target, read out as the retinal error.
 - ``motor_memory`` (pan, tilt): the head position, tracked while ``select`` is on and held during the saccade.
 - ``gaze_prediction`` (pan, tilt): motor memory + the integrated motor signal: where the gaze will be.
+- ``foveal_hue`` (hue) and its memory trace ``visited_hue``: the colour fixated last, inhibited for a few seconds
+  (inhibition of return, on in free looking).
 
 Nodes, the saccadic burst generator after the brainstem model the paper's refs build on (long-lead burst ``trigger``,
 omnipause ``opn``, excitatory burst ``ebn`` whose output is the velocity profile, inhibitory burst ``ibn`` that ends the
@@ -28,6 +30,7 @@ from brain.dnf import (
     Field,
     GaussInput,
     Kernel,
+    MemoryTrace,
     Node,
     Projection,
 )
@@ -54,6 +57,8 @@ class LookingParams:
     cue_weight: float = 3.0
     fovea_inhibition: float = -8.0
     fovea_sigma: float = 1.5                       # [cells]
+    ior_weight: float = -8.0                       # inhibition of a just-fixated colour (free looking)
+    ior_decay: float = 4.0                         # [s] how long a fixated colour stays inhibited
     tau_field: float = 0.05
     tau_burst: float = 0.02
 
@@ -72,6 +77,9 @@ def add_looking(arch: Architecture, p: LookingParams = LookingParams()) -> None:
     arch.add(GaussInput("prediction_input", (P, T), amplitude=0.0, center=(P / 2, T / 2), sigma=1.5))
     arch.add(GaussInput("fovea", (X, Y), amplitude=1.0, center=centre, sigma=p.fovea_sigma))
     arch.add(GaussInput("fovea_bias", (X, Y), amplitude=1.0, center=centre, sigma=12.0))
+    arch.add(GaussInput("fovea_weights", (X, Y, H), amplitude=1.0, center=(*centre, 0.0),
+                        sigma=(5.0, 5.0, 1e3)))  # flat along hue
+    arch.add(ExternalInput("ior_on", ()))  # inhibition of return (free looking); off while a colour is cued
 
     # -- fields -----------------------------------------------------------------------------------------------------
     # Detection regime: local excitation only (one separable component keeps this 49k-cell field cheap).
@@ -104,6 +112,15 @@ def add_looking(arch: Architecture, p: LookingParams = LookingParams()) -> None:
     arch.add(Field("gaze_prediction", (P, T), tau=p.tau_field, **memory))
     arch.connect("prediction_input", "gaze_prediction", 1.0)
     arch.connect("trigger", "gaze_prediction", -25.0)  # a new saccade replaces the old prediction
+
+    # Inhibition of return: the colour found at the fovea at the end of a saccade is remembered for a few seconds
+    # (a memory trace over hue) and lowers the perceptual field for that colour, so that in free looking the next
+    # saccade goes to another object instead of back to the most salient one.
+    arch.add(Field("foveal_hue", (H,), tau=p.tau_field, h=-5.0, kernel=Kernel.gauss(2.0, 1.0), borders="cyclic"))
+    arch.connect("perceptual", "foveal_hue", 4.0, projection=Projection((None, None, 0)), pattern="fovea_weights",
+                 gate="adapt")
+    arch.add(MemoryTrace("visited_hue", "foveal_hue", tau_build=0.2, tau_decay=p.ior_decay))
+    arch.connect("visited_hue", "perceptual", p.ior_weight, projection=Projection((2,)), gate="ior_on")
 
     # -- saccadic burst generator and fixation organisation --------------------------------------------------------
     node = dict(h=-5.0, tau=p.tau_field)

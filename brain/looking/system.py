@@ -83,6 +83,7 @@ class LookingSystem:
     def set_cue(self, hue_deg: float | None) -> None:
         """Bias the perceptual field towards a colour (hue in degrees), or towards every colour (None)."""
         H = self.p.retina.hue_bins
+        self.sim.set_input("ior_on", 1.0 if hue_deg is None else 0.0)
         if hue_deg is None:
             cue = np.ones(H)
         else:
@@ -138,12 +139,11 @@ class LookingSystem:
         sim, p = self.sim, self.p
         dt = sim.dt
         f_target = sim.output("target_memory")
-        percept = sim.output("perceptual").sum(axis=2)
         trigger_on = sim.node("trigger") > 0.5
         if trigger_on and not self._trigger_was_on:
             # The saccade's target offset, taken when it is triggered: the percept inside the target memory's peak
             # (unbiased by the fields' interactions), or the memory itself when the object is already gone.
-            r, mass = centroid(percept * f_target, threshold=0.05)
+            r, mass = centroid(self._percept() * f_target, threshold=0.05)
             if mass <= 0.0:
                 r, _ = centroid(f_target)
             self.target_offset = r - self.centre
@@ -172,8 +172,11 @@ class LookingSystem:
 
         # The error field selects the target after the saccade (biased towards the fovea); the position is read from
         # the unbiased percept inside the selected region.
-        e, _ = centroid(percept * sim.output("error"), threshold=0.05)
-        self.error = e - self.centre
+        if sim.node("sbg_done") > 0.5:  # the error field only has input after a saccade
+            e, _ = centroid(self._percept() * sim.output("error"), threshold=0.05)
+            self.error = e - self.centre
+        else:
+            self.error[:] = np.nan
         if sim.node("sbg_done") > 0.5 and not self._done_was_on:
             self.gain_at_saccade = self.gain_in_use.copy()  # what scaled the burst that just ended
         if np.all(np.isfinite(self.target_offset)) and np.all(np.isfinite(self.error)):
@@ -189,6 +192,10 @@ class LookingSystem:
             self.fixations += 1
         self._eof_was_on = eof_on
         return self.command
+
+    def _percept(self) -> np.ndarray:
+        """The perceptual field's output summed over hue (where the objects are in the image)."""
+        return self.sim.output("perceptual").sum(axis=2)
 
     def telemetry(self) -> tuple[dict[str, float], dict[str, tuple[float, ...]], dict[str, int]]:
         nodes = {f"look.{n}": self.sim.node(n) for n in NODES}

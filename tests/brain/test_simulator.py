@@ -146,3 +146,18 @@ def test_set_input_rejects_bad_values_and_keeps_the_old_ones():
     with pytest.raises(InputError, match="unknown element 'y'"):
         sim.set_input("y", 1.0)
     assert np.array_equal(sim.output("x"), [1.0, 2.0, 3.0])
+
+
+def test_pattern_weights_the_source_cell_by_cell_before_projecting():
+    v = np.random.default_rng(3).random((4, 5, 6))
+    w = np.random.default_rng(4).random((4, 5, 6))
+    arch = Architecture()
+    arch.add(ExternalInput("x", (4, 5, 6)))
+    arch.add(ExternalInput("w", (4, 5, 6)))
+    arch.add(Field("t", (6,), h=0.0, tau=0.02))
+    arch.connect("x", "t", 1.0, projection=Projection((None, None, 0)), pattern="w")
+    sim = Simulator(arch.build(dt=0.01))
+    sim.set_input("x", v)
+    sim.set_input("w", w)
+    sim.run(200)
+    assert np.allclose(sim.activation("t"), (v * w).sum(axis=(0, 1)))

@@ -88,3 +88,9 @@ def test_gauss_input_centre_dimensions():
 def test_fields_have_one_to_four_dimensions():
     with pytest.raises(ArchitectureError, match=r"element 'f'.*1 to 4"):
         build(Field("f", (2, 2, 2, 2, 2)))
+
+
+def test_pattern_must_be_an_input_of_the_source_shape():
+    with pytest.raises(ArchitectureError, match=r"connection 'a' -> 'b'.*pattern 'p'"):
+        build(Field("a", (4,)), Field("b", (4,)), ExternalInput("p", (5,)),
+              connections=[("a", "b", 1.0, {"pattern": "p"})])

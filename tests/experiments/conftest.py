@@ -8,7 +8,7 @@ from brain.controller import Brain, BrainConfig
 from experiments.learn_look import LearnLookConfig, run_learn_look
 from experiments.rig import InProcessRig
 
-SACCADES = 160
+SACCADES = 300
 
 
 @pytest.fixture(scope="session")
