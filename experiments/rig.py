@@ -23,10 +23,6 @@ class RigError(RuntimeError):
     """The rig cannot go on (a process died, the bus stopped answering)."""
 
 
-def _object_dict(obj: SceneObject) -> dict:
-    return obj.to_dict()
-
-
 class InProcessRig:
     """Brain and body in this process, stepped alternately (deterministic for a seed, no bus)."""
 
@@ -142,7 +138,7 @@ class BusRig:
         )
 
     def add(self, obj: SceneObject) -> None:
-        self.control("scene/add", {"object": _object_dict(obj)})
+        self.control("scene/add", {"object": obj.to_dict()})
 
     def remove(self, name: str) -> None:
         names = [o["name"] for o in self.control("scene/list")["objects"]]

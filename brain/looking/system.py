@@ -14,8 +14,6 @@ Between two simulator steps (cedar's non-dynamic steps):
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 
 from brain.dnf import Simulator
@@ -207,8 +205,3 @@ class LookingSystem:
         }
         return nodes, peaks, {"look.saccades": self.saccades, "look.fixations": self.fixations}
 
-
-def angle_between(a: np.ndarray, b: np.ndarray) -> float:
-    """Angle [rad] between two 3-D directions."""
-    c = float(np.dot(a, b) / (np.linalg.norm(a) * np.linalg.norm(b)))
-    return math.acos(max(-1.0, min(1.0, c)))
