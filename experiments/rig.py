@@ -93,16 +93,17 @@ class BusRig:
         self._sub = self.session.declare_subscriber(self.keys.telemetry, self._on_telemetry)
         self.kinematics = Kinematics(default_intrinsics())
         deadline = time.monotonic() + startup_timeout
-        while True:
-            self._check_alive()
-            try:
-                self.control("brain/status")
-                break
-            except Exception:
-                if time.monotonic() > deadline:
-                    self.close()
-                    raise RigError(f"the brain did not answer within {startup_timeout} s") from None
-                time.sleep(0.2)
+        for node in ("body", "brain"):  # both must answer on this session's links before the experiment starts
+            while True:
+                self._check_alive()
+                try:
+                    self.control(f"{node}/status", timeout=2.0)
+                    break
+                except Exception:
+                    if time.monotonic() > deadline:
+                        self.close()
+                        raise RigError(f"the {node} did not answer within {startup_timeout} s") from None
+                    time.sleep(0.2)
 
     def _on_telemetry(self, sample) -> None:
         from bridge.codecs import decode_telemetry
@@ -117,10 +118,18 @@ class BusRig:
             if proc.poll() is not None:
                 raise RigError(f"the {name} process exited with status {proc.returncode}")
 
-    def control(self, what: str, payload: dict | None = None) -> dict:
-        from bridge.control import request
+    def control(self, what: str, payload: dict | None = None, timeout: float = 10.0, attempts: int = 3) -> dict:
+        """A control request; a request that got no reply (a busy machine) is sent again, an error reply is not."""
+        from bridge.control import ControlError, request
 
-        return request(self.session, self.keys.sub(f"control/{what}"), payload)
+        for attempt in range(attempts):
+            try:
+                return request(self.session, self.keys.sub(f"control/{what}"), payload, timeout=timeout)
+            except ControlError as err:
+                if not str(err).startswith("no reply") or attempt == attempts - 1:
+                    raise
+                self._check_alive()
+        raise AssertionError("unreachable")
 
     def step(self) -> Telemetry:
         try:
@@ -141,9 +150,13 @@ class BusRig:
         self.control("scene/add", {"object": obj.to_dict()})
 
     def remove(self, name: str) -> None:
-        names = [o["name"] for o in self.control("scene/list")["objects"]]
-        if name in names:
+        from bridge.control import ControlError
+
+        try:
             self.control("scene/remove", {"name": name})
+        except ControlError as err:
+            if "no object" not in str(err):  # removing what is not there is fine
+                raise
 
     def set_mode(self, mode: str, cue_hue: float | None = None) -> None:
         self.control("brain/mode", {"mode": mode, "cue_hue": cue_hue})
