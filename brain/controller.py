@@ -83,6 +83,10 @@ class Brain:
             # The hand is small in the retina (a weak colour input): its hue is cued more strongly than an object's.
             self.looking.set_cue(self.config.reaching.hand_hue_deg)
             self.sim.set_input("colour_cue", self.config.reaching.hand_cue_gain * self.sim.output("colour_cue"))
+        elif mode == "reach" and cue_hue is None:
+            # Reaching for "anything" means anything but the own hand: every hue except the hand's.
+            self.looking.set_cue(self.config.reaching.hand_hue_deg)
+            self.sim.set_input("colour_cue", 1.0 - self.sim.output("colour_cue"))
         else:
             self.looking.set_cue(cue_hue)
         self.looking.set_active(mode == "look")

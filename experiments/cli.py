@@ -39,6 +39,15 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--in-process", action="store_true", help="brain and body in this process (no bus)")
     p.set_defaults(func=_reach)
 
+    p = sub.add_parser("sequence", help="autonomous looking and reaching among the objects of a scene (Fig. 9)")
+    p.add_argument("--scene", required=True, help="scene with the objects (three, arc, or a JSON file)")
+    p.add_argument("--maps", type=Path, required=True, help="maps file written by 'lookreach learn'")
+    p.add_argument("--reaches", type=_positive_int, default=9, help="number of reaches (default 9)")
+    p.add_argument("--report", type=Path, required=True, help="JSON report to write")
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--in-process", action="store_true", help="brain and body in this process (no bus)")
+    p.set_defaults(func=_sequence)
+
 
 def _positive_int(text: str) -> int:
     try:
@@ -233,4 +242,29 @@ def _reach(args: argparse.Namespace) -> int:
     mean = "-" if s["mean_error_m"] is None else f"{100 * s['mean_error_m']:.1f} cm"
     peak = "-" if s["max_error_m"] is None else f"{100 * s['max_error_m']:.1f} cm"
     print(f"{s['reached']}/{s['n']} targets reached; error mean {mean}, max {peak}; report {args.report}")
+    return 0
+
+
+def _sequence(args: argparse.Namespace) -> int:
+    from tqdm import tqdm
+
+    from body import load_scene
+    from body.scene import SceneError
+    from experiments.reach import SequenceConfig, run_sequence
+    from lookreach.cli import CliError
+
+    try:
+        objects = list(load_scene(args.scene).objects)
+    except (SceneError, FileNotFoundError) as err:
+        raise CliError(f"--scene: {err}") from None
+    rig = _brain_rig(args.in_process, args.seed, maps=args.maps)
+    cfg = SequenceConfig(reaches=args.reaches)
+    with rig, tqdm(total=cfg.reaches, desc="reaches", unit="reach") as bar:
+        report = run_sequence(rig, objects, cfg, progress=lambda n: bar.update(n - bar.n))
+    report["scene"] = args.scene
+    write_json(args.report, report)
+    s = report["summary"]
+    mean = "-" if s["mean_error_m"] is None else f"{100 * s['mean_error_m']:.1f} cm"
+    print(f"{s['n']} reaches, per object {s['per_object']}; distance to the nearest object mean {mean}; "
+          f"report {args.report}")
     return 0

@@ -10,6 +10,11 @@ it, looks, and reaches; the hand position when the reach's CoS comes on is compa
 plane. Objects are upright cylinders whose visible middle is at about the height of the hand's visible (magenta)
 part, which is what the map associates gaze with: the hand's height is constant (paper Sec. III-C), so a gaze
 direction names a point of the hand plane; an object seen at another height is reached short or long by parallax.
+The fixation on an upright cylinder is accepted anywhere within the foveal window (brain.reaching.system), which along
+the cylinder's axis is a few centimetres of height: most of the remaining error is along x (the line of sight).
+
+``run_sequence``: the objects of a scene stay on the table and the brain chooses among them (Fig. 9). The scenes'
+objects are small (their visible middle is well below the hand's), so these reaches land short by parallax.
 """
 
 from __future__ import annotations
@@ -149,3 +154,49 @@ def run_reach(rig, cfg: ReachConfig, progress=None) -> dict:
                "mean_error_m": float(err.mean()) if err.size else None,
                "max_error_m": float(err.max()) if err.size else None}
     return {"experiment": "reach", "config": asdict(cfg), "targets": results, "summary": summary}
+
+
+@dataclass(frozen=True)
+class SequenceConfig:
+    reaches: int = 9
+    max_steps: int = 20_000
+
+
+def run_sequence(rig, objects, cfg: SequenceConfig = SequenceConfig(), progress=None) -> dict:
+    """Autonomous sequence (the paper's Fig. 9): the objects stay on the table, the brain in mode ``reach`` with no
+    colour cue picks one after the other (the target field's foveal inhibition keeps it from picking the object it
+    already looks at), looks and reaches; per reach the hand is compared with the nearest object."""
+    kin = rig.kinematics
+    for obj in objects:
+        rig.add(obj)
+    rig.set_mode("reach", None)
+    positions = np.array([o.position[:2] for o in objects], float)
+    results = []
+    reaches = None
+    tel = rig.step()
+    t0 = tel.time
+    for _ in range(cfg.max_steps):
+        tel = rig.step()
+        n = tel.counters.get("org.reaches", 0)
+        if reaches is None:
+            reaches = n
+        if n > reaches:
+            reaches = n
+            hand = np.array(tel.peaks["hand_pos"][:2])
+            d = np.hypot(*(positions - hand).T)
+            k = int(np.argmin(d))
+            gaze = kin.gaze_on_table(np.array(tel.peaks["head_q"]))
+            results.append({"index": len(results), "time_s": tel.time - t0, "hand": hand.tolist(),
+                            "nearest": objects[k].name, "error_m": float(d[k]),
+                            "gaze_on_table": None if gaze is None else [float(gaze[0]), float(gaze[1])]})
+            t0 = tel.time
+            if progress:
+                progress(len(results))
+            if len(results) >= cfg.reaches:
+                break
+    err = np.array([r["error_m"] for r in results])
+    counts = {o.name: sum(r["nearest"] == o.name for r in results) for o in objects}
+    return {"experiment": "sequence", "config": asdict(cfg), "reaches": results,
+            "summary": {"n": len(results), "per_object": counts,
+                        "mean_error_m": float(err.mean()) if err.size else None,
+                        "max_error_m": float(err.max()) if err.size else None}}

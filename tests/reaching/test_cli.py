@@ -36,3 +36,9 @@ def test_learn_grid_must_be_positive(tmp_path, capsys):
     err = _fails(["learn", "--grid", "0", "--out", str(tmp_path / "m.npz"), "--report", str(tmp_path / "r.json")],
                  capsys)
     assert "--grid" in err
+
+
+def test_sequence_with_an_unknown_scene_is_an_error(tmp_path, capsys):
+    err = _fails(["sequence", "--scene", "no-such-scene", "--maps", str(tmp_path / "m.npz"), "--report",
+                  str(tmp_path / "r.json"), "--in-process"], capsys)
+    assert "--scene" in err
