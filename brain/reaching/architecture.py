@@ -50,6 +50,7 @@ class ReachingParams:
     target_inhibition: float = -0.01
     boost: float = 3.0               # move hand intention -> hand target (the field's peaks need it)
     saturation: float = 0.03         # Eq. (2) has saturated when max |P (P - W)| is below this
+    fovea_half: int = 2              # foveal window of the "fixated" check: 2 * fovea_half retina cells per axis
     hand_hue_deg: float = 304.0      # the hand's colour (magenta), the cue while looking at the hand
     hand_cue_gain: float = 1.6       # the hand's cue relative to an object's (the hand covers few retina cells)
     arm: ArmParams = field(default_factory=ArmParams)

@@ -29,8 +29,6 @@ from brain.reaching.architecture import ReachingParams, gaze_axes
 from brain.reaching.arm import HeadingDynamics, Obstacle
 from brain.reaching.organisation import NODES, name
 
-FOVEA_HALF = 2  # foveal window: (2 * FOVEA_HALF) cells of the retina around its centre, per axis
-
 
 def _cells(axes: tuple[Axis, Axis], xy) -> tuple[float, float]:
     return axes[0].to_cell(float(xy[0])), axes[1].to_cell(float(xy[1]))
@@ -50,7 +48,8 @@ class ReachingSystem:
         self.hand_axes = (params.hand_x, params.hand_y)
         X, Y, _ = looking.retina.shape
         cx, cy = X // 2, Y // 2
-        self._fovea = (slice(cx - FOVEA_HALF, cx + FOVEA_HALF), slice(cy - FOVEA_HALF, cy + FOVEA_HALF))
+        f = params.fovea_half
+        self._fovea = (slice(cx - f, cx + f), slice(cy - f, cy + f))
         self.arm = HeadingDynamics(params.arm)
         self.obstacles: list[Obstacle] = []
         self.goals: list[tuple[float, float]] = []
