@@ -33,10 +33,11 @@ class LearnLookConfig:
     max_steps: int = 200_000
 
 
-def _place(rig, rng: np.random.Generator, cfg: LearnLookConfig) -> np.ndarray:
+def _place(rig, rng: np.random.Generator, cfg: LearnLookConfig, first: bool = False) -> np.ndarray:
     (x0, x1), (y0, y1) = cfg.workspace
     x, y = float(rng.uniform(x0, x1)), float(rng.uniform(y0, y1))
-    rig.remove(OBJECT)
+    if not first:
+        rig.remove(OBJECT)
     rig.add(SceneObject(OBJECT, cfg.colour, "sphere", cfg.size, (x, y)))
     return np.array([x, y, cfg.size / 2])
 
@@ -46,7 +47,7 @@ def run_learn_look(rig, cfg: LearnLookConfig, progress=None) -> dict:
     rng = np.random.default_rng(cfg.seed)
     kin = rig.kinematics
     rig.set_mode("look", hue_of_rgb(NAMED_COLOURS[cfg.colour]) if cfg.colour in NAMED_COLOURS else None)
-    target = _place(rig, rng, cfg)
+    target = _place(rig, rng, cfg, first=True)
     records: list[dict] = []
     trace: list[dict] = []  # node activations and head angles around the first saccades (for the figure)
     saccades = fixations = 0
