@@ -66,7 +66,8 @@ class Retina:
         lo = np.floor(pos).astype(int) % p.hue_bins
         frac = pos - np.floor(pos)
         hi = (lo + 1) % p.hue_bins
+        # Each cell's two hue bins are distinct, so plain fancy-index assignment adds nothing twice.
         self.out.fill(0.0)
-        np.add.at(self._flat, self._base + lo, strength * (1.0 - frac))
-        np.add.at(self._flat, self._base + hi, strength * frac)
+        self._flat[self._base + lo] = strength * (1.0 - frac)
+        self._flat[self._base + hi] += strength * frac
         return self.out

@@ -1,0 +1,27 @@
+"""The retina: camera image -> colour strength over (x, y, hue bins)."""
+
+import cv2
+import numpy as np
+import pytest
+
+from brain.perception import Retina, RetinaParams, hue_bin, hue_of_rgb
+
+
+def test_a_saturated_square_lands_in_its_cells_and_hue_bins_and_grey_gives_nothing():
+    img = np.full((240, 320, 3), 128, np.uint8)
+    cv2.rectangle(img, (200, 40), (239, 79), (30, 60, 220), -1)  # blue, covering cells x 40..47, y 8..15
+    out = Retina(RetinaParams())(img)
+    assert out.shape == (64, 48, 16)
+    xs, ys, _ = np.nonzero(out)
+    assert xs.min() >= 39 and xs.max() <= 48 and ys.min() >= 7 and ys.max() <= 16
+    b = hue_bin(hue_of_rgb((30, 60, 220)), 16)
+    inside = out[42, 11]
+    assert np.argmax(inside) in (int(np.floor(b)), int(np.ceil(b)) % 16)
+    sat = 1.0 - 30 / 220  # HSV saturation of the square
+    assert inside.sum() == pytest.approx(sat, abs=0.01)
+    assert out[5, 5].sum() == 0.0
+
+
+def test_bad_image_is_rejected():
+    with pytest.raises(ValueError, match="HxWx3 uint8"):
+        Retina()(np.zeros((240, 320), np.uint8))
