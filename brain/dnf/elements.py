@@ -137,8 +137,7 @@ class Projection:
 class Connection:
     """An input c_i I_i of Eq. (1): ``weight`` times the (projected, optionally smoothed) output of ``source``.
 
-    ``gate`` names a 0-D element whose output multiplies the connection (an intention node switching a coupling on);
-    below 0.01 (a node at rest) the connection is off.
+    ``gate`` names a 0-D element whose output multiplies the connection (an intention node switching a coupling on).
     ``pattern`` names a GaussInput or ExternalInput of the source's shape whose values weight the source cell by
     cell before the projection (a synaptic weight pattern, e.g. "what is at the fovea").
     """

@@ -32,10 +32,6 @@ from brain.dnf.elements import (
     Node,
 )
 
-# A gate whose output is below this is closed: a node at rest still puts out ~0.001 through the abs-sigmoid, which
-# would leak a thousandth of every gated coupling (and cost its computation every step).
-GATE_CLOSED = 0.01
-
 
 class InputError(ValueError):
     """A value written into the network that does not fit (wrong shape, NaN, unknown element)."""
@@ -214,10 +210,9 @@ class _ConnectionRT:
     def add_into(self, acc: np.ndarray) -> None:
         w = self.weight
         if self.gate_out is not None:
-            g = float(self.gate_out)
-            if abs(g) < GATE_CLOSED:
+            w *= float(self.gate_out)
+            if w == 0.0:
                 return
-            w *= g
         if self.pattern is not None:
             np.multiply(self.raw, self.pattern, out=self.src)
         base = self.contraction.compute(self.clock[0]) if self.contraction is not None else self.src
