@@ -163,34 +163,36 @@ class Multibody:
         reference at its end (the implicit integrator balances the servo force at the end of the step, so the joint
         lands on the ramp instead of lagging it by half a step) and the gravity torques g(q) at its start.
         """
-        mbs, tree, solver, settings = self.mbs, self.tree, self.solver, self.settings
+        mbs, solver, settings = self.mbs, self.solver, self.settings
         h = self.dt / self.servo.substeps
         q_ref = np.asarray(q_ref, float)
         qdot_ref = np.asarray(qdot_ref, float)
         t0 = self.time
         for k in range(self.servo.substeps):
-            q = np.asarray(mbs.systemData.GetODE2Coordinates())
-            mbs.SetObjectParameter(tree, "jointPositionOffsetVector", q_ref + qdot_ref * ((k + 1) * h))
-            mbs.SetObjectParameter(tree, "jointVelocityOffsetVector", qdot_ref)
-            mbs.SetObjectParameter(tree, "jointForceVector", pin.computeGeneralizedGravity(self.model, self.data, q))
+            self._servo_inputs(q_ref + qdot_ref * ((k + 1) * h), qdot_ref)
             # The solver keeps its step size and state; moving the end of its window on lets SolveSteps continue.
             solver.it.endTime = t0 + (k + 1) * h
             if not solver.SolveSteps(mbs, settings):
                 raise RuntimeError(f"Exudyn: the implicit solver did not converge at t = {solver.it.currentTime:.4f} s")
         self.time = t0 + self.dt
 
+    def _servo_inputs(self, q_des: np.ndarray, qdot_des: np.ndarray) -> None:
+        """One substep's PD set-points and gravity compensation at the current coordinates."""
+        mbs, tree = self.mbs, self.tree
+        q = np.asarray(mbs.systemData.GetODE2Coordinates())
+        mbs.SetObjectParameter(tree, "jointPositionOffsetVector", q_des)
+        mbs.SetObjectParameter(tree, "jointVelocityOffsetVector", qdot_des)
+        mbs.SetObjectParameter(tree, "jointForceVector", pin.computeGeneralizedGravity(self.model, self.data, q))
+
     def step_reference(self, q_ref: np.ndarray, qdot_ref: np.ndarray) -> None:
         """The same period as :meth:`step`, but each substep solved by ``mbs.SolveDynamic(...,
         updateInitialValues=True)``, which sets up a new solver every call: the slow, obviously-correct way (the
         tests compare :meth:`step` with it; the benchmark uses it as the baseline)."""
-        mbs, tree, ss = self.mbs, self.tree, self.settings
+        mbs, ss = self.mbs, self.settings
         h = self.dt / self.servo.substeps
         t0 = self.time
         for k in range(self.servo.substeps):
-            q = np.asarray(mbs.systemData.GetODE2Coordinates())
-            mbs.SetObjectParameter(tree, "jointPositionOffsetVector", q_ref + qdot_ref * ((k + 1) * h))
-            mbs.SetObjectParameter(tree, "jointVelocityOffsetVector", qdot_ref)
-            mbs.SetObjectParameter(tree, "jointForceVector", pin.computeGeneralizedGravity(self.model, self.data, q))
+            self._servo_inputs(q_ref + qdot_ref * ((k + 1) * h), qdot_ref)
             ss.timeIntegration.startTime = t0 + k * h
             ss.timeIntegration.endTime = t0 + (k + 1) * h
             mbs.SolveDynamic(ss, updateInitialValues=True)
