@@ -10,14 +10,18 @@ host step (zero-order hold), and the outputs are those of the last internal step
 remainder to the next internal step runs no step and leaves the outputs as they were.
 
 Errors: a bad call (NaN input, invalid parameter, a fixed parameter set after initialisation, a maps file that does
-not load) raises :class:`UnitError` with a message naming the variable; the rejected value is not stored. The
-adapters must not let it reach pythonfmu: pythonfmu 0.7 / pythonfmu3 0.3 turn any Python exception into ``Fatal``
-and release the Python instance on the way (its ``handle_py_exception`` decrements the instance's reference count),
-so the next call into the same instance uses freed memory and the host process crashes. Instead, the adapters log
-the message with status Error through the host's logger and :meth:`BrainUnit.fail` keeps it: the next ``do_step``
-does not step and reports the error (``fmi2Discard`` - the only non-fatal failure a pythonfmu 0.7 step can return -
-and ``fmi3Error``), after which the unit goes on with the values it kept. A unit whose initialisation failed
-refuses every step with the reason.
+not load) raises :class:`UnitError` with a message naming the variable and the value; the rejected value is not
+stored (the other values of the same call are). The adapters must not let it reach pythonfmu: pythonfmu 0.7 /
+pythonfmu3 0.3 turn any Python exception into ``Fatal`` and release the Python instance on the way (their C++
+``handle_py_exception`` decrements the instance's reference count), so the next call into the same instance uses
+freed memory and the host process crashes. Instead, the adapters log the message with status Error through the
+host's logger and :meth:`BrainUnit.fail` keeps it as pending. A pending error is withdrawn when the host corrects
+the value (sets the same variable again, validly, before the step); otherwise the next ``do_step`` does not step
+and reports it (``fmi2Discard`` - the only non-fatal failure a pythonfmu 0.7 step can return - and ``fmi3Error``).
+Errors that no value can correct (setting an output, a fixed parameter after initialisation) always fail the next
+step. After the failed step the unit goes on with the values it kept; a host that moves on to the next
+communication point gets the missed internal steps done by the next step (the unit counts its steps from the start
+time). A unit whose initialisation failed refuses every step with the reason.
 """
 
 from __future__ import annotations
@@ -48,7 +52,17 @@ _INPUT, _PARAMETER, _NOT_SETTABLE = 0, 1, 2
 
 
 class UnitError(ValueError):
-    """A call the unit refuses; the message tells the host's user what was wrong."""
+    """A call the unit refuses; the message tells the host's user what was wrong.
+
+    ``keys`` name what a later valid set withdraws the error with: ``("real", flat index)`` for Real elements,
+    ``("value", name)`` for other variables; empty if nothing can (setting an output, a fixed parameter too late).
+    """
+
+    def __init__(self, message: str, keys: frozenset = frozenset(), parts: list[tuple[str, frozenset]] | None = None):
+        super().__init__(message)
+        self.keys = keys
+        #: One (message, keys) per rejected variable when one call rejected several.
+        self.parts = parts if parts is not None else [(message, keys)]
 
 
 class BrainUnit:
@@ -87,7 +101,8 @@ class BrainUnit:
 
         self.initialized = False
         self.init_error: str | None = None
-        self.pending_error: str | None = None
+        # Rejected calls not yet reported by a step: (message, keys that withdraw it), see the module docstring.
+        self.pending: list[tuple[str, frozenset]] = []
         self.t_start = 0.0
         self.steps = 0
         self._task: tuple[int, float | None] | None = None
@@ -103,27 +118,45 @@ class BrainUnit:
         return v.element_names()[flat - self.offset[v.name]]
 
     def set_reals(self, flat: np.ndarray, values: np.ndarray) -> None:
-        """Set Reals by flat index (all or nothing: a bad value rejects the whole call)."""
+        """Set Reals by flat index. Bad values (not finite, out of range, not settable) are rejected - they keep their
+        previous value - and raise UnitError after the good ones are stored."""
         flat = np.asarray(flat, dtype=np.intp)
         values = np.asarray(values, dtype=float)
         if flat.size == 0:
             return
         if np.any((flat < 0) | (flat >= self.reals.size)):
             raise UnitError("set: unknown Real value reference")
-        bad = ~np.isfinite(values)
-        if np.any(bad):
-            k = int(np.argmax(bad))
-            raise UnitError(f"{self.element_name(int(flat[k]))} = {values[k]} rejected: not a finite number "
-                            "(the variable keeps its previous value)")
-        kinds = self._kind[flat]
-        special = np.flatnonzero(kinds != _INPUT)
+        ok = np.isfinite(values)
+        errors: list[tuple[str, frozenset]] = []
+        if not ok.all():
+            bad = np.flatnonzero(~ok)
+            k = int(bad[0])
+            more = f" (and {bad.size - 1} more non-finite values in this call)" if bad.size > 1 else ""
+            errors.append((f"{self.element_name(int(flat[k]))} = {values[k]} rejected: not a finite number{more}; "
+                           "it keeps its previous value", frozenset(("real", int(f)) for f in flat[bad])))
+        special = np.flatnonzero((self._kind[flat] != _INPUT) & ok)
         if special.size:
             owners = self._owner[flat[special]]
             for i in np.unique(owners):
+                sel = special[owners == i]
                 v = self._real_vars[i]
-                self._check_settable(v)
-                self._check_range(v, values[special[owners == i]])
-        self.reals[flat] = values
+                try:
+                    self._check_settable(v)
+                except UnitError as err:  # no value can correct this one
+                    ok[sel] = False
+                    errors.append((str(err), frozenset()))
+                    continue
+                try:
+                    self._check_range(v, values[sel])
+                except UnitError as err:
+                    ok[sel] = False
+                    errors.append((str(err), frozenset(("real", int(f)) for f in flat[sel])))
+        good = flat[ok]
+        self.reals[good] = values[ok]
+        if self.pending:
+            self._withdraw({("real", int(f)) for f in good})
+        if errors:
+            raise UnitError("; ".join(m for m, _ in errors), parts=errors)
 
     def get_reals(self, flat: np.ndarray) -> np.ndarray:
         return self.reals[np.asarray(flat, dtype=np.intp)]
@@ -135,12 +168,26 @@ class BrainUnit:
         if v.type == "Integer":
             value = int(value)
             if (v.min is not None and value < v.min) or (v.max is not None and value > v.max):
-                raise UnitError(f"{name} = {value} rejected: allowed {v.min}..{v.max} ({v.description})")
+                raise UnitError(f"{name} = {value} rejected: allowed {v.min}..{v.max} ({v.description}); it keeps "
+                                f"its previous value {self.other[name]}", frozenset({("value", name)}))
         elif v.type == "Boolean":
             value = bool(value)
         else:
             value = str(value)
         self.other[name] = value
+        if self.pending:
+            self._withdraw({("value", name)})
+
+    def set_values(self, names, values) -> None:
+        """Set several Integer, Boolean or String variables; a bad one is rejected, the others are set."""
+        parts: list[tuple[str, frozenset]] = []
+        for name, value in zip(names, values, strict=True):
+            try:
+                self.set_value(name, value)
+            except UnitError as err:
+                parts += err.parts
+        if parts:
+            raise UnitError("; ".join(m for m, _ in parts), parts=parts)
 
     def get_value(self, name: str) -> int | bool | str:
         return self.other[name]
@@ -151,13 +198,15 @@ class BrainUnit:
         if v.causality == "parameter" and v.variability == "fixed" and self.initialized:
             raise UnitError(f"{v.name} is a fixed parameter: it can only be set before initialisation ends")
 
-    @staticmethod
-    def _check_range(v: Var, values: np.ndarray) -> None:
+    def _check_range(self, v: Var, values: np.ndarray) -> None:
         if (v.min is not None and np.any(values < v.min)) or (v.max is not None and np.any(values > v.max)):
             shown = values.tolist() if values.size > 1 else float(values[0])
             lo = -math.inf if v.min is None else v.min
             hi = math.inf if v.max is None else v.max
-            raise UnitError(f"{v.name} = {shown} rejected: must be within [{lo}, {hi}] ({v.description})")
+            kept = self.real[v.name]
+            kept = f" {float(kept[0])}" if kept.size == 1 else ""
+            raise UnitError(f"{v.name} = {shown} rejected: must be within [{lo}, {hi}]; it keeps its previous "
+                            f"value{kept}")
 
     # -- life cycle ------------------------------------------------------------------------------------------------
 
@@ -180,9 +229,25 @@ class BrainUnit:
             return self.resources / SHIPPED_MAPS
         return None
 
-    def fail(self, message: str) -> None:
-        """Keep a rejected call's reason for the next do_step (see the module docstring)."""
-        self.pending_error = message
+    def reject(self, err: Exception) -> str:
+        """Keep a refused call's reason for the next do_step, unless a valid set of the rejected values withdraws it
+        first (see the module docstring); returns the message to log. Any exception counts (a TypeError from an
+        adapter is a refused call too)."""
+        if isinstance(err, UnitError):
+            self.pending += err.parts
+            return str(err)
+        message = f"{type(err).__name__}: {err}"
+        self.pending.append((message, frozenset()))
+        return message
+
+    def _withdraw(self, corrected: set) -> None:
+        """Drop the pending errors whose every rejected value has been set validly since."""
+        kept = []
+        for message, keys in self.pending:
+            left = keys - corrected
+            if not keys or left:
+                kept.append((message, left))
+        self.pending = kept
 
     def initialize(self) -> None:
         """End of initialisation: (re)build the brain for the parameters, load maps, take the task."""
@@ -225,9 +290,10 @@ class BrainUnit:
 
     def do_step(self, t: float, h: float) -> None:
         """Advance to ``t + h``; raises UnitError (and does not step) after a rejected call or a failed init."""
-        if self.pending_error is not None:
-            message, self.pending_error = self.pending_error, None
-            raise UnitError(f"step from t = {t} not done: an earlier call was rejected ({message})")
+        if self.pending:
+            messages = "; ".join(dict.fromkeys(m for m, _ in self.pending))  # once each (hosts may set twice)
+            self.pending = []
+            raise UnitError(f"step from t = {t} not done: an earlier call was rejected and not corrected ({messages})")
         if not self.initialized:
             reason = f": {self.init_error}" if self.init_error else " (exit initialisation mode first)"
             raise UnitError(f"the unit is not initialised{reason}")
@@ -285,7 +351,7 @@ class BrainUnit:
     def set_state(self, state: dict) -> None:
         if not isinstance(state, dict) or "brain" not in state:
             raise UnitError("set FMU state: not a state of this unit")
-        self.pending_error = None  # a rollback replaces everything since the state was taken
+        self.pending = []  # a rollback replaces everything since the state was taken
         if state["config"] != self.brain.config:
             # A state taken before initialisation rebuilt the brain with other parameters.
             self.brain = Brain(state["config"])

@@ -1,6 +1,7 @@
 """Run the FMI 2.0 unit (or, with fmpy, the FMI 3.0 unit) in a co-simulation host on a fixed input schedule.
 
     python -P fmu/hosts.py {fmpy,fmpy3,libcosim,ecos} UNIT.fmu OUT.json [--steps N] [--step-size H]
+    python -P fmu/hosts.py {faults,faults3,faults-libcosim,faults-ecos} UNIT.fmu OUT.json
 
 Each host gets the same inputs at the same communication points (:func:`inputs_at`: look mode, a slowly moving head,
 a grey retina with a red object that jumps halfway through) and records every Real and Integer output after each
@@ -11,6 +12,9 @@ The script imports none of the project's packages: the unit must bring its own c
 ``fmu`` in its resources) - ``-P`` keeps the script's folder off ``sys.path``, and the record says where the unit's
 ``brain`` package was loaded from. ecos needs ``libtbb.so.12`` on ``LD_LIBRARY_PATH`` (PyPI ``tbb`` installs it in
 ``<venv>/lib``).
+
+The ``faults*`` hosts make bad calls (NaN inputs, invalid parameters, ...) and record the status each host reports
+for them and for the steps after them (tests/fmu/test_faults.py).
 """
 
 from __future__ import annotations
@@ -292,16 +296,26 @@ def run_faults(unit: Unit) -> dict:
             9: ("set mode=99", good.setInteger, [vr["mode"]], [99]),
             12: ("set output head_velocity[1]", good.setReal, [vr["head_velocity[1]"]], [1.0]),
             15: ("set fixed parameter dt after init", good.setReal, [vr["dt"]], [0.02]),
+            18: ("set head_q[1]=nan, head_q[2]=0.5 in one call", good.setReal, [vr["head_q[1]"], vr["head_q[2]"]],
+                 [math.nan, 0.5]),
         }
+        # A bad value the host corrects before the step: the step runs.
+        corrected = {21: ("set head_q[1]=nan", good.setReal, [vr["head_q[1]"]], [math.nan]),
+                     24: ("set mode=-1", good.setInteger, [vr["mode"]], [-1])}
         t = 0.0
         for k in range(30):
             inputs = inputs_at(k, 30, unit.retina_shape)
             names, values = _scalar_inputs(unit, inputs)
+            if k in corrected:
+                what, fn, *args = corrected[k]
+                attempt(f"{what} (corrected)", fn, *args)
             good.setReal([vr[n] for n in names], values)
             good.setInteger([vr["mode"]], [inputs["mode"]])
             if k in bad_calls:
                 what, fn, *args = bad_calls[k]
                 attempt(what, fn, *args)
+                if k == 18:
+                    calls.append(("head_q[2] after the partly bad call", repr(good.getReal([vr["head_q[2]"]])[0])))
                 attempt(f"step after {what}", good.doStep, t, 0.01)  # refused: nothing is stepped
             attempt(f"doStep {k}", good.doStep, t, 0.01)
             t += 0.01
@@ -318,7 +332,139 @@ def run_faults(unit: Unit) -> dict:
     return record
 
 
-HOSTS = {"fmpy": run_fmpy, "fmpy3": run_fmpy, "libcosim": run_libcosim, "ecos": run_ecos, "faults": run_faults}
+def run_faults3(unit: Unit) -> dict:
+    """Bad calls in fmpy (FMI 3.0): an invalid parameter, a NaN element of an array input, an out-of-range mode;
+    each followed by a step (fmi3Error), then the same bad input corrected before the step."""
+    from fmpy import extract
+    from fmpy.fmi3 import FMU3Slave
+
+    calls: list[tuple[str, str]] = []
+
+    def attempt(what: str, fn, *args) -> None:
+        try:
+            fn(*args)
+            calls.append((what, "ok"))
+        except Exception as err:  # noqa: BLE001 - recorded for the test to judge
+            calls.append((what, f"{type(err).__name__}: {err}"))
+
+    tmp = extract(str(unit.path))
+    vr = unit.vr
+    arrays = ("head_q", "arm_q", "hand_pos", "retina")
+    try:
+        s = FMU3Slave(guid=unit.guid, unzipDirectory=tmp, modelIdentifier="LookReachBrain", instanceName="brain")
+        s.instantiate(loggingOn=True)
+        s.enterInitializationMode(startTime=0.0)
+        attempt("set dt=-1", s.setFloat64, [vr["dt"]], [-1.0])
+        s.exitInitializationMode()
+        attempt("step after bad parameters", s.doStep, 0.0, 0.01)
+        t = 0.0
+        for k in range(12):
+            inputs = inputs_at(k, 12, unit.retina_shape)
+            good = np.concatenate([inputs[a] for a in arrays])
+            bad = good.copy()
+            bad[0] = math.nan  # head_q[1]
+            if k == 6:
+                attempt("set head_q[1]=nan (corrected)", s.setFloat64, [vr[a] for a in arrays], bad.tolist())
+            s.setFloat64([vr[a] for a in arrays], good.tolist())
+            s.setInt32([vr["mode"]], [inputs["mode"]])
+            if k == 3:
+                attempt("set head_q[1]=nan", s.setFloat64, [vr[a] for a in arrays], bad.tolist())
+                attempt("step after set head_q[1]=nan", s.doStep, t, 0.01)
+            if k == 9:
+                attempt("set mode=99", s.setInt32, [vr["mode"]], [99])
+                attempt("step after set mode=99", s.doStep, t, 0.01)
+            attempt(f"doStep {k}", s.doStep, t, 0.01)
+            t += 0.01
+        record = {"calls": calls, "steps": int(s.getInt32([vr["steps"]])[0]),
+                  "dt": s.getFloat64([vr["dt"]])[0], "mode": int(s.getInt32([vr["mode"]])[0]),
+                  "head_q1": s.getFloat64([vr["head_q"]], nValues=2)[0]}
+        s.terminate()
+        s.freeInstance()
+    finally:
+        import shutil
+
+        shutil.rmtree(tmp, ignore_errors=True)
+    return record
+
+
+def run_faults_libcosim(unit: Unit) -> dict:
+    """A NaN input and an invalid parameter in libcosim: what ``execution.step()`` says, then the same input
+    corrected. libcosim's override manipulator sets its value before every step until it is changed."""
+    from libcosimpy.CosimExecution import CosimExecution
+    from libcosimpy.CosimLogging import CosimLogLevel, log_output_level
+    from libcosimpy.CosimManipulator import CosimManipulator
+    from libcosimpy.CosimObserver import CosimObserver
+    from libcosimpy.CosimSlave import CosimLocalSlave
+
+    log_output_level(CosimLogLevel.WARNING)
+    execution = CosimExecution.from_step_size(step_size=10_000_000)
+    index = execution.add_local_slave(CosimLocalSlave(fmu_path=str(unit.path), instance_name="brain"))
+    manipulator = CosimManipulator.create_override()
+    observer = CosimObserver.create_last_value()
+    execution.add_manipulator(manipulator=manipulator)
+    execution.add_observer(observer=observer)
+    vr = unit.vr
+    execution.real_initial_value(index, vr["dt"], -1.0)
+    execution.integer_initial_value(index, vr["mode"], 1)
+    calls: list[tuple[str, str]] = []
+
+    def step(what: str) -> None:
+        ok = execution.step()
+        steps = observer.last_integer_values(index, [vr["steps"]])[0]
+        calls.append((what, f"{'ok' if ok else 'failed'}, steps={steps}"))
+
+    step("step after bad parameter dt=-1")
+    step("step 1")
+    manipulator.slave_real_values(index, [vr["head_q[1]"]], [math.nan])
+    step("step with head_q[1]=nan")
+    step("step with head_q[1]=nan again")
+    manipulator.slave_real_values(index, [vr["head_q[1]"]], [0.2])
+    step("step with head_q[1]=0.2")
+    manipulator.slave_integer_values(index, [vr["mode"]], [99])
+    step("step with mode=99")
+    manipulator.slave_integer_values(index, [vr["mode"]], [1])
+    step("step with mode=1")
+    record = {"calls": calls, "head_q1": observer.last_real_values(index, [vr["head_q[1]"]])[0],
+              "dt": observer.last_real_values(index, [vr["dt"]])[0]}
+    execution.stop()
+    return record
+
+
+def run_faults_ecos(unit: Unit) -> dict:
+    """A NaN input and an out-of-range mode in ecos: what ``sim.step()`` says and whether the unit stepped."""
+    from ecospy import EcosSimulation, EcosSimulationStructure
+
+    structure = EcosSimulationStructure()
+    structure.add_model("brain", str(unit.path))
+    calls: list[tuple[str, str]] = []
+    with EcosSimulation(structure=structure, step_size=0.01) as sim:
+        sim.init()
+        sim.set_integer("brain::mode", 1)
+
+        def step(what: str) -> None:
+            try:
+                t = sim.step()
+                calls.append((what, f"ok, t={t:.2f}, steps={sim.get_integer('brain::steps')}"))
+            except Exception as err:  # noqa: BLE001 - recorded for the test to judge
+                calls.append((what, f"{type(err).__name__}: {err}"))
+
+        step("step 0")
+        sim.set_real("brain::head_q[1]", math.nan)
+        step("step with head_q[1]=nan")
+        sim.set_real("brain::head_q[1]", 0.2)
+        step("step with head_q[1]=0.2")
+        sim.set_integer("brain::mode", 99)
+        step("step with mode=99")
+        step("step after mode=99")
+        record = {"calls": calls, "head_q1": sim.get_real("brain::head_q[1]"),
+                  "mode": sim.get_integer("brain::mode")}
+        sim.terminate()
+    return record
+
+
+FAULTS = {"faults": run_faults, "faults3": run_faults3, "faults-libcosim": run_faults_libcosim,
+          "faults-ecos": run_faults_ecos}
+HOSTS = {"fmpy": run_fmpy, "fmpy3": run_fmpy, "libcosim": run_libcosim, "ecos": run_ecos, **FAULTS}
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -335,8 +481,8 @@ def main(argv: list[str] | None = None) -> int:
         step_sizes = [float(x) for x in json.loads(Path(args.steps_file).read_text())]
     else:
         step_sizes = [args.step_size] * args.steps
-    if args.host == "faults":
-        record = run_faults(unit)
+    if args.host in FAULTS:
+        record = FAULTS[args.host](unit)
     else:
         rows = HOSTS[args.host](unit, step_sizes)
         record = {"names": list(unit.recorded), "times": np.cumsum(step_sizes).tolist(), "rows": rows}

@@ -76,8 +76,7 @@ class LookReachBrain(Fmi2Slave):
         return [self.unit.get_value(self._checked(vr, kind)) for vr in vrs]
 
     def _set(self, vrs, values, kind: str) -> None:
-        for vr, value in zip(vrs, values, strict=True):
-            self.unit.set_value(self._checked(vr, kind), value)
+        self.unit.set_values([self._checked(vr, kind) for vr in vrs], values)
 
     def _checked(self, vr: int, kind: str) -> str:
         name = self._name[vr]
@@ -91,9 +90,7 @@ class LookReachBrain(Fmi2Slave):
         try:
             return fn(*args)
         except Exception as err:  # noqa: BLE001
-            message = str(err) if isinstance(err, UnitError) else f"{type(err).__name__}: {err}"
-            self.unit.fail(message)
-            self.log(message, Fmi2Status.error)
+            self.log(self.unit.reject(err), Fmi2Status.error)
             return default
 
     def get_real(self, vrs):

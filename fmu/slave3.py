@@ -85,8 +85,7 @@ class LookReachBrain(Fmi3Slave):
         return [cast(self.unit.get_value(self._checked(vr, kind))) for vr in vrs]
 
     def _set(self, vrs, values, kind: str) -> None:
-        for vr, value in zip(vrs, values, strict=True):
-            self.unit.set_value(self._checked(vr, kind), value)
+        self.unit.set_values([self._checked(vr, kind) for vr in vrs], values)
 
     # Every call from pythonfmu3 goes through _guard: no exception may reach it (see fmu.brain_unit).
 
@@ -94,9 +93,7 @@ class LookReachBrain(Fmi3Slave):
         try:
             return fn(*args)
         except Exception as err:  # noqa: BLE001
-            message = str(err) if isinstance(err, UnitError) else f"{type(err).__name__}: {err}"
-            self.unit.fail(message)
-            self.log(message, Fmi3Status.error)
+            self.log(self.unit.reject(err), Fmi3Status.error)
             return default
 
     def get_float64(self, vrs):

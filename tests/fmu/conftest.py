@@ -37,7 +37,7 @@ def fmu3(units) -> Path:
 def host_env(host: str) -> dict[str, str]:
     env = dict(os.environ)
     env.pop("PYTHONPATH", None)  # the unit must bring its own packages
-    if host == "ecos":
+    if host in ("ecos", "faults-ecos"):
         # ecospy's library needs libtbb.so.12, which PyPI's tbb installs into <venv>/lib.
         env["LD_LIBRARY_PATH"] = os.pathsep.join(filter(None, [str(VENV_LIB), env.get("LD_LIBRARY_PATH")]))
     return env

@@ -1,6 +1,10 @@
-"""Bad input in a host process (fmpy, FMI 2.0): every bad call is logged with status Error and makes the next step
-fail (fmi2Discard, the only non-fatal failure pythonfmu 0.7 can return; see fmu.brain_unit), nothing bad is stored,
-and the host process and the instance go on."""
+"""Bad input in each host, each in its own process: every bad call is logged with status Error, nothing bad is
+stored, the next step fails unless the host corrected the value first, and the host process and the instance go on.
+
+What the host sees of a failed step (fmu/README.md, "Bad input"): fmpy FMI 2.0 fmi2Discard (the only non-fatal
+failure a pythonfmu 0.7 step can return), fmpy FMI 3.0 fmi3Error, libcosim a failed ``execution.step()``; ecos
+ignores the step status, so there the unit's ``steps`` output shows that it did not step.
+"""
 
 from __future__ import annotations
 
@@ -8,25 +12,50 @@ import math
 
 import pytest
 
+from fmu.brain_unit import BrainUnit, UnitError
+
 from .conftest import finish_host, start_host
 
 DISCARD = "fmi2DoStep failed with status 2 (discard)"
+ERROR3 = "fmi3DoStep failed with status 3 (error)"
+
+
+def _run(host: str, unit, tmp_path_factory):
+    out = tmp_path_factory.mktemp(host) / "record.json"
+    record, stdout = finish_host(start_host(host, unit, out), out)  # asserts exit status 0: the host survived
+    return dict(record["calls"]), record, stdout.splitlines()
 
 
 @pytest.fixture(scope="module")
 def faults(fmu2, tmp_path_factory):
-    out = tmp_path_factory.mktemp("faults") / "record.json"
-    record, stdout = finish_host(start_host("faults", fmu2, out), out)
-    return dict(record["calls"]), record, stdout.splitlines()
+    return _run("faults", fmu2, tmp_path_factory)
+
+
+@pytest.fixture(scope="module")
+def faults3(fmu3, tmp_path_factory):
+    return _run("faults3", fmu3, tmp_path_factory)
+
+
+@pytest.fixture(scope="module")
+def faults_libcosim(fmu2, tmp_path_factory):
+    return _run("faults-libcosim", fmu2, tmp_path_factory)
+
+
+@pytest.fixture(scope="module")
+def faults_ecos(fmu2, tmp_path_factory):
+    return _run("faults-ecos", fmu2, tmp_path_factory)
+
+
+# -- fmpy, FMI 2.0 ---------------------------------------------------------------------------------------------------
 
 
 @pytest.mark.parametrize("call, message", [
-    ("set dt=-1", "dt = -1.0 rejected: must be within [0.0001, inf]"),
+    ("set dt=-1", "dt = -1.0 rejected: must be within [0.0001, inf]; it keeps its previous value 0.01"),
     ("set dt=nan", "dt = nan rejected: not a finite number"),
     ("exit init with missing maps", "maps_path: /nonexistent/maps.npz: no such maps file"),
-    ("set head_q[1]=nan", "head_q[1] = nan rejected: not a finite number"),
+    ("set head_q[1]=nan", "head_q[1] = nan rejected: not a finite number; it keeps its previous value"),
     ("set retina[1,1,1]=inf", "retina[1,1,1] = inf rejected: not a finite number"),
-    ("set mode=99", "mode = 99 rejected: allowed 0..1"),
+    ("set mode=99", "mode = 99 rejected: allowed 0.."),
     ("set output head_velocity[1]", "head_velocity is an output variable and cannot be set"),
     ("set fixed parameter dt after init", "dt is a fixed parameter"),
 ])
@@ -38,11 +67,25 @@ def test_bad_call_is_logged_as_an_error(faults, call, message):
 
 
 @pytest.mark.parametrize("call", ["set head_q[1]=nan", "set retina[1,1,1]=inf", "set mode=99",
-                                  "set output head_velocity[1]", "set fixed parameter dt after init"])
+                                  "set output head_velocity[1]", "set fixed parameter dt after init",
+                                  "set head_q[1]=nan, head_q[2]=0.5 in one call"])
 def test_the_step_after_a_bad_call_fails_and_the_next_one_runs(faults, call):
     calls, _, lines = faults
+    assert calls[call] == "ok"  # pythonfmu cannot fail the set call itself without losing the instance
     assert DISCARD in calls[f"step after {call}"]
     assert any(line.startswith("[ERROR] step from t =") and "earlier call was rejected" in line for line in lines)
+
+
+def test_a_bad_value_corrected_before_the_step_does_not_fail_it(faults):
+    calls, _, lines = faults
+    assert calls["set head_q[1]=nan (corrected)"] == "ok" and calls["set mode=-1 (corrected)"] == "ok"
+    assert calls["doStep 21"] == "ok" and calls["doStep 24"] == "ok"
+    assert any("mode = -1 rejected" in line for line in lines)  # still logged
+
+
+def test_the_good_values_of_a_partly_bad_call_are_stored(faults):
+    calls, _, _ = faults
+    assert calls["head_q[2] after the partly bad call"] == "0.5"
 
 
 def test_a_unit_whose_initialisation_failed_refuses_every_step(faults):
@@ -59,3 +102,85 @@ def test_the_instance_keeps_running_with_its_good_values(faults):
     # rejected values were not stored
     assert record["dt"] == 0.01 and record["mode"] == 1
     assert record["head_q1"] == pytest.approx(0.05 * math.sin(0.1 * 29))  # the schedule of fmu.hosts.inputs_at
+
+
+# -- fmpy, FMI 3.0 ---------------------------------------------------------------------------------------------------
+
+
+def test_fmi3_a_step_after_a_bad_call_returns_fmi3_error(faults3):
+    calls, record, lines = faults3
+    for call in ("set dt=-1", "set head_q[1]=nan", "set mode=99"):
+        assert calls[call] == "ok"
+    for step in ("step after bad parameters", "step after set head_q[1]=nan", "step after set mode=99"):
+        assert ERROR3 in calls[step], step
+    assert any(line.startswith("[ERROR]") and "head_q[1] = nan rejected" in line for line in lines)
+    # corrected before the step: it runs; every regular step ran and nothing bad was stored
+    assert all(calls[f"doStep {k}"] == "ok" for k in range(12))
+    assert record["steps"] == 12 and record["dt"] == 0.01 and record["mode"] == 1
+    assert record["head_q1"] == pytest.approx(0.05 * math.sin(0.1 * 11))
+
+
+# -- libcosim, ecos (FMI 2.0) ----------------------------------------------------------------------------------------
+
+
+def test_libcosim_a_step_with_a_bad_input_fails_until_it_is_corrected(faults_libcosim):
+    calls, record, lines = faults_libcosim
+    assert calls["step after bad parameter dt=-1"].startswith("failed")
+    assert calls["step 1"].startswith("ok")
+    # the override manipulator sets NaN before every step: every step fails, the unit does not step
+    assert calls["step with head_q[1]=nan"] == "failed, steps=1"
+    assert calls["step with head_q[1]=nan again"] == "failed, steps=1"
+    assert calls["step with head_q[1]=0.2"] == "ok, steps=2"
+    assert calls["step with mode=99"].startswith("failed") and calls["step with mode=1"].startswith("ok")
+    assert record["head_q1"] == 0.2 and record["dt"] == 0.01
+    # libcosim logs the unit's messages with their status
+    assert any("status=error" in line and "head_q[1] = nan rejected" in line for line in lines)
+
+
+def test_ecos_ignores_the_failed_step_but_the_unit_does_not_step(faults_ecos):
+    calls, record, _ = faults_ecos
+    assert calls["step 0"] == "ok, t=0.01, steps=1"
+    assert calls["step with head_q[1]=nan"] == "ok, t=0.02, steps=1"  # refused by the unit
+    assert calls["step with head_q[1]=0.2"] == "ok, t=0.03, steps=3"  # the missed step is made up
+    assert calls["step with mode=99"] == "ok, t=0.04, steps=3"
+    assert calls["step after mode=99"] == "ok, t=0.05, steps=5"
+    assert record["head_q1"] == 0.2 and record["mode"] == 1
+
+
+# -- the rules, in this process --------------------------------------------------------------------------------------
+
+
+@pytest.fixture(scope="module")
+def unit():
+    u = BrainUnit()
+    u.setup(0.0)
+    u.initialize()
+    return u
+
+
+def _reject(unit, fn, *args):
+    with pytest.raises(UnitError) as err:
+        fn(*args)
+    return unit.reject(err.value)
+
+
+def test_rules_pending_errors(unit):
+    q1, q2 = unit.offset["head_q"], unit.offset["head_q"] + 1
+    out = unit.offset["head_velocity"]
+    # corrected before the step: withdrawn
+    msg = _reject(unit, unit.set_reals, [q1, q2], [math.nan, 0.25])
+    assert msg.startswith("head_q[1] = nan rejected") and unit.real["head_q"][1] == 0.25
+    unit.set_reals([q1], [0.1])
+    assert unit.pending == []
+    unit.do_step(0.0, 0.01)
+    # not corrected: the step fails once and does not step, then the unit goes on
+    _reject(unit, unit.set_value, "mode", 7)
+    with pytest.raises(UnitError, match="mode = 7 rejected"):
+        unit.do_step(0.01, 0.01)
+    assert unit.steps == 1 and unit.other["mode"] == 0
+    unit.do_step(0.01, 0.01)
+    assert unit.steps == 2
+    # nothing corrects setting an output
+    _reject(unit, unit.set_reals, [out], [1.0])
+    with pytest.raises(UnitError, match="head_velocity is an output"):
+        unit.do_step(0.02, 0.01)
