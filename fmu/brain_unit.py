@@ -34,10 +34,10 @@ from pathlib import Path
 
 import numpy as np
 
-from brain.controller import MODES, Brain, BrainConfig
+from brain.controller import Brain, BrainConfig
 from brain.looking import LookingParams
 from brain.maps import MapsError
-from fmu.variables import LOOKING_PARAMETERS, Var, build_table, retina_of
+from fmu.variables import LOOKING_PARAMETERS, MODES, Var, build_table, retina_of
 from lookreach.interfaces import Observation
 
 #: Where a build with ``--maps`` puts the learned maps inside the FMU's resources folder.
@@ -98,6 +98,7 @@ class BrainUnit:
         self._outputs = [(n, self.real[f"nodes.{n}"]) for n in self._names("nodes.")]
         self._gates = [(n, self.real[f"gates.{n}"]) for n in self._names("gates.")]
         self._peaks = [(n, self.real[f"peaks.{n}"]) for n in self._names("peaks.")]
+        self._counters = self._names("counters.")
 
         self.initialized = False
         self.init_error: str | None = None
@@ -218,7 +219,8 @@ class BrainUnit:
 
     def config(self) -> BrainConfig:
         looking = replace(LookingParams(), **{n: float(self.real[f"looking.{n}"][0]) for n in LOOKING_PARAMETERS})
-        return BrainConfig(dt=float(self.real["dt"][0]), seed=int(self.other["seed"]), looking=looking)
+        return BrainConfig(dt=float(self.real["dt"][0]), seed=int(self.other["seed"]), looking=looking,
+                           learn_grid=float(self.real["learn_grid"][0]))
 
     def maps_file(self) -> Path | None:
         """The maps to load: ``maps_path`` if set, else the shipped ones if the FMU has some."""
@@ -331,6 +333,8 @@ class BrainUnit:
             valid = p.shape == out.shape and bool(np.all(np.isfinite(p)))
             out[:] = p if valid else 0.0
             self.other[f"peak_valid.{name}"] = valid
+        for name in self._counters:
+            self.other[f"counters.{name}"] = int(tel.counters.get(name, 0))
 
     def terminate(self) -> None:
         path = str(self.other["maps_save_path"])

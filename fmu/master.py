@@ -2,8 +2,9 @@
 
 :class:`FmuController` makes the unit look like :class:`brain.controller.Brain` - ``step(observation) -> (command,
 telemetry)``, the :class:`lookreach.interfaces.Controller` protocol - so :func:`run_loop` drives the in-process Brain
-and the FMU the same way, and a bus run (later: reaching with learned maps) only has to produce a
-:class:`Trajectory` to be compared with these.
+and the FMU the same way. :class:`MasterRig` puts the unit and a body behind the surface of the experiments' rigs
+(``experiments.rig``: ``step() -> Telemetry``, scene edits, the brain's mode, the robot's kinematics), so the
+experiments' drivers (``experiments.reach.run_reach``, ...) run on the master as on the in-process and the bus rigs.
 
 Order within a control period (Gauss-Seidel, as the in-process loop): the unit gets the observation at ``t`` and
 steps ``[t, t + dt]``; its outputs are the command it computed from that observation; the body then applies this
@@ -23,8 +24,7 @@ from pathlib import Path
 import cv2
 import numpy as np
 
-from brain.controller import MODES
-from fmu.variables import Retina
+from fmu.variables import MODES, Retina
 from lookreach.interfaces import Command, Controller, Observation, Telemetry
 
 
@@ -96,8 +96,7 @@ class FmuController:
         from fmpy import extract, read_model_description
         from fmpy.fmi2 import FMU2Slave
 
-        if mode not in MODES:
-            raise ValueError(f"unknown mode {mode!r} (known: {', '.join(MODES)})")
+        self._check_mode(mode)
         self.dt = dt
         md = read_model_description(str(fmu_path))
         self._vars = {v.name: v for v in md.modelVariables}
@@ -122,6 +121,20 @@ class FmuController:
         self._in = BulkReals(self.slave, [self.vr[n] for n in self._inputs])
         self._out_names = [n for n, v in self._vars.items() if v.causality == "output" and v.type == "Real"]
         self._out = BulkReals(self.slave, [self.vr[n] for n in self._out_names])
+        # Telemetry: peaks (Real elements "peaks.<name>[i]" with a Boolean "peak_valid.<name>") and counters.
+        index = {n: i for i, n in enumerate(self._out_names)}
+        self._peaks = {n[len("peak_valid."):]: [] for n in self._vars if n.startswith("peak_valid.")}
+        for n in self._out_names:
+            if n.startswith("peaks."):
+                self._peaks[n[len("peaks."):n.rindex("[")]].append(index[n])
+        self._valid_vrs = [self.vr[f"peak_valid.{n}"] for n in self._peaks]
+        self._counters = [n[len("counters."):] for n in self._vars if n.startswith("counters.")]
+        self._counter_vrs = [self.vr[f"counters.{n}"] for n in self._counters]
+
+    @staticmethod
+    def _check_mode(mode: str) -> None:
+        if mode not in MODES:
+            raise ValueError(f"unknown mode {mode!r} (known: {', '.join(MODES)})")
 
     def _initialize(self) -> None:
         self.slave.setupExperiment(startTime=0.0)
@@ -145,12 +158,32 @@ class FmuController:
             raise ValueError(f"observation at t = {obs.time} s, the unit is at {self.time} s")
         self.slave.doStep(currentCommunicationPoint=self.time, communicationStepSize=self.dt)
         self.time += self.dt
-        out = dict(zip(self._out_names, self._out.get().tolist(), strict=True))
+        values = self._out.get().tolist()
+        out = dict(zip(self._out_names, values, strict=True))
         cmd = Command(head_velocity=[out["head_velocity[1]"], out["head_velocity[2]"]],
                       hand_velocity=[out[f"hand_velocity[{i}]"] for i in (1, 2, 3)])
         nodes = {n[len("nodes."):]: x for n, x in out.items() if n.startswith("nodes.")}
         gates = {n[len("gates."):]: x for n, x in out.items() if n.startswith("gates.")}
-        return cmd, Telemetry(time=obs.time, nodes=nodes, gates=gates)
+        # A peak that does not exist is NaN, as in the brain's own telemetry (the unit outputs 0 and valid = false).
+        valid = self.slave.getBoolean(self._valid_vrs) if self._valid_vrs else []
+        peaks = {n: tuple(values[i] for i in idx) if ok else (math.nan,) * len(idx)
+                 for (n, idx), ok in zip(self._peaks.items(), valid, strict=True)}
+        counts = self.slave.getInteger(self._counter_vrs) if self._counter_vrs else []
+        counters = {n: int(c) for n, c in zip(self._counters, counts, strict=True)}
+        return cmd, Telemetry(time=obs.time, nodes=nodes, peaks=peaks, gates=gates, counters=counters)
+
+    def set_mode(self, mode: str, cue_hue: float | None = None) -> None:
+        """The brain's task from the next step on (the ``mode`` input; ``cue_hue`` sets the tunable colour cue, None
+        switches it off). Kept over :meth:`reset`."""
+        self._check_mode(mode)
+        self._mode = MODES.index(mode)
+        self._parameters.update(use_cue=cue_hue is not None)
+        if cue_hue is not None:
+            self._parameters["cue_hue"] = float(cue_hue)
+        self.set("mode", self._mode)
+        self.set("use_cue", cue_hue is not None)
+        if cue_hue is not None:
+            self.set("cue_hue", float(cue_hue))
 
     def reset(self) -> None:
         """fmi2Reset (the unit goes back to its instantiated state), then the same initialisation as at the start."""
@@ -165,6 +198,51 @@ class FmuController:
             shutil.rmtree(self._unzipped, ignore_errors=True)
 
     def __enter__(self) -> FmuController:
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
+
+
+class MasterRig:
+    """The brain unit and a simulated body (``body.Body``) stepped together in this process, behind the rig surface of
+    ``experiments.rig`` (``step() -> Telemetry``, ``add`` / ``remove`` scene objects, ``set_mode``, ``kinematics``;
+    ``brain``, ``body`` and ``obs`` as the in-process rig has them). Learned maps come in through the unit's
+    ``maps_path`` parameter and go out through ``maps_save_path`` (written at :meth:`close`).
+
+    Each ``step`` is one control period: the unit steps on the current observation, the body applies its command
+    and renders the next observation (a scene edit shows in the image of the next observation, as on the bus).
+    """
+
+    def __init__(self, fmu_path: str | Path, *, mode: str = "idle", cue_hue: float | None = None,
+                 parameters: dict[str, float | int | bool | str] | None = None, body_config=None, scene=None):
+        from body import Body, BodyConfig, Scene
+
+        self.body = Body(body_config or BodyConfig(), scene=scene if scene is not None else Scene())
+        self.kinematics = self.body.kinematics
+        self.brain = FmuController(fmu_path, dt=self.body.config.dt, mode=mode, cue_hue=cue_hue,
+                                   parameters=parameters)
+        self.obs = self.body.reset()
+
+    def step(self) -> Telemetry:
+        command, telemetry = self.brain.step(self.obs)
+        self.obs = self.body.step(command)
+        return telemetry
+
+    def add(self, obj) -> None:
+        self.body.scene.add(obj)
+
+    def remove(self, name: str) -> None:
+        if name in self.body.scene:
+            self.body.scene.remove(name)
+
+    def set_mode(self, mode: str, cue_hue: float | None = None) -> None:
+        self.brain.set_mode(mode, cue_hue)
+
+    def close(self) -> None:
+        self.brain.close()
+
+    def __enter__(self) -> MasterRig:
         return self
 
     def __exit__(self, *exc) -> None:

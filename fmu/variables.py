@@ -4,8 +4,9 @@ Each :class:`Var` is one FMI variable of the FMI 3.0 unit (arrays are single var
 arrays and registers each element as a scalar named ``name[i]`` (``name[i,j,k]`` for the retina), 1-based, in row-major
 order, as FMI 2.0's structured naming convention writes array elements.
 
-The node, gate and peak outputs follow the brain's telemetry: :func:`telemetry_keys` asks a Brain for the names it
-reports, so outputs appear here as the Brain grows (reaching, behavioural organisation) without editing this module.
+The node, gate, peak and counter outputs follow the brain's telemetry: :func:`telemetry_keys` asks a Brain for the
+names it reports, so outputs appear here as the Brain grows (reaching, behavioural organisation) without editing this
+module.
 The table is computed the same way at build time (for the model description) and when a unit is instantiated (value
 references are positions in the table), from the brain code shipped inside the FMU, so the two always agree.
 """
@@ -17,11 +18,16 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from brain.controller import MODES, Brain, BrainConfig
+from brain.controller import ALL_MODES, Brain, BrainConfig
 from brain.looking import LookingParams
 from lookreach.interfaces import CameraIntrinsics, Observation
 
 MODEL_NAME = "LookReachBrain"
+
+#: The tasks the integer ``mode`` input selects: the value is the index. Every task of the brain
+#: (``brain.controller.ALL_MODES``: 0 = idle, 1 = look, then the reaching networks 2 = learn, 3 = reach); modes the
+#: brain gains are appended there, so the integers of existing ones keep their meaning.
+MODES: tuple[str, ...] = tuple(ALL_MODES)
 
 #: Unit name -> (exponents of SI base units, factor, offset), as FMI ``UnitDefinitions/BaseUnit`` writes them.
 UNITS: dict[str, tuple[dict[str, int], float]] = {
@@ -101,9 +107,9 @@ def retina_of(config: BrainConfig = BrainConfig()) -> Retina:
     return Retina(width=r.width, height=r.height)
 
 
-def telemetry_keys(brain: Brain) -> tuple[tuple[str, ...], tuple[str, ...], dict[str, int]]:
-    """(node names, gate names, {peak name: length}) that ``brain`` reports, found by one step on a blank image that
-    is undone afterwards (snapshot/restore), so the brain is left as it was."""
+def telemetry_keys(brain: Brain) -> tuple[tuple[str, ...], tuple[str, ...], dict[str, int], tuple[str, ...]]:
+    """(node names, gate names, {peak name: length}, counter names) that ``brain`` reports, found by one step on a
+    blank image that is undone afterwards (snapshot/restore), so the brain is left as it was."""
     retina = retina_of(brain.config)
     state = brain.snapshot()
     obs = Observation(time=0.0, image=np.zeros(retina.shape, np.uint8), intrinsics=retina.intrinsics(math.pi / 3),
@@ -112,7 +118,7 @@ def telemetry_keys(brain: Brain) -> tuple[tuple[str, ...], tuple[str, ...], dict
         _, tel = brain.step(obs)
     finally:
         brain.restore(state)
-    return tuple(tel.nodes), tuple(tel.gates), {k: len(v) for k, v in tel.peaks.items()}
+    return tuple(tel.nodes), tuple(tel.gates), {k: len(v) for k, v in tel.peaks.items()}, tuple(tel.counters)
 
 
 def peak_unit(name: str) -> str | None:
@@ -145,6 +151,8 @@ def build_table(brain: Brain) -> tuple[Var, ...]:
             "empty: the maps shipped in the FMU's resources if it was built with some, else naive gains", start=""),
         Var("maps_save_path", "String", "parameter", "fixed", "if not empty, the learned maps are written to this "
             "file at terminate (atomically)", start=""),
+        Var("learn_grid", "Real", "parameter", "fixed", "spacing of the learning goals (mode learn): a grid over "
+            "the workspace, visited in serpentine order", "m", start=cfg.learn_grid, min=0.01, max=0.6),
         Var("use_cue", "Boolean", "parameter", "tunable", "bias looking towards objects of hue cue_hue (false: "
             "every colour is salient)", start=False),
         Var("cue_hue", "Real", "parameter", "tunable", "hue of the colour cue (OpenCV/HSV hue in degrees, 0..360)",
@@ -155,8 +163,8 @@ def build_table(brain: Brain) -> tuple[Var, ...]:
                      start=float(getattr(looking, name)), min=0.0))
     v += [
         # -- inputs ----------------------------------------------------------------------------------------------
-        Var("mode", "Integer", "input", "discrete", f"task of the brain: {modes} (brain.controller.MODES)",
-            start=0, min=0, max=len(MODES) - 1),
+        Var("mode", "Integer", "input", "discrete", f"task of the brain: {modes}", start=0, min=0,
+            max=len(MODES) - 1),
         Var("head_q", "Real", "input", "continuous", "head joint positions (pan, tilt)", "rad", shape=(2,),
             start=0.0),
         Var("arm_q", "Real", "input", "continuous", "arm joint positions lwr_joint_1..7 (proprioception)", "rad",
@@ -173,12 +181,14 @@ def build_table(brain: Brain) -> tuple[Var, ...]:
             "base_link", "m/s", shape=(3,)),
         Var("steps", "Integer", "output", "discrete", "internal Euler steps done since the start"),
     ]
-    nodes, gates, peaks = telemetry_keys(brain)
+    nodes, gates, peaks, counters = telemetry_keys(brain)
     v += [Var(f"nodes.{n}", "Real", "output", "discrete", f"output of node {n} (sigmoid, 0..1)") for n in nodes]
     v += [Var(f"gates.{g}", "Real", "output", "discrete", f"learning gate {g} (0..1)") for g in gates]
     for p, n in peaks.items():
         v.append(Var(f"peaks.{p}", "Real", "output", "discrete", f"peak position {p} (0 while there is no peak)",
                      peak_unit(p), shape=(n,)))
         v.append(Var(f"peak_valid.{p}", "Boolean", "output", "discrete", f"true while peak {p} exists"))
+    v += [Var(f"counters.{c}", "Integer", "output", "discrete", f"event counter {c} (e.g. saccades, learning acts, "
+              "reaches done since the start)") for c in counters]
     return tuple(v)
 

@@ -55,7 +55,7 @@ def faults_ecos(fmu2, tmp_path_factory):
     ("exit init with missing maps", "maps_path: /nonexistent/maps.npz: no such maps file"),
     ("set head_q[1]=nan", "head_q[1] = nan rejected: not a finite number; it keeps its previous value"),
     ("set retina[1,1,1]=inf", "retina[1,1,1] = inf rejected: not a finite number"),
-    ("set mode=99", "mode = 99 rejected: allowed 0.."),
+    ("set mode=99", "mode = 99 rejected: allowed 0..3"),
     ("set output head_velocity[1]", "head_velocity is an output variable and cannot be set"),
     ("set fixed parameter dt after init", "dt is a fixed parameter"),
 ])

@@ -40,3 +40,16 @@ def test_master_gives_the_head_trajectory_of_the_in_process_brain(fmu2, body, in
         np.testing.assert_allclose(got.hand_pos, ref.hand_pos, rtol=0, atol=1e-9)
         for name, values in ref.nodes.items():
             np.testing.assert_allclose(got.nodes[name], values, rtol=0, atol=1e-9, err_msg=name)
+
+
+def test_master_runs_the_learn_mode_as_the_in_process_brain(fmu2, body):
+    """Mode 2 (learn): the look-and-learn network moves the hand to its first goal; unit and in-process brain agree."""
+    brain = Brain(BrainConfig(dt=body.config.dt, seed=0))
+    brain.set_mode("learn")
+    ref = run_loop(brain, body, 150)
+    with FmuController(fmu2, dt=body.config.dt, mode="learn") as unit:
+        got = run_loop(unit, body, 150)
+    assert np.hypot(*(ref.hand_pos[-1, :2] - ref.hand_pos[0, :2])) > 0.02  # the hand moved
+    assert ref.nodes["org.move_hand"].max() > 0.5
+    np.testing.assert_allclose(got.hand_pos, ref.hand_pos, rtol=0, atol=1e-9)
+    np.testing.assert_allclose(got.hand_velocity, ref.hand_velocity, rtol=0, atol=1e-9)

@@ -9,8 +9,9 @@ import pytest
 from fmpy import read_model_description
 from fmpy.validation import validate_fmu
 
-from brain.controller import MODES, BrainConfig
+from brain.controller import Brain, BrainConfig
 from brain.looking import LookingParams
+from fmu.variables import MODES
 
 RETINA = BrainConfig().looking.retina
 
@@ -46,6 +47,12 @@ def test_fmi2_key_variables(md2):
     mode = v["mode"]
     assert (mode.causality, mode.type, int(mode.min), int(mode.max)) == ("input", "Integer", 0, len(MODES) - 1)
     assert all(f"{i} = {m}" in mode.description for i, m in enumerate(MODES))
+    # every task of the brain, and the integers of the looking modes as they always were
+    assert set(MODES) == set(Brain.modes) and MODES[:4] == ("idle", "look", "learn", "reach")
+    # the brain's event counters are Integer outputs (a master waits for a reach with them)
+    assert v["counters.org.reaches"].type == "Integer" and v["counters.org.reaches"].causality == "output"
+    assert (v["learn_grid"].causality, v["learn_grid"].unit, float(v["learn_grid"].start)) == \
+        ("parameter", "m", BrainConfig().learn_grid)
     retina = [n for n in v if n.startswith("retina[")]
     assert len(retina) == RETINA.height * RETINA.width * 3
     assert f"retina[{RETINA.height},{RETINA.width},3]" in v
