@@ -5,9 +5,11 @@ sim/robot time of the observation), and it applies the latest head and hand comm
 
 Lockstep: the body publishes observation k (stamp t_k) and waits until both commands answer it: the TwistStamped with
 ``header.stamp == t_k`` and the Float64MultiArray head command whose Zenoh attachment carries ``t_k`` (8-byte
-little-endian int64 nanoseconds; Float64MultiArray has no header). Only then it advances one period. While it waits
-it re-publishes observation k every ``resend_period`` s, so a brain that starts late, restarts, or lost a message
-picks up where the body is, and the brain answers a repeated stamp with the command it already sent (deterministic).
+little-endian int64 nanoseconds; Float64MultiArray has no header). Only then it advances one period: on Zenoh's
+receiving thread, in the handler of the command that completed the answer, so no other thread has to wake up. While
+it waits it re-publishes observation k every ``resend_period`` s (the main thread), so a brain that starts late,
+restarts, or lost a message picks up where the body is, and the brain answers a repeated stamp with the command it
+already sent (deterministic).
 
 Free-running: the body steps every ``dt`` s of wall time with the newest commands; a command older than
 ``command_timeout`` (200 ms) counts as absent, so head and arm come to rest when the brain stops or freezes; when the
@@ -91,6 +93,8 @@ class BodyNode(Node):
         self._obs: Observation | None = None
         self._prev: Observation | None = None
         self._stamp = 0
+        self._published_at = 0.0  # monotonic time of the last publish (lockstep resends count from it)
+        self._period_start: int | None = None
         self.steps = 0
         self.overruns = 0
         self.stale_stops = 0
@@ -101,9 +105,10 @@ class BodyNode(Node):
     # ---- declarations ------------------------------------------------------------------------------------------------
 
     def _declare(self) -> None:
-        self.pub_info = self.publisher(keys.CAMERA_INFO)
-        self.pub_image = self.publisher(keys.IMAGE)
-        self.pub_pose = self.publisher(keys.HAND_POSE)
+        # Published in this order; in lockstep the first three ride with joint_states (session.publisher_options).
+        self.pub_info = self.publisher(keys.CAMERA_INFO, flush=False)
+        self.pub_image = self.publisher(keys.IMAGE, flush=False)
+        self.pub_pose = self.publisher(keys.HAND_POSE, flush=False)
         self.pub_joints = self.publisher(keys.JOINT_STATES)
         self.pub_clock = self.publisher(keys.CLOCK)
         self.subscribe(keys.HEAD_COMMAND, self._on_head)
@@ -119,13 +124,15 @@ class BodyNode(Node):
         value = codecs.decode_head_command(payload)
         with self._cond:
             self._head = _Received(tag, value, time.monotonic())
-            self._cond.notify_all()
+            if self.lockstep:
+                self._advance_if_answered()
 
     def _on_twist(self, payload: bytes, sample) -> None:
         stamp, value = codecs.decode_twist(payload)
         with self._cond:
             self._twist = _Received(stamp, value, time.monotonic())
-            self._cond.notify_all()
+            if self.lockstep:
+                self._advance_if_answered()
 
     def _on_peer(self, present: bool) -> None:
         if not present:
@@ -155,6 +162,7 @@ class BodyNode(Node):
         self.pub_pose.put(codecs.encode_pose(stamp, obs.hand_pos))
         self.pub_joints.put(codecs.encode_joint_state(stamp, obs.head_q, obs.arm_q, head_qd, arm_qd))
         self.pub_clock.put(codecs.encode_clock(stamp))
+        self._published_at = time.monotonic()
 
     def stamp_ns(self) -> int:
         return self._stamp
@@ -169,49 +177,62 @@ class BodyNode(Node):
         return obs
 
     def _loop(self) -> int:
-        with self._body_lock:
-            self._obs = self.body.reset()
-        self.publish(self._obs)
         start = time.monotonic()
-        loop = self._lockstep_period if self.lockstep else self._realtime_period
-        deadline = start
-        while not self.stopping.is_set():
-            if self.config.steps is not None and self.steps >= self.config.steps:
-                break
-            if self.config.duration is not None and time.monotonic() - start >= self.config.duration:
-                break
-            t0 = time.perf_counter_ns()
-            deadline = loop(deadline)
-            if self.record_periods:
-                self.period_ns.append(time.perf_counter_ns() - t0)
+        if self.lockstep:
+            self._lockstep_loop(start)
+        else:
+            with self._body_lock:
+                self._obs = self.body.reset()
+            self.publish(self._obs)
+            deadline = start
+            while not self.stopping.is_set() and not self._finished(start):
+                t0 = time.perf_counter_ns()
+                deadline = self._realtime_period(deadline)
+                if self.record_periods:
+                    self.period_ns.append(time.perf_counter_ns() - t0)
         self.publish_diagnostics()
         return 0
 
-    def _lockstep_period(self, _deadline: float) -> float:
-        stamp = self._stamp
-        command = self._wait_for_answer(stamp)
-        if command is None:  # stopping
-            return 0.0
-        self.publish(self._advance(command))
-        return 0.0
+    def _finished(self, start: float) -> bool:
+        if self.config.steps is not None and self.steps >= self.config.steps:
+            return True
+        return self.config.duration is not None and time.monotonic() - start >= self.config.duration
 
-    def _wait_for_answer(self, stamp: int) -> Command | None:
-        resend_at = time.monotonic() + self.config.resend_period
-        while True:
-            with self._cond:
-                while not self.stopping.is_set():
-                    head, twist = self._head, self._twist
-                    if head is not None and twist is not None and head.stamp == stamp and twist.stamp == stamp:
-                        return Command(head.value, twist.value)
-                    remaining = resend_at - time.monotonic()
-                    if remaining <= 0:
-                        break
-                    self._cond.wait(remaining)
-                else:
-                    return None
-            self.resends += 1
+    def _lockstep_loop(self, start: float) -> None:
+        """Publish observation 0, then re-publish the current one while no answer comes; the steps happen in
+        :meth:`_advance_if_answered` on the receiving thread."""
+        with self._cond:
+            with self._body_lock:
+                self._obs = self.body.reset()
             self.publish(self._obs)
-            resend_at = time.monotonic() + self.config.resend_period
+            self._period_start = time.perf_counter_ns()
+            while not self.stopping.is_set() and not self._finished(start):
+                timeout = self._published_at + self.config.resend_period - time.monotonic()
+                if self.config.duration is not None:
+                    timeout = min(timeout, start + self.config.duration - time.monotonic())
+                if timeout > 0:
+                    self._cond.wait(timeout)
+                elif not self._finished(start):
+                    self.resends += 1
+                    self.publish(self._obs)
+            self._period_start = None  # no step after the end
+
+    def _advance_if_answered(self) -> None:
+        """Under ``_cond``, lockstep: step and publish the next observation once both commands answer this one."""
+        head, twist, stamp = self._head, self._twist, self._stamp
+        if head is None or twist is None or head.stamp != stamp or twist.stamp != stamp:
+            return
+        if self._period_start is None or self.stopping.is_set():  # not started yet, or over
+            return
+        if self.config.steps is not None and self.steps >= self.config.steps:
+            return
+        self.publish(self._advance(Command(head.value, twist.value)))
+        if self.record_periods:
+            now = time.perf_counter_ns()
+            self.period_ns.append(now - self._period_start)
+            self._period_start = now
+        if self.config.steps is not None and self.steps >= self.config.steps:
+            self._cond.notify_all()  # the main loop ends the run
 
     def _realtime_period(self, deadline: float) -> float:
         now = time.monotonic()

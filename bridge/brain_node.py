@@ -3,7 +3,9 @@
 Lockstep: the brain steps once per observation stamp, when image, joint states and hand pose with that same stamp
 have arrived; it answers with the head command (Zenoh attachment = the stamp, see bridge/body_node.py) and then the
 TwistStamped (header.stamp = the stamp). If the body repeats an observation it already answered, the brain repeats
-the same answer without stepping the controller again, so retransmissions never change the trajectory.
+the same answer without stepping the controller again, so retransmissions never change the trajectory. The step runs
+on Zenoh's receiving thread, in the handler of the message that completed the observation: nothing else arrives
+until the answer is out, and handing the observation to another thread costs more than the whole bus hop.
 
 Free-running: the brain steps whenever new joint states arrive, with the newest image and hand pose (each at most
 ``stale_after`` s old): a real robot publishes them at different rates and unsynchronised stamps.
@@ -59,6 +61,7 @@ class BrainNode(Node):
         self.config = config
         self._cond = threading.Condition()
         self._ctrl_lock = threading.RLock()
+        self._work_lock = threading.Lock()
         self._intrinsics: CameraIntrinsics | None = None
         self._image: tuple[int, np.ndarray, float] | None = None
         self._joints: tuple[codecs.JointReading, float] | None = None
@@ -77,17 +80,21 @@ class BrainNode(Node):
     def _declare(self) -> None:
         import zenoh
 
-        self.pub_head = self.publisher(keys.HEAD_COMMAND)
+        self.pub_head = self.publisher(keys.HEAD_COMMAND, flush=False)  # in lockstep it rides with the twist
         self.pub_twist = self.publisher(keys.HAND_TWIST)
         self.pub_telemetry = self.publisher(keys.TELEMETRY)
         self.subscribe(keys.CAMERA_INFO, self._on_camera_info)
         self.subscribe(keys.JOINT_STATES, self._on_joints)
         self.subscribe(keys.HAND_POSE, self._on_pose)
-        # Latest-only: frames that arrive while the brain is busy are dropped inside Zenoh, never queued up.
-        self._image_sub = self.subscribe(keys.IMAGE, None, handler=zenoh.handlers.RingChannel(1))
-        self._image_guard = self.guard(keys.IMAGE, self._on_image)
-        self._image_thread = threading.Thread(target=self._image_loop, name="brain-images", daemon=True)
-        self._image_thread.start()
+        if self.lockstep:
+            # The body sends the next frame only after our answer, so nothing can queue up: handle it on arrival.
+            self.subscribe(keys.IMAGE, self._on_image)
+        else:
+            # Latest-only: frames that arrive while the brain is busy are dropped inside Zenoh, never queued up.
+            self._image_sub = self.subscribe(keys.IMAGE, None, handler=zenoh.handlers.RingChannel(1))
+            self._image_guard = self.guard(keys.IMAGE, self._on_image)
+            self._image_thread = threading.Thread(target=self._image_loop, name="brain-images", daemon=True)
+            self._image_thread.start()
         self.serve(keys.CONTROL_BRAIN_MODE, self._ctl_mode)
         self.serve(keys.CONTROL_BRAIN_SAVE, lambda req: self._ctl_maps(req, "save_maps"))
         self.serve(keys.CONTROL_BRAIN_LOAD, lambda req: self._ctl_maps(req, "load_maps"))
@@ -108,15 +115,15 @@ class BrainNode(Node):
         stamp, image = codecs.decode_image(payload, self._intrinsics)
         with self._cond:
             self._image = (stamp, image, time.monotonic())
-            if self.lockstep:
-                self._cond.notify_all()
+        if self.lockstep:
+            self._work()
 
     def _on_pose(self, payload: bytes, _sample) -> None:
         stamp, pos = codecs.decode_pose(payload)
         with self._cond:
             self._pose = (stamp, pos, time.monotonic())
-            if self.lockstep:
-                self._cond.notify_all()
+        if self.lockstep:
+            self._work()
 
     def _on_joints(self, payload: bytes, _sample) -> None:
         reading = codecs.decode_joint_state(payload)
@@ -127,7 +134,10 @@ class BrainNode(Node):
             if self.lockstep and reading.stamp_ns == self._answered:
                 self._resend = True
             self._new_joints = True
-            self._cond.notify_all()
+            if not self.lockstep:
+                self._cond.notify_all()
+        if self.lockstep:
+            self._work()
 
     def _on_peer(self, present: bool) -> None:
         with self._cond:
@@ -149,30 +159,51 @@ class BrainNode(Node):
     # ---- main loop ---------------------------------------------------------------------------------------------------
 
     def _loop(self) -> int:
+        # In lockstep the receiving thread does the steps (see _work); this loop then only follows presence, catches
+        # an observation that completed while paused, and ends the run.
         start = time.monotonic()
         while not self.stopping.is_set():
-            if self.config.steps is not None and self.steps >= self.config.steps:
+            if self._steps_done():
                 break
             if self.config.duration is not None and time.monotonic() - start >= self.config.duration:
                 break
             with self._cond:
-                ready = self._cond.wait_for(self._has_work, timeout=0.1)
-                present = self.body_present(time.monotonic())
-                self._set_paused(not present)
-                if not ready or self.stopping.is_set() or self.paused:
-                    continue
-                if self._resend:
-                    self._resend = False
-                    answer = self._answer
-                    inputs = None
-                else:
-                    answer = None
-                    inputs = self._take_inputs()
-            if answer is not None:
-                self._send(*answer)
-            elif inputs is not None:
-                self._step(*inputs)
+                self._cond.wait_for(self._wait_over, timeout=0.1)
+            self._work()
         return 0
+
+    def _wait_over(self) -> bool:
+        if self.lockstep:  # the receiving thread steps; this loop looks again every 0.1 s or when woken
+            return self.stopping.is_set() or self._steps_done()
+        return self._has_work() or self._steps_done()
+
+    def _steps_done(self) -> bool:
+        return self.config.steps is not None and self.steps >= self.config.steps
+
+    def _work(self) -> None:
+        """Step the controller (or repeat an answer) if an observation is ready; any thread, one at a time."""
+        with self._work_lock:  # a repeat arriving mid-step must see the stamp answered, as on a single thread
+            self._work_locked()
+
+    def _work_locked(self) -> None:
+        with self._cond:
+            present = self.body_present(time.monotonic())
+            self._set_paused(not present)
+            if self.stopping.is_set() or self.paused or self._steps_done() or not self._has_work():
+                return
+            if self._resend:
+                self._resend = False
+                answer = self._answer
+                inputs = None
+            else:
+                answer = None
+                inputs = self._take_inputs()
+        if answer is not None:
+            self._send(*answer)
+        elif inputs is not None:
+            self._step(*inputs)
+            if self._steps_done():
+                self._wake()
 
     def _set_paused(self, paused: bool) -> None:
         if paused != self.paused:

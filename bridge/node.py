@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import gc
 import logging
 import threading
 import time
@@ -56,6 +57,10 @@ class Node:
             self._declare()
             diag = threading.Thread(target=self._diagnostics_loop, name=f"{self.role}-diagnostics", daemon=True)
             diag.start()
+            # Everything imported and built so far lives as long as the process: keep it out of the cyclic garbage
+            # collector, which otherwise re-scans it for every few thousand message objects (~10 % of a lockstep
+            # period's CPU).
+            gc.freeze()
             self.log.info("%s node up: ns=%s mode=%s listen=%s connect=%s", self.role, self.keys.ns, self.mode,
                           list(self.session_config.listen), list(self.session_config.connect))
             return self._loop()
@@ -90,8 +95,10 @@ class Node:
         )
         self.diagnostics_pub = self.publisher(DIAGNOSTICS)
 
-    def publisher(self, topic: Topic):
-        pub = self.session.declare_publisher(self.keys.of(topic), **publisher_options(topic, self.lockstep))
+    def publisher(self, topic: Topic, flush: bool = True):
+        """Declare a publisher once; ``flush=False``: in lockstep, batched with the next flushing one (session.py)."""
+        options = publisher_options(topic, self.lockstep, flush)
+        pub = self.session.declare_publisher(self.keys.of(topic), **options)
         self._declared.append(pub)
         return pub
 

@@ -59,33 +59,36 @@ def open_session(config: SessionConfig):
     return zenoh.open(config.zenoh_config())
 
 
-def publisher_options(topic: Topic, lockstep: bool) -> dict:
+def publisher_options(topic: Topic, lockstep: bool, flush: bool = True) -> dict:
     """declare_publisher keyword arguments for a topic.
 
     Commands: real-time priority and express (not batched), so they overtake images on the same link. Images: dropped
     rather than queued when the link is congested (the brain wants the newest frame, not a backlog). In lockstep every
     state message matters for determinism, so state and commands block instead of dropping; in real time a stale
     message is worth less than an undelayed control loop, so they drop.
+
+    Lockstep sends a burst per period (the observation, then the answer) and nothing in between, so the messages of
+    one burst travel together: one priority lane for the whole observation (image included, so everything arrives in
+    publishing order), and only the publisher with ``flush`` (the last of its burst) is express; the others are
+    batched with it into as few writes as the link allows. Each express message sends everything queued before it on
+    its lane, so nothing waits for long.
     """
     import zenoh
 
     cc = zenoh.CongestionControl
     prio = zenoh.Priority
     enc = zenoh.Encoding.APPLICATION_CDR.with_schema(topic.msgtype)
+    if lockstep and topic.lane in (Lane.COMMAND, Lane.STATE, Lane.IMAGE):
+        return dict(
+            encoding=enc,
+            priority=prio.REAL_TIME if topic.lane is Lane.COMMAND else prio.INTERACTIVE_HIGH,
+            express=flush,
+            congestion_control=cc.DROP if topic.lane is Lane.IMAGE else cc.BLOCK,
+        )
     if topic.lane is Lane.COMMAND:
-        return dict(
-            encoding=enc,
-            priority=prio.REAL_TIME,
-            express=True,
-            congestion_control=cc.BLOCK if lockstep else cc.DROP,
-        )
+        return dict(encoding=enc, priority=prio.REAL_TIME, express=True, congestion_control=cc.DROP)
     if topic.lane is Lane.STATE:
-        return dict(
-            encoding=enc,
-            priority=prio.INTERACTIVE_HIGH,
-            express=True,
-            congestion_control=cc.BLOCK if lockstep else cc.DROP,
-        )
+        return dict(encoding=enc, priority=prio.INTERACTIVE_HIGH, express=True, congestion_control=cc.DROP)
     if topic.lane is Lane.IMAGE:
         # camera_info shares the image's priority lane so that it arrives before the frame it describes.
         return dict(encoding=enc, priority=prio.DATA_HIGH, express=True, congestion_control=cc.DROP)
