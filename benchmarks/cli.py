@@ -31,6 +31,6 @@ def _run(args: argparse.Namespace) -> int:
             line += f"  baseline {fig['baseline']['name']}: {fig['baseline']['median']:.4f} {fig['unit']}"
             line += f"  x{fig['speedup_vs_baseline']:.1f}"
         if "target" in fig:
-            line += f"  target <= {fig['target']}"
+            line += f"  target {'>=' if fig.get('better') == 'higher' else '<='} {fig['target']}"
         print(line)
     return 0
