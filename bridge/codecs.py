@@ -4,6 +4,10 @@ Every ``decode_*`` function validates what it decodes and raises :class:`Rejecte
 reason (counted in diagnostics) instead of letting a malformed message through or crashing the receiver.
 Stamps travel as integer nanoseconds inside the nodes: the lockstep handshake compares stamps for equality, and integers
 compare exactly where floats of sim time would not.
+
+The messages of a control period are written and read by bridge/cdr.py (the same bytes as rosbags, several times
+faster); a payload that is not in the canonical little-endian layout is handed to rosbags' deserialiser, whose
+verdict stands. Telemetry and diagnostics go through rosbags alone.
 """
 
 from __future__ import annotations
@@ -15,10 +19,11 @@ from functools import lru_cache
 
 import numpy as np
 
-from bridge import keys
+from bridge import cdr, keys
 from lookreach.interfaces import ARM_JOINTS, HEAD_JOINTS, CameraIntrinsics, InterfaceError, Telemetry
 
 JOINT_NAMES = HEAD_JOINTS + ARM_JOINTS
+_JOINT_LIST = list(JOINT_NAMES)
 
 # Hard plausibility bounds for incoming commands: far above what the robot may do (the body clamps to its own limits),
 # so anything beyond them is a broken sender, not a fast one.
@@ -100,16 +105,26 @@ def _header(ns: int, frame: str):
 
 
 def time_ns(stamp) -> int:
-    if not 0 <= stamp.nanosec < 1_000_000_000:
-        raise Rejected("bad_stamp", f"nanosec={stamp.nanosec}")
-    return stamp.sec * 1_000_000_000 + stamp.nanosec
+    return _stamp_ns(stamp.sec, stamp.nanosec)
+
+
+def _stamp_ns(sec: int, nanosec: int) -> int:
+    if not 0 <= nanosec < 1_000_000_000:
+        raise Rejected("bad_stamp", f"nanosec={nanosec}")
+    return sec * 1_000_000_000 + nanosec
 
 
 def _finite(name: str, values: np.ndarray, bound: float) -> np.ndarray:
     arr = np.asarray(values, dtype=float)
-    if not np.all(np.isfinite(arr)):
-        raise Rejected("non_finite", f"{name}={arr.tolist()}")
-    if np.any(np.abs(arr) > bound):
+    # One pass that fails on NaN, inf and out-of-range alike (comparisons with NaN are false); for the few values of
+    # a command or a pose, plain floats are several times faster than numpy's reductions.
+    if arr.size <= 16:
+        ok = all(-bound <= v <= bound for v in arr.tolist())
+    else:
+        ok = bool(np.all(np.abs(arr) <= bound))
+    if not ok:
+        if not np.all(np.isfinite(arr)):
+            raise Rejected("non_finite", f"{name}={arr.tolist()}")
         raise Rejected("out_of_range", f"{name}={arr.tolist()} beyond +-{bound}")
     return arr
 
@@ -124,68 +139,119 @@ def _frame(got: str, expected: str, allow_empty: bool = False) -> None:
 
 def encode_image(ns: int, image: np.ndarray, frame: str = keys.CAMERA_FRAME) -> bytearray:
     h, w, _ = image.shape
-    msg = _types()["sensor_msgs/msg/Image"](
-        header=_header(ns, frame),
-        height=h,
-        width=w,
-        encoding="rgb8",
-        is_bigendian=0,
-        step=3 * w,
-        data=np.ascontiguousarray(image, dtype=np.uint8).reshape(-1),
-    )
-    return serialize(msg, keys.IMAGE.msgtype)
+    out = cdr.Writer()
+    out.header(ns, frame)
+    out.u32(h)
+    out.u32(w)
+    out.string("rgb8")
+    out.u8(0)  # is_bigendian
+    out.u32(3 * w)
+    out.u8_sequence(np.ascontiguousarray(image, dtype=np.uint8).reshape(-1))
+    return out.buf
+
+
+def _image_fields(data: bytes):
+    try:
+        r = cdr.Reader(data)
+        stamp = r.stamp()
+        r.string()
+        height, width, encoding = r.u32(), r.u32(), r.string()
+        r.u8()
+        step, pixels = r.u32(), r.u8_sequence()
+        r.end()
+        return stamp, height, width, encoding, step, pixels
+    except cdr.NotCanonical:
+        msg = deserialize(data, keys.IMAGE.msgtype)
+        stamp = (msg.header.stamp.sec, msg.header.stamp.nanosec)
+        return stamp, msg.height, msg.width, msg.encoding, msg.step, msg.data
 
 
 def decode_image(data: bytes, intrinsics: CameraIntrinsics | None) -> tuple[int, np.ndarray]:
     """-> (stamp ns, H x W x 3 RGB). The size must match the last camera_info (the brain needs both to agree)."""
-    msg = deserialize(data, keys.IMAGE.msgtype)
-    if msg.encoding not in ("rgb8", "bgr8"):
-        raise Rejected("unsupported_encoding", f"image encoding {msg.encoding!r} (rgb8 or bgr8)")
-    h, w = int(msg.height), int(msg.width)
-    if h <= 0 or w <= 0 or msg.step != 3 * w or len(msg.data) != msg.step * h:
-        raise Rejected("wrong_size", f"image {w}x{h} step {msg.step} with {len(msg.data)} bytes")
+    stamp, height, width, encoding, step, pixels = _image_fields(data)
+    if encoding not in ("rgb8", "bgr8"):
+        raise Rejected("unsupported_encoding", f"image encoding {encoding!r} (rgb8 or bgr8)")
+    h, w = int(height), int(width)
+    if h <= 0 or w <= 0 or step != 3 * w or len(pixels) != step * h:
+        raise Rejected("wrong_size", f"image {w}x{h} step {step} with {len(pixels)} bytes")
     # Without camera_info yet (it travels on its own key and may be handled a moment later) the size is checked
     # again when the observation is assembled.
     if intrinsics is not None and (w, h) != (intrinsics.width, intrinsics.height):
         raise Rejected("wrong_size", f"image {w}x{h} but camera_info {intrinsics.width}x{intrinsics.height}")
-    image = np.asarray(msg.data, dtype=np.uint8).reshape(h, w, 3)
-    if msg.encoding == "bgr8":
+    image = np.asarray(pixels, dtype=np.uint8).reshape(h, w, 3)
+    if encoding == "bgr8":
         image = image[:, :, ::-1]
-    return time_ns(msg.header.stamp), np.ascontiguousarray(image)
+    return _stamp_ns(*stamp), np.ascontiguousarray(image)
+
+
+_IDENTITY_3 = np.eye(3).reshape(-1)
 
 
 def encode_camera_info(ns: int, intr: CameraIntrinsics, frame: str = keys.CAMERA_FRAME) -> bytearray:
-    t = _types()
-    k = np.array([intr.fx, 0.0, intr.cx, 0.0, intr.fy, intr.cy, 0.0, 0.0, 1.0])
-    p = np.array([intr.fx, 0.0, intr.cx, 0.0, 0.0, intr.fy, intr.cy, 0.0, 0.0, 0.0, 1.0, 0.0])
-    msg = t["sensor_msgs/msg/CameraInfo"](
-        header=_header(ns, frame),
-        height=intr.height,
-        width=intr.width,
-        distortion_model="plumb_bob",
-        d=np.zeros(5),
-        k=k,
-        r=np.eye(3).reshape(-1),
-        p=p,
-        binning_x=0,
-        binning_y=0,
-        roi=t["sensor_msgs/msg/RegionOfInterest"](x_offset=0, y_offset=0, height=0, width=0, do_rectify=False),
-    )
-    return serialize(msg, keys.CAMERA_INFO.msgtype)
+    out = cdr.Writer()
+    out.header(ns, frame)
+    out.u32(intr.height)
+    out.u32(intr.width)
+    out.string("plumb_bob")
+    out.f64_sequence(np.zeros(5))  # d
+    out.f64_array([intr.fx, 0.0, intr.cx, 0.0, intr.fy, intr.cy, 0.0, 0.0, 1.0])  # k
+    out.f64_array(_IDENTITY_3)  # r
+    out.f64_array([intr.fx, 0.0, intr.cx, 0.0, 0.0, intr.fy, intr.cy, 0.0, 0.0, 0.0, 1.0, 0.0])  # p
+    for _ in range(6):  # binning_x, binning_y, roi x_offset, y_offset, height, width
+        out.u32(0)
+    out.u8(0)  # roi.do_rectify
+    return out.buf
+
+
+def _camera_info_fields(data: bytes):
+    try:
+        r = cdr.Reader(data)
+        stamp = r.stamp()
+        r.string()
+        height, width = r.u32(), r.u32()
+        r.string()
+        r.f64_sequence()
+        k = r.f64_array(9)
+        r.f64_array(9)
+        r.f64_array(12)
+        for _ in range(6):
+            r.u32()
+        r.u8()
+        r.end()
+        return stamp, height, width, k
+    except cdr.NotCanonical:
+        msg = deserialize(data, keys.CAMERA_INFO.msgtype)
+        return (msg.header.stamp.sec, msg.header.stamp.nanosec), msg.height, msg.width, msg.k
+
+
+_last_camera_info: tuple[bytes, CameraIntrinsics] | None = None  # (payload after the stamp, its intrinsics)
 
 
 def decode_camera_info(data: bytes) -> tuple[int, CameraIntrinsics]:
-    msg = deserialize(data, keys.CAMERA_INFO.msgtype)
-    k = np.asarray(msg.k, dtype=float)
+    global _last_camera_info
+    last = _last_camera_info
+    if last is not None and data[:4] == cdr.LITTLE_ENDIAN and data[12:] == last[0]:
+        # The same camera as in the last message (the usual case: it comes with every frame): only the stamp is new.
+        r = cdr.Reader(data)
+        return _stamp_ns(*r.stamp()), last[1]
+    stamp, intr = _decode_camera_info(data)
+    if data[:4] == cdr.LITTLE_ENDIAN:
+        _last_camera_info = (bytes(data[12:]), intr)
+    return stamp, intr
+
+
+def _decode_camera_info(data: bytes) -> tuple[int, CameraIntrinsics]:
+    stamp, height, width, k = _camera_info_fields(data)
+    k = np.asarray(k, dtype=float)
     if k.shape != (9,):
         raise Rejected("wrong_length", f"camera_info K has {k.size} values")
     if not np.all(np.isfinite(k)):
         raise Rejected("non_finite", "camera_info K")
     try:
-        intr = CameraIntrinsics(int(msg.width), int(msg.height), float(k[0]), float(k[4]), float(k[2]), float(k[5]))
+        intr = CameraIntrinsics(int(width), int(height), float(k[0]), float(k[4]), float(k[2]), float(k[5]))
     except InterfaceError as err:
         raise Rejected("out_of_range", str(err)) from None
-    return time_ns(msg.header.stamp), intr
+    return _stamp_ns(*stamp), intr
 
 
 # ---- proprioception --------------------------------------------------------------------------------------------------
@@ -207,34 +273,48 @@ def encode_joint_state(
     head_qd: np.ndarray | None = None,
     arm_qd: np.ndarray | None = None,
 ) -> bytearray:
-    velocity = np.empty(0) if head_qd is None or arm_qd is None else np.concatenate([head_qd, arm_qd]).astype(float)
-    msg = _types()["sensor_msgs/msg/JointState"](
-        header=_header(ns, ""),
-        name=list(JOINT_NAMES),
-        position=np.concatenate([head_q, arm_q]).astype(float),
-        velocity=velocity,
-        effort=np.empty(0),
-    )
-    return serialize(msg, keys.JOINT_STATES.msgtype)
+    out = cdr.Writer()
+    out.header(ns, "")
+    out.strings(JOINT_NAMES)
+    out.f64_sequence(np.concatenate([head_q, arm_q]))
+    out.f64_sequence(np.empty(0) if head_qd is None or arm_qd is None else np.concatenate([head_qd, arm_qd]))
+    out.f64_sequence(np.empty(0))  # effort
+    return out.buf
+
+
+def _joint_state_fields(data: bytes):
+    try:
+        r = cdr.Reader(data)
+        stamp = r.stamp()
+        r.string()
+        names, position, velocity = r.strings(JOINT_NAMES), r.f64_sequence(), r.f64_sequence()
+        r.f64_sequence()
+        r.end()
+        return stamp, names, position, velocity
+    except cdr.NotCanonical:
+        msg = deserialize(data, keys.JOINT_STATES.msgtype)
+        return (msg.header.stamp.sec, msg.header.stamp.nanosec), list(msg.name), msg.position, msg.velocity
 
 
 def decode_joint_state(data: bytes) -> JointReading:
     """Joints are found by name (any order, extra joints ignored), as a real robot's joint_states may list more."""
-    msg = deserialize(data, keys.JOINT_STATES.msgtype)
-    names = list(msg.name)
-    pos = np.asarray(msg.position, dtype=float)
-    vel = np.asarray(msg.velocity, dtype=float)
+    stamp, names, position, velocity = _joint_state_fields(data)
+    pos = np.asarray(position, dtype=float)
+    vel = np.asarray(velocity, dtype=float)
     if len(pos) != len(names) or len(vel) not in (0, len(names)):
         raise Rejected("wrong_length", f"{len(names)} names, {len(pos)} positions, {len(vel)} velocities")
-    index = {n: i for i, n in enumerate(names)}
-    missing = [n for n in JOINT_NAMES if n not in index]
-    if missing:
-        raise Rejected("missing_joint", ",".join(missing))
-    order = [index[n] for n in JOINT_NAMES]
-    q = _finite("position", pos[order], MAX_JOINT_ABS)
-    qd = _finite("velocity", vel[order], 1e3) if len(vel) else None
+    if names != _JOINT_LIST:  # another robot's order or more joints: pick ours by name
+        index = {n: i for i, n in enumerate(names)}
+        missing = [n for n in JOINT_NAMES if n not in index]
+        if missing:
+            raise Rejected("missing_joint", ",".join(missing))
+        order = [index[n] for n in JOINT_NAMES]
+        pos = pos[order]
+        vel = vel[order] if len(vel) else vel
+    q = _finite("position", pos, MAX_JOINT_ABS)
+    qd = _finite("velocity", vel, 1e3) if len(vel) else None
     return JointReading(
-        stamp_ns=time_ns(msg.header.stamp),
+        stamp_ns=_stamp_ns(*stamp),
         head_q=q[:2],
         arm_q=q[2:],
         head_qd=None if qd is None else qd[:2],
@@ -243,75 +323,110 @@ def decode_joint_state(data: bytes) -> JointReading:
 
 
 def encode_pose(ns: int, position: np.ndarray, frame: str = keys.BASE_FRAME) -> bytearray:
-    t = _types()
     x, y, z = (float(v) for v in position)
-    msg = t["geometry_msgs/msg/PoseStamped"](
-        header=_header(ns, frame),
-        pose=t["geometry_msgs/msg/Pose"](
-            position=t["geometry_msgs/msg/Point"](x=x, y=y, z=z),
-            orientation=t["geometry_msgs/msg/Quaternion"](x=0.0, y=0.0, z=0.0, w=1.0),
-        ),
-    )
-    return serialize(msg, keys.HAND_POSE.msgtype)
+    out = cdr.Writer()
+    out.header(ns, frame)
+    out.f64_array([x, y, z, 0.0, 0.0, 0.0, 1.0])  # position, orientation (identity)
+    return out.buf
+
+
+def _stamped_f64_fields(data: bytes, msgtype: str, n: int, values):
+    """Header + n float64 (PoseStamped, TwistStamped) -> (stamp, frame_id, values); ``values(msg)`` for rosbags."""
+    try:
+        r = cdr.Reader(data)
+        stamp, frame = r.stamp(), r.string()
+        out = r.f64_array(n)
+        r.end()
+        return stamp, frame, out
+    except cdr.NotCanonical:
+        msg = deserialize(data, msgtype)
+        return (msg.header.stamp.sec, msg.header.stamp.nanosec), msg.header.frame_id, np.array(values(msg))
+
+
+def _pose_values(msg) -> list[float]:
+    p, o = msg.pose.position, msg.pose.orientation
+    return [p.x, p.y, p.z, o.x, o.y, o.z, o.w]
 
 
 def decode_pose(data: bytes) -> tuple[int, np.ndarray]:
-    msg = deserialize(data, keys.HAND_POSE.msgtype)
-    _frame(msg.header.frame_id, keys.BASE_FRAME)
-    p, o = msg.pose.position, msg.pose.orientation
-    pos = _finite("position", np.array([p.x, p.y, p.z]), MAX_POSITION_ABS)
-    _finite("orientation", np.array([o.x, o.y, o.z, o.w]), 1.0 + 1e-6)
-    return time_ns(msg.header.stamp), pos
+    stamp, frame, values = _stamped_f64_fields(data, keys.HAND_POSE.msgtype, 7, _pose_values)
+    _frame(frame, keys.BASE_FRAME)
+    pos = _finite("position", values[:3], MAX_POSITION_ABS)
+    _finite("orientation", values[3:], 1.0 + 1e-6)
+    return _stamp_ns(*stamp), pos
 
 
 def encode_clock(ns: int) -> bytearray:
-    return serialize(_types()["rosgraph_msgs/msg/Clock"](clock=_time(ns)), keys.CLOCK.msgtype)
+    out = cdr.Writer()
+    out.stamp(ns)
+    return out.buf
 
 
 def decode_clock(data: bytes) -> int:
-    return time_ns(deserialize(data, keys.CLOCK.msgtype).clock)
+    try:
+        r = cdr.Reader(data)
+        stamp = r.stamp()
+        r.end()
+        return _stamp_ns(*stamp)
+    except cdr.NotCanonical:
+        return time_ns(deserialize(data, keys.CLOCK.msgtype).clock)
 
 
 # ---- commands ----------------------------------------------------------------------------------------------------
 
 
 def encode_head_command(velocity: np.ndarray) -> bytearray:
-    t = _types()
-    layout = t["std_msgs/msg/MultiArrayLayout"](dim=[], data_offset=0)
-    msg = t["std_msgs/msg/Float64MultiArray"](layout=layout, data=np.asarray(velocity, dtype=float))
-    return serialize(msg, keys.HEAD_COMMAND.msgtype)
+    out = cdr.Writer()
+    out.u32(0)  # layout.dim: empty
+    out.u32(0)  # layout.data_offset
+    out.f64_sequence(velocity)
+    return out.buf
+
+
+def _head_command_fields(data: bytes):
+    try:
+        r = cdr.Reader(data)
+        for _ in range(r.u32()):  # layout.dim: label, size, stride
+            r.string()
+            r.u32()
+            r.u32()
+        offset, values = r.u32(), r.f64_sequence()
+        r.end()
+        return offset, values
+    except cdr.NotCanonical:
+        msg = deserialize(data, keys.HEAD_COMMAND.msgtype)
+        return msg.layout.data_offset, msg.data
 
 
 def decode_head_command(data: bytes) -> np.ndarray:
     """-> (pan, tilt) velocity [rad/s], the ros2_control forward-command order of the head joints."""
-    msg = deserialize(data, keys.HEAD_COMMAND.msgtype)
-    values = np.asarray(msg.data, dtype=float)[msg.layout.data_offset :]
+    offset, data_values = _head_command_fields(data)
+    values = np.asarray(data_values, dtype=float)[offset:]
     if values.shape != (2,):
         raise Rejected("wrong_length", f"head command has {values.size} values, expected 2 (pan, tilt)")
     return _finite("head velocity", values, MAX_HEAD_SPEED)
 
 
 def encode_twist(ns: int, linear: np.ndarray, frame: str = keys.BASE_FRAME) -> bytearray:
-    t = _types()
     vx, vy, vz = (float(v) for v in linear)
-    msg = t["geometry_msgs/msg/TwistStamped"](
-        header=_header(ns, frame),
-        twist=t["geometry_msgs/msg/Twist"](
-            linear=t["geometry_msgs/msg/Vector3"](x=vx, y=vy, z=vz),
-            angular=t["geometry_msgs/msg/Vector3"](x=0.0, y=0.0, z=0.0),
-        ),
-    )
-    return serialize(msg, keys.HAND_TWIST.msgtype)
+    out = cdr.Writer()
+    out.header(ns, frame)
+    out.f64_array([vx, vy, vz, 0.0, 0.0, 0.0])  # linear, angular
+    return out.buf
+
+
+def _twist_values(msg) -> list[float]:
+    lin, ang = msg.twist.linear, msg.twist.angular
+    return [lin.x, lin.y, lin.z, ang.x, ang.y, ang.z]
 
 
 def decode_twist(data: bytes) -> tuple[int, np.ndarray]:
     """-> (stamp ns, hand linear velocity in base_link [m/s]); the angular part must be finite and is not used."""
-    msg = deserialize(data, keys.HAND_TWIST.msgtype)
-    _frame(msg.header.frame_id, keys.BASE_FRAME, allow_empty=True)
-    lin, ang = msg.twist.linear, msg.twist.angular
-    v = _finite("linear", np.array([lin.x, lin.y, lin.z]), MAX_HAND_SPEED)
-    _finite("angular", np.array([ang.x, ang.y, ang.z]), 1e3)
-    return time_ns(msg.header.stamp), v
+    stamp, frame, values = _stamped_f64_fields(data, keys.HAND_TWIST.msgtype, 6, _twist_values)
+    _frame(frame, keys.BASE_FRAME, allow_empty=True)
+    v = _finite("linear", values[:3], MAX_HAND_SPEED)
+    _finite("angular", values[3:], 1e3)
+    return _stamp_ns(*stamp), v
 
 
 # ---- telemetry and diagnostics ---------------------------------------------------------------------------------------
