@@ -264,7 +264,8 @@ class BrainNode(Node):
         self._send(head, twist, tag)
         self.steps += 1
         every = self.config.telemetry_every
-        if telemetry is not None and every and self.steps % every == 0:
+        # Encoding telemetry costs as much as the rest of a step's messages: skip it while nobody subscribes.
+        if telemetry is not None and every and self.steps % every == 0 and self.pub_telemetry.matching_status.matching:
             extra = {"step": self.steps, "mode": self.current_mode(), "controller": self.controller_name}
             self.pub_telemetry.put(codecs.encode_telemetry(telemetry, stamp, extra))
 
