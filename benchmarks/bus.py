@@ -4,7 +4,7 @@ Both run the bridge's own code paths over a real Zenoh session on loopback, betw
 same-run baseline without the bus, so what the transport costs is visible:
 
 * ``bus.image.latency``: a 320x240 rgb8 frame from "encode + put" in this process to "decoded" in a brain-side process
-  (RingChannel(1) subscriber + decoding thread, as in BrainNode); one frame at a time, so nothing queues.
+  (RingChannel(1) subscriber + decoding thread, as in BrainNode in real time); one frame at a time, so nothing queues.
   Baseline: the same CDR encode + decode in one process (serialisation alone).
 * ``bus.lockstep.period``: a BodyNode in this process (with a trivial body: a constant camera image, integrated
   joints) against a ``lookreach brain --controller idle`` process; one period = publish the observation (camera_info,
