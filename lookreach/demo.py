@@ -410,7 +410,7 @@ def _run(args: argparse.Namespace) -> int:
     if args.jobs < 1:
         raise CliError(f"--jobs: expected a positive integer, got {args.jobs}")
     t_start, load_start = time.monotonic(), os.getloadavg()
-    started = datetime.datetime.now(datetime.UTC)
+    started, commit = datetime.datetime.now(datetime.UTC), _git_commit()
     stages: dict[str, float] = {}
     args.out.mkdir(parents=True, exist_ok=True)
     t = time.monotonic()
@@ -468,7 +468,7 @@ def _run(args: argparse.Namespace) -> int:
               "jobs": 1 if args.in_process else args.jobs, "learn_grid": args.learn_grid,
               "test_targets": len(offset_grid(args.test_grid)),
               "cpus": os.cpu_count(), "load_average_start": list(load_start),
-              "load_average_end": list(os.getloadavg()), "commit": _git_commit()}
+              "load_average_end": list(os.getloadavg()), "commit": commit}
     (args.out / "demo_timing.json").write_text(json.dumps(timing, indent=1) + "\n")
     _write_index(args.out, summary, timing)
     print(f"demo: {timing['wall_s']:.0f} s wall ({', '.join(f'{k} {v:.0f} s' for k, v in stages.items())}); "
