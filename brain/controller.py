@@ -59,7 +59,7 @@ class Brain:
         arch = Architecture()
         add_looking(arch, config.looking)
         add_organisation(arch, config.organisation)
-        add_reaching(arch, (config.looking.pan, config.looking.tilt), config.reaching)
+        add_reaching(arch, config.reaching)
         self.network = arch.build(dt=config.dt)
         self.sim = Simulator(self.network, seed=config.seed)
         self.looking = LookingSystem(self.sim, config.looking)
@@ -84,9 +84,11 @@ class Brain:
             self.looking.set_cue(self.config.reaching.hand_hue_deg)
             self.sim.set_input("colour_cue", self.config.reaching.hand_cue_gain * self.sim.output("colour_cue"))
         elif mode == "reach" and cue_hue is None:
-            # Reaching for "anything" means anything but the own hand: every hue except the hand's.
+            # Reaching for "anything" means anything but the own hand: every hue except the hand's; with inhibition
+            # of return, so that a sequence of reaches goes from object to object (the paper's Fig. 9).
             self.looking.set_cue(self.config.reaching.hand_hue_deg)
             self.sim.set_input("colour_cue", 1.0 - self.sim.output("colour_cue"))
+            self.sim.set_input("ior_on", 1.0)
         else:
             self.looking.set_cue(cue_hue)
         self.looking.set_active(mode == "look")
@@ -167,10 +169,12 @@ class Brain:
             if tuple(maps["reach_map"].shape) != need:
                 raise MapsError(f"{path}: map 'reach_map' has shape {maps['reach_map'].shape}, this architecture "
                                 f"needs {need}")
-            axes = meta.get("reaching", {}).get("hand_axes")
-            rp = self.config.reaching
-            if axes is not None and axes != [[a.low, a.high, a.cells] for a in (rp.hand_x, rp.hand_y)]:
-                raise MapsError(f"{path}: reach map learned over hand axes {axes}, this brain uses others")
+            learned = meta.get("reaching", {})
+            for key, axes in (("hand_axes", (self.config.reaching.hand_x, self.config.reaching.hand_y)),
+                              ("gaze_axes", self.reaching.gaze_axes)):
+                if key in learned and learned[key] != [[a.low, a.high, a.cells] for a in axes]:
+                    raise MapsError(f"{path}: reach map learned over {key.replace('_', ' ')} {learned[key]}, this "
+                                    "brain uses others")
         self.looking.load_gain_map(maps["gain_map"])
         if "reach_map" in maps:
             self.sim.set_weights("reach.map", maps["reach_map"])

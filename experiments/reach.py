@@ -7,14 +7,17 @@ came in the paper's order (move hand -> look at hand -> learning window -> next 
 
 ``run_reach``: per target one object is placed there, the brain (mode ``reach``, cued to the object's colour) finds
 it, looks, and reaches; the hand position when the reach's CoS comes on is compared with the target in the table
-plane. Objects are upright cylinders whose visible middle is at about the height of the hand's visible (magenta)
-part, which is what the map associates gaze with: the hand's height is constant (paper Sec. III-C), so a gaze
-direction names a point of the hand plane; an object seen at another height is reached short or long by parallax.
-The fixation on an upright cylinder is accepted anywhere within the foveal window (brain.reaching.system), which along
-the cylinder's axis is a few centimetres of height: most of the remaining error is along x (the line of sight).
+plane. Objects are upright cylinders (5 cm x 27.5 cm) whose visible middle is at the height where the gaze meets the
+hand while learning (15.4 cm above the table, measured over the 35 acts of the 10 cm grid), which is what the map
+associates gaze with: the hand's height is constant (paper Sec. III-C), so a gaze direction names a point of the
+hand plane; an object seen at another height is reached short or long by parallax (about 1 cm along x per cm of
+height). The looking system's target field sums its input under a Gaussian, so the saccade goes to the cylinder's
+centre of gravity; what remains (sd about 1.7 cm of height) is the saccade's own error and gives most of the reach
+error, along x (the line of sight).
 
-``run_sequence``: the objects of a scene stay on the table and the brain chooses among them (Fig. 9). The scenes'
-objects are small (their visible middle is well below the hand's), so these reaches land short by parallax.
+``run_sequence``: the objects of a scene stay on the table and the brain chooses among them (Fig. 9); inhibition of
+return (the colour just fixated is inhibited for a few seconds) moves it on to the next object. The shipped scenes
+``three`` and ``arc`` hold cylinders of the same height as ``run_reach``'s, each of its own hue.
 """
 
 from __future__ import annotations
@@ -108,7 +111,7 @@ def run_learn(rig, cfg: LearnConfig = LearnConfig(), progress=None) -> dict:
 class ReachConfig:
     targets: tuple[tuple[float, float], ...] = ((0.6, 0.0),)
     colour: str = "red"
-    size: tuple[float, float] = (0.05, 0.25)  # cylinder [diameter, height] (see the module docstring)
+    size: tuple[float, float] = (0.05, 0.275)  # cylinder [diameter, height] (see the module docstring)
     max_steps_per_target: int = 3000
     restart: bool = True  # in process: body and brain state (not the maps) back to the start before each target
     obstacles: tuple = field(default_factory=tuple)
@@ -145,6 +148,7 @@ def run_reach(rig, cfg: ReachConfig, progress=None) -> dict:
         results.append({"index": i, "target": {"x": float(x), "y": float(y)}, "reached": ok,
                         "hand": hand.tolist(), "error_m": float(np.hypot(*(hand - (x, y)))),
                         "gaze_on_table": None if gaze is None else [float(gaze[0]), float(gaze[1])],
+                        "gaze_rad": [float(v) for v in tel.peaks["head_q"]],
                         "hand_target_m": list(tel.peaks.get("reach.hand_target_m", (np.nan, np.nan))),
                         "time_s": tel.time - t0})
         if progress:

@@ -27,15 +27,19 @@ from brain.reaching.arm import ArmParams
 @dataclass(frozen=True)
 class ReachingParams:
     """Hand space: the workspace x in [0.40, 0.80] m, y in [-0.30, 0.30] m of base_link with 4 cm margin, 2 cm cells.
-    The gaze space is the looking system's (LookingParams.pan / tilt)."""
+    Gaze space: the head directions that look at the workspace (pan +-0.56 rad, tilt 0.59-0.93 rad on CAREN) with
+    margin; finer than the looking system's gaze space, which must also cover the whole table."""
 
     hand_x: Axis = Axis(0.36, 0.84, 24)
     hand_y: Axis = Axis(-0.34, 0.34, 34)
-    # Widths of the proprioceptive Gaussian inputs [cells] (pan, tilt). Over the table, 10 cm of hand x is about
-    # 2 tilt cells and 10 cm of y 3-4 pan cells: blobs of this width make neighbouring learned nodes overlap, so the
-    # read-out between them mixes both (narrower blobs snap to the nearest node, wider ones pull towards the middle).
-    gaze_sigma: tuple[float, float] = (2.5, 2.5)
-    gaze_refine: tuple[int, int] = (1, 1)  # cells of the reaching gaze field per looking gaze cell (pan, tilt)
+    gaze_pan: Axis = Axis(-0.7, 0.7, 48)    # 0.029 rad cells
+    gaze_tilt: Axis = Axis(0.5, 1.05, 30)   # 0.018 rad cells
+    # Widths of the proprioceptive Gaussian inputs [cells] (pan, tilt). Over the workspace, 10 cm of hand x is 3-6
+    # tilt cells and 10 cm of y 4-7 pan cells. The read-out between two learned nodes mixes both by the overlap of
+    # their gaze blobs (the field's logistic output is narrower than its input). Measured on 48 targets between the
+    # nodes: 2 cells snaps to the nearest node; 2.5 cells on the looking system's coarser gaze axes pulls towards the
+    # middle of the grid and inwards at its edges; 3 cells on these axes interpolates.
+    gaze_sigma: tuple[float, float] = (3.0, 3.0)
     hand_sigma: float = 2.5
     input_amplitude: float = 7.0
     sigmoid_beta: float = 1.5
@@ -56,15 +60,15 @@ class ReachingParams:
     arm: ArmParams = field(default_factory=ArmParams)
 
 
-def gaze_axes(looking: tuple[Axis, Axis], p: ReachingParams) -> tuple[Axis, Axis]:
-    """The reaching gaze field's axes: the looking system's gaze space, refined by ``p.gaze_refine``."""
-    return tuple(Axis(a.low, a.high, a.cells * k) for a, k in zip(looking, p.gaze_refine, strict=True))
+def gaze_axes(p: ReachingParams) -> tuple[Axis, Axis]:
+    """The reaching gaze field's axes (pan, tilt)."""
+    return p.gaze_pan, p.gaze_tilt
 
 
-def add_reaching(arch: Architecture, gaze: tuple[Axis, Axis], p: ReachingParams | None = None) -> None:
+def add_reaching(arch: Architecture, p: ReachingParams | None = None) -> None:
     """Add gaze, hand and hand-target fields and the 4-D map (needs the organisation's nodes)."""
     p = p or ReachingParams()
-    gaze = gaze_axes(gaze, p)
+    gaze = gaze_axes(p)
     G = (gaze[0].cells, gaze[1].cells)
     Hs = (p.hand_x.cells, p.hand_y.cells)
     sig = Logistic(p.sigmoid_beta)

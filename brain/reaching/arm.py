@@ -44,7 +44,7 @@ class ArmParams:
     hand_radius: float = 0.04  # R [m]
     v_max: float = 0.25        # [m/s]
     tau_v: float = 0.25        # speed relaxation: v = d / tau_v near the target [s]
-    tolerance: float = 0.01    # the hand is "at the target" within this distance [m]
+    tolerance: float = 0.005   # the hand is "at the target" within this distance [m]
     max_substep: float = 0.005  # Euler sub-step of phi [s] (keeps dt lambda / tau small)
 
 

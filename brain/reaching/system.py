@@ -44,7 +44,7 @@ class ReachingSystem:
         looking = looking or LookingParams()
         self.sim = sim
         self.p = params
-        self.gaze_axes = gaze_axes((looking.pan, looking.tilt), params)
+        self.gaze_axes = gaze_axes(params)
         self.hand_axes = (params.hand_x, params.hand_y)
         X, Y, _ = looking.retina.shape
         cx, cy = X // 2, Y // 2
