@@ -153,13 +153,19 @@ def _command(argv: list[str]) -> int:
 
 
 def _usable_gains(path: Path) -> bool:
+    """A gain map this brain can load (a file from an older architecture is not reused: learn-look runs again)."""
+    from brain.controller import Brain, BrainConfig
     from brain.maps import MapsError, load_maps
 
     try:
         maps, _ = load_maps(path)
-    except MapsError:
+        if "gain_map" not in maps:
+            return False
+        Brain(BrainConfig()).load_maps(path)
+    except (MapsError, ValueError) as err:
+        print(f"learn-look: not reusing {path}: {err}")
         return False
-    return "gain_map" in maps
+    return True
 
 
 def _read(path: Path) -> dict | None:

@@ -136,3 +136,18 @@ def test_loop_factor_of_the_in_process_rig_is_simulated_over_wall_seconds():
     fig = loop.RateFigure(median=2.0, unit="sim s / wall s", n=1, target=5.0, baseline="b", baseline_median=1.0)
     d = fig.as_dict()
     assert d["better"] == "higher" and d["speedup_vs_baseline"] == 2.0
+
+
+def test_only_a_gain_map_the_brain_can_load_is_reused(tmp_path):
+    from body import Body, BodyConfig
+    from brain.controller import Brain, BrainConfig
+
+    gains = tmp_path / "gains.npz"
+    brain = Brain(BrainConfig(seed=0))
+    brain.step(Body(BodyConfig()).reset())  # one camera image: the naive map can be saved, enough for the check
+    brain.save_maps(gains)
+    assert demo._usable_gains(gains)
+    assert not demo._usable_gains(tmp_path / "missing.npz")
+    broken = tmp_path / "broken.npz"
+    broken.write_bytes(b"not a maps file")
+    assert not demo._usable_gains(broken)
