@@ -7,17 +7,17 @@ came in the paper's order (move hand -> look at hand -> learning window -> next 
 
 ``run_reach``: per target one object is placed there, the brain (mode ``reach``, cued to the object's colour) finds
 it, looks, and reaches; the hand position when the reach's CoS comes on is compared with the target in the table
-plane. Objects are upright cylinders (5 cm x 27.5 cm) whose visible middle is at the height where the gaze meets the
+plane. Objects are upright cylinders (5 cm x 25 cm) whose visible middle is near the height where the gaze meets the
 hand while learning (15.4 cm above the table, measured over the 35 acts of the 10 cm grid), which is what the map
 associates gaze with: the hand's height is constant (paper Sec. III-C), so a gaze direction names a point of the
 hand plane; an object seen at another height is reached short or long by parallax (about 1 cm along x per cm of
-height). The looking system's target field sums its input under a Gaussian, so the saccade goes to the cylinder's
-centre of gravity; what remains (sd about 1.7 cm of height) is the saccade's own error and gives most of the reach
-error, along x (the line of sight).
+height). The fixation on an upright cylinder is accepted anywhere within the foveal window (brain.reaching.system);
+where the saccade lands along the cylinder varies (sd 3 cm of height over 48 reaches), and that gives most of the
+reach error, along x (the line of sight).
 
 ``run_sequence``: the objects of a scene stay on the table and the brain chooses among them (Fig. 9); inhibition of
 return (the colour just fixated is inhibited for a few seconds) moves it on to the next object. The shipped scenes
-``three`` and ``arc`` hold cylinders of the same height as ``run_reach``'s, each of its own hue.
+``three`` and ``arc`` hold cylinders of the same size as ``run_reach``'s, each of its own hue.
 """
 
 from __future__ import annotations
@@ -111,7 +111,7 @@ def run_learn(rig, cfg: LearnConfig = LearnConfig(), progress=None) -> dict:
 class ReachConfig:
     targets: tuple[tuple[float, float], ...] = ((0.6, 0.0),)
     colour: str = "red"
-    size: tuple[float, float] = (0.05, 0.275)  # cylinder [diameter, height] (see the module docstring)
+    size: tuple[float, float] = (0.05, 0.25)  # cylinder [diameter, height] (see the module docstring)
     max_steps_per_target: int = 3000
     restart: bool = True  # in process: body and brain state (not the maps) back to the start before each target
     obstacles: tuple = field(default_factory=tuple)

@@ -57,12 +57,6 @@ class LookingParams:
     cue_weight: float = 3.0
     fovea_inhibition: float = -8.0
     fovea_sigma: float = 1.5                       # [cells]
-    # Perceptual -> target sums the perceptual output under a Gaussian of this width [cells] (peak 1, not normalised):
-    # an elongated object (a standing cylinder, the hand) then gives the target field its strongest input at its
-    # middle, so the saccade goes to the object's centre of gravity instead of wherever along it the selection
-    # happened to start. The weight puts a 5 cm sphere's input where the unsmoothed projection had it (~6).
-    target_input_sigma: float = 2.5
-    target_input_weight: float = 0.75
     ior_weight: float = -8.0                       # inhibition of a just-fixated colour (free looking)
     ior_decay: float = 4.0                         # [s] how long a fixated colour stays inhibited
     tau_field: float = 0.05
@@ -97,8 +91,7 @@ def add_looking(arch: Architecture, p: LookingParams = LookingParams()) -> None:
     # Target selection (selective: strong global inhibition, no memory) feeds the target memory (self-sustained).
     arch.add(Field("target", (X, Y), tau=p.tau_field, h=-5.0, kernel=Kernel.gauss(30.0, 1.5),
                    global_inhibition=-0.5))
-    arch.connect("perceptual", "target", p.target_input_weight, projection=Projection((0, 1, None)),
-                 kernel=Kernel.gauss(1.0, p.target_input_sigma, normalized=False), gate="select")
+    arch.connect("perceptual", "target", 6.0, projection=Projection((0, 1, None)), gate="select")
     arch.connect("fovea", "target", p.fovea_inhibition)
     arch.connect("eof", "target", -15.0)
 

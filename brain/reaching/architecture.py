@@ -27,19 +27,19 @@ from brain.reaching.arm import ArmParams
 @dataclass(frozen=True)
 class ReachingParams:
     """Hand space: the workspace x in [0.40, 0.80] m, y in [-0.30, 0.30] m of base_link with 4 cm margin, 2 cm cells.
-    Gaze space: the head directions that look at the workspace (pan +-0.56 rad, tilt 0.59-0.93 rad on CAREN) with
-    margin; finer than the looking system's gaze space, which must also cover the whole table."""
+    Gaze space: the looking system's (0.042 x 0.037 rad cells); CAREN sees the workspace at pan +-0.56 rad, tilt
+    0.59-0.93 rad."""
 
     hand_x: Axis = Axis(0.36, 0.84, 24)
     hand_y: Axis = Axis(-0.34, 0.34, 34)
-    gaze_pan: Axis = Axis(-0.7, 0.7, 48)    # 0.029 rad cells
-    gaze_tilt: Axis = Axis(0.5, 1.05, 30)   # 0.018 rad cells
-    # Widths of the proprioceptive Gaussian inputs [cells] (pan, tilt). Over the workspace, 10 cm of hand x is 3-6
-    # tilt cells and 10 cm of y 4-7 pan cells. The read-out between two learned nodes mixes both by the overlap of
-    # their gaze blobs (the field's logistic output is narrower than its input). Measured on 48 targets between the
-    # nodes: 2 cells snaps to the nearest node; 2.5 cells on the looking system's coarser gaze axes pulls towards the
-    # middle of the grid and inwards at its edges; 3 cells on these axes interpolates.
-    gaze_sigma: tuple[float, float] = (3.0, 3.0)
+    gaze_pan: Axis = Axis(-1.0, 1.0, 48)
+    gaze_tilt: Axis = Axis(0.3, 1.4, 30)
+    # Widths of the proprioceptive Gaussian inputs [cells] (pan, tilt). Over the workspace, 10 cm of hand x is about
+    # 2-3 tilt cells and 10 cm of y 3-4 pan cells: blobs of this width make neighbouring learned nodes overlap, so
+    # the read-out between them mixes both. Measured: finer gaze axes (0.029 x 0.018 rad) with 3-cell blobs lowered
+    # the mean error between the nodes but left single large errors where one learning act was off; 2-cell blobs
+    # there snap to the nearest node.
+    gaze_sigma: tuple[float, float] = (2.5, 2.5)
     hand_sigma: float = 2.5
     input_amplitude: float = 7.0
     sigmoid_beta: float = 1.5
