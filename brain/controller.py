@@ -28,9 +28,10 @@ from brain.reaching import (
 from lookreach.interfaces import Command, Observation, Telemetry
 from lookreach.runtime import limit_blas_threads
 
-#: The modes the FMU's integer ``mode`` variable enumerates (fmu/variables.py); the bus takes ``Brain.modes``.
+#: The looking modes.
 MODES = ("idle", "look")
-#: Every task of the brain: the looking modes and the two networks of the paper's Fig. 4.
+#: Every task of the brain: the looking modes and the two networks of the paper's Fig. 4, in the order the FMU's
+#: integer ``mode`` variable enumerates them (fmu/variables.py); the bus takes ``Brain.modes``.
 ALL_MODES = MODES + ("learn", "reach")
 
 
