@@ -85,3 +85,8 @@ def test_maps_round_trip_with_the_coupling(learned_reach, tmp_path):
     bad = save_maps(tmp_path / "bad.npz", {"gain_map": maps["gain_map"], "reach_map": W[:, :, :-1]}, {})
     with pytest.raises(MapsError, match="reach_map"):
         fresh.load_maps(bad)
+    # a coupling of the right shape learned over other gaze axes is refused too (same cells, other meaning)
+    other = {**meta["reaching"], "gaze_axes": [[-0.7, 0.7, W.shape[0]], [0.5, 1.05, W.shape[1]]]}
+    moved = save_maps(tmp_path / "moved.npz", {"gain_map": maps["gain_map"], "reach_map": W}, {"reaching": other})
+    with pytest.raises(MapsError, match="gaze axes"):
+        fresh.load_maps(moved)
