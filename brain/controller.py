@@ -156,8 +156,8 @@ class Brain:
         lp, rp = self.config.looking, self.config.reaching
         meta = {"looking": {"retina": list(lp.retina.shape), "naive_gains": list(self.looking.gain.naive)},
                 "reaching": {"axes": ["pan", "tilt", "x_hand", "y_hand"],
-                             "gaze_axes": [[a.low, a.high, a.cells] for a in self.reaching.gaze_axes],
-                             "hand_axes": [[a.low, a.high, a.cells] for a in (rp.hand_x, rp.hand_y)],
+                             "gaze_axes": _axes_meta(self.reaching.gaze_axes),
+                             "hand_axes": _axes_meta((rp.hand_x, rp.hand_y)),
                              "tau_learn": rp.tau_learn, "learning_acts": self.reaching.learning_acts}}
         return save_maps(path, self.maps(), meta)
 
@@ -173,12 +173,17 @@ class Brain:
             learned = meta.get("reaching", {})
             for key, axes in (("hand_axes", (self.config.reaching.hand_x, self.config.reaching.hand_y)),
                               ("gaze_axes", self.reaching.gaze_axes)):
-                if key in learned and learned[key] != [[a.low, a.high, a.cells] for a in axes]:
+                if key in learned and learned[key] != _axes_meta(axes):
                     raise MapsError(f"{path}: reach map learned over {key.replace('_', ' ')} {learned[key]}, this "
                                     "brain uses others")
         self.looking.load_gain_map(maps["gain_map"])
         if "reach_map" in maps:
             self.sim.set_weights("reach.map", maps["reach_map"])
+
+
+def _axes_meta(axes) -> list[list[float]]:
+    """Rate-code axes as the maps file records them: [[low, high, cells], ...]."""
+    return [[a.low, a.high, a.cells] for a in axes]
 
 
 def make_brain(seed: int = 0, mode: str = "idle", cue_hue: float | None = None, maps: str | None = None,

@@ -251,6 +251,19 @@ def run_ecos(unit: Unit, step_sizes: list[float]) -> list[list[float]]:
     return rows
 
 
+def _recorder(calls: list[tuple[str, str]]):
+    """``attempt(what, fn, *args)``: call fn and append (what, "ok") or (what, "<exception>") to ``calls``."""
+
+    def attempt(what: str, fn, *args) -> None:
+        try:
+            fn(*args)
+            calls.append((what, "ok"))
+        except Exception as err:  # noqa: BLE001 - recorded for the test to judge
+            calls.append((what, f"{type(err).__name__}: {err}"))
+
+    return attempt
+
+
 def run_faults(unit: Unit) -> dict:
     """Bad calls in fmpy (FMI 2.0): invalid parameters, a maps file that does not exist, NaN and out-of-range
     inputs, setting an output or a fixed parameter after initialisation. Each call is followed by a step, and the
@@ -259,13 +272,7 @@ def run_faults(unit: Unit) -> dict:
     from fmpy.fmi2 import FMU2Slave
 
     calls: list[tuple[str, str]] = []
-
-    def attempt(what: str, fn, *args) -> None:
-        try:
-            fn(*args)
-            calls.append((what, "ok"))
-        except Exception as err:  # noqa: BLE001 - recorded for the test to judge
-            calls.append((what, f"{type(err).__name__}: {err}"))
+    attempt = _recorder(calls)
 
     tmp = extract(str(unit.path))
     vr = unit.vr
@@ -339,13 +346,7 @@ def run_faults3(unit: Unit) -> dict:
     from fmpy.fmi3 import FMU3Slave
 
     calls: list[tuple[str, str]] = []
-
-    def attempt(what: str, fn, *args) -> None:
-        try:
-            fn(*args)
-            calls.append((what, "ok"))
-        except Exception as err:  # noqa: BLE001 - recorded for the test to judge
-            calls.append((what, f"{type(err).__name__}: {err}"))
+    attempt = _recorder(calls)
 
     tmp = extract(str(unit.path))
     vr = unit.vr
