@@ -100,8 +100,19 @@ class Brain:
         self.reaching.set_goals(goals)
 
     def set_obstacles(self, obstacles) -> None:
-        """Obstacles for the arm's heading dynamics: (x, y[, radius]) [m] in the table plane (given, not perceived)."""
-        self.reaching.obstacles = [o if isinstance(o, Obstacle) else Obstacle(*map(float, o)) for o in obstacles]
+        """Obstacles for the arm's heading dynamics: (x, y[, radius]) [m] in the table plane (given, not perceived:
+        the experiment declares them, like a known fixture). All are checked before any is set: a non-finite value
+        or a radius <= 0 raises ValueError and leaves the obstacles as they were."""
+        new = [o if isinstance(o, Obstacle) else Obstacle(*map(float, o)) for o in obstacles]
+        for i, ob in enumerate(new):
+            if not all(math.isfinite(v) for v in (ob.x, ob.y, ob.radius)) or ob.radius <= 0:
+                raise ValueError(f"obstacle {i}: expected finite (x, y) and a radius > 0, got {ob}")
+        self.reaching.obstacles = new
+
+    @property
+    def obstacles(self) -> list[tuple[float, float, float]]:
+        """The declared obstacles as (x, y, radius) [m]."""
+        return [(ob.x, ob.y, ob.radius) for ob in self.reaching.obstacles]
 
     def reset(self) -> None:
         """Fields back to rest; learned maps are kept."""

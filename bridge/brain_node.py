@@ -33,6 +33,11 @@ from bridge.session import SessionConfig
 from lookreach.interfaces import CameraIntrinsics, Command, Controller, InterfaceError, Observation
 
 MODES = ("learn", "reach", "idle")
+#: ``control/brain/obstacles``: at most this many obstacles, each [x, y, r] with |x|, |y| <= POSITION_LIMIT and
+#: 0 < r <= RADIUS_LIMIT [m] (the same hard plausibility bound on positions as the hand pose's).
+MAX_OBSTACLES = 16
+POSITION_LIMIT = 100.0
+RADIUS_LIMIT = 1.0
 
 
 @dataclass(frozen=True)
@@ -99,6 +104,7 @@ class BrainNode(Node):
         self.serve(keys.CONTROL_BRAIN_SAVE, lambda req: self._ctl_maps(req, "save_maps"))
         self.serve(keys.CONTROL_BRAIN_LOAD, lambda req: self._ctl_maps(req, "load_maps"))
         self.serve(keys.CONTROL_BRAIN_STATUS, lambda _req: self._status_doc())
+        self.serve(keys.CONTROL_BRAIN_OBSTACLES, self._ctl_obstacles)
 
     def _image_loop(self) -> None:
         # Iteration ends when the subscriber is undeclared at shutdown.
@@ -349,3 +355,41 @@ class BrainNode(Node):
         if isinstance(result, dict):
             out["result"] = result
         return out
+
+    def _ctl_obstacles(self, req: dict) -> dict:
+        if "obstacles" not in req:  # a query without obstacles reads the current ones
+            current = getattr(self.controller, "obstacles", None)
+            if current is None:
+                raise ControlError(f"controller {self.controller_name!r} does not report its obstacles")
+            with self._ctrl_lock:
+                current = current() if callable(current) else current
+            return {"obstacles": [list(map(float, o)) for o in current]}
+        obstacles = parse_obstacles(req["obstacles"])  # all checked before anything changes
+        hook = self._hook("set_obstacles")
+        with self._ctrl_lock:
+            hook(obstacles)
+        self.log.info("obstacles -> %s", obstacles)
+        return {"obstacles": [list(o) for o in obstacles]}
+
+
+def parse_obstacles(value) -> list[tuple[float, float, float]]:
+    """The ``obstacles`` of a ``control/brain/obstacles`` request: a list of [x, y, r] [m] in the table plane of
+    ``base_link``; raises ControlError naming the first problem."""
+    if not isinstance(value, list):
+        raise ControlError(f"'obstacles' must be a list of [x, y, r], got {type(value).__name__}")
+    if len(value) > MAX_OBSTACLES:
+        raise ControlError(f"'obstacles': at most {MAX_OBSTACLES} obstacles, got {len(value)}")
+    out = []
+    for i, ob in enumerate(value):
+        if not isinstance(ob, list) or len(ob) != 3:
+            raise ControlError(f"'obstacles[{i}]' must be [x, y, r] (3 numbers), got {ob!r}")
+        for name, v in zip(("x", "y", "r"), ob, strict=True):
+            if isinstance(v, bool) or not isinstance(v, int | float) or not math.isfinite(v):
+                raise ControlError(f"'obstacles[{i}]': {name} must be a finite number, got {v!r}")
+        x, y, r = map(float, ob)
+        if abs(x) > POSITION_LIMIT or abs(y) > POSITION_LIMIT:
+            raise ControlError(f"'obstacles[{i}]': position ({x}, {y}) is beyond {POSITION_LIMIT:g} m")
+        if not 0.0 < r <= RADIUS_LIMIT:
+            raise ControlError(f"'obstacles[{i}]': radius r must be in (0, {RADIUS_LIMIT:g}] m, got {r}")
+        out.append((x, y, r))
+    return out

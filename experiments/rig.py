@@ -1,8 +1,8 @@
 """Rigs: one brain and one body, stepped together in one process or as two processes over the bus.
 
 Both rigs expose the same small surface: ``step() -> Telemetry`` (one control period), scene edits, the brain's mode,
-saving its maps, and the robot's kinematics for ground-truth measurements (the experiment measures with the body's
-model; the brain never sees it).
+its declared obstacles, saving its maps, and the robot's kinematics for ground-truth measurements (the experiment
+measures with the body's model; the brain never sees it).
 """
 
 from __future__ import annotations
@@ -46,6 +46,10 @@ class InProcessRig:
 
     def set_mode(self, mode: str, cue_hue: float | None = None) -> None:
         self.brain.set_mode(mode, cue_hue)
+
+    def set_obstacles(self, obstacles) -> None:
+        """Declare obstacles [[x, y, r], ...] [m] to the brain's arm (what the bus's control/brain/obstacles does)."""
+        self.brain.set_obstacles([tuple(map(float, o)) for o in obstacles])
 
     def save_maps(self, path: Path) -> None:
         self.brain.save_maps(path)
@@ -160,6 +164,10 @@ class BusRig:
 
     def set_mode(self, mode: str, cue_hue: float | None = None) -> None:
         self.control("brain/mode", {"mode": mode, "cue_hue": cue_hue})
+
+    def set_obstacles(self, obstacles) -> None:
+        """Declare obstacles [[x, y, r], ...] [m] to the brain's arm (``control/brain/obstacles``)."""
+        self.control("brain/obstacles", {"obstacles": [[float(v) for v in o] for o in obstacles]})
 
     def save_maps(self, path: Path) -> None:
         self.control("brain/maps/save", {"path": str(Path(path).resolve())})
