@@ -1,4 +1,5 @@
-"""Experiment commands: ``lookreach learn-look``, ``lookreach learn`` (the gaze -> hand map), ``lookreach reach``."""
+"""Experiment commands: ``lookreach learn-look``, ``lookreach learn`` (the gaze -> hand map), ``lookreach reach``,
+``lookreach sequence``, ``lookreach obstacle``."""
 
 from __future__ import annotations
 
@@ -47,6 +48,16 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--in-process", action="store_true", help="brain and body in this process (no bus)")
     p.set_defaults(func=_sequence)
+
+    p = sub.add_parser("obstacle", help="reach past a declared obstacle on the straight path, and a control run "
+                       "without it (report, top-view figure)")
+    p.add_argument("--maps", type=Path, required=True, help="maps file written by 'lookreach learn'")
+    p.add_argument("--report", type=Path, required=True, help="JSON report to write (a figure goes beside it)")
+    p.add_argument("--target", type=float, nargs=2, metavar=("X", "Y"),
+                   help="target object position [m] (default: experiments.obstacle.ObstacleConfig's, 0.60 0.15)")
+    p.add_argument("--seed", type=int, default=0, help="seed of both runs' brains")
+    p.add_argument("--in-process", action="store_true", help="brain and body in this process (no bus)")
+    p.set_defaults(func=_obstacle)
 
 
 def _positive_int(text: str) -> int:
@@ -141,8 +152,9 @@ def _learn_look(args: argparse.Namespace) -> int:
     return 0
 
 
-def _brain_rig(in_process: bool, seed: int, grid: float | None = None, maps: Path | None = None):
-    """A rig whose brain has the learning goals of ``grid`` and, if given, the maps of ``maps`` loaded."""
+def _brain_rig(in_process: bool, seed: int, grid: float | None = None, maps: Path | None = None, ns: str = "caren"):
+    """A rig whose brain has the learning goals of ``grid`` and, if given, the maps of ``maps`` loaded (over the bus
+    under namespace ``ns``)."""
     from brain.maps import MapsError
     from experiments.rig import BusRig, InProcessRig
     from lookreach.cli import CliError
@@ -162,7 +174,7 @@ def _brain_rig(in_process: bool, seed: int, grid: float | None = None, maps: Pat
     options: dict = {"grid": grid or 0.10}
     if maps is not None:
         options["maps"] = str(maps.resolve())
-    return BusRig(seed=seed, brain_options=options)
+    return BusRig(ns=ns, seed=seed, brain_options=options)
 
 
 def _learn(args: argparse.Namespace) -> int:
@@ -267,4 +279,68 @@ def _sequence(args: argparse.Namespace) -> int:
     mean = "-" if s["mean_error_m"] is None else f"{100 * s['mean_error_m']:.1f} cm"
     print(f"{s['n']} reaches, per object {s['per_object']}; distance to the nearest object mean {mean}; "
           f"report {args.report}")
+    return 0
+
+
+def obstacle_runs(cfg, rig_for, progress=None, parallel: bool = True) -> dict:
+    """The obstacle run and its control, each on its own fresh rig of the same seed (``rig_for(name)`` makes it:
+    over the bus the body has no reset), side by side when ``parallel``; returns the report."""
+    from concurrent.futures import ThreadPoolExecutor
+
+    from experiments.obstacle import obstacle_report, run_path
+
+    def one(declare: bool) -> dict:
+        with rig_for("declared" if declare else "control") as rig:
+            return run_path(rig, cfg, declare, None if progress is None else (lambda n: progress(declare, n)))
+
+    if parallel:
+        with ThreadPoolExecutor(max_workers=2) as pool:
+            runs = [pool.submit(one, d) for d in (True, False)]
+            declared, control = (f.result() for f in runs)
+    else:
+        declared, control = one(True), one(False)
+    return obstacle_report(cfg, declared, control)
+
+
+def _obstacle(args: argparse.Namespace) -> int:
+    import os
+    import threading
+
+    from tqdm import tqdm
+
+    from experiments.obstacle import ObstacleConfig, figure
+    from lookreach.cli import CliError
+
+    try:
+        cfg = ObstacleConfig() if args.target is None else ObstacleConfig(target=tuple(args.target))
+    except ValueError as err:
+        raise CliError(f"--target: {err}") from None
+    if args.target is not None and not all(math.isfinite(v) for v in args.target):
+        raise CliError("--target: expected finite coordinates")
+    if not args.maps.is_file():
+        raise CliError(f"{args.maps}: no such maps file")
+    ns = f"caren/obstacle{os.getpid()}"
+    lock = threading.Lock()
+    done = {True: 0, False: 0}
+    with tqdm(total=2 * cfg.max_steps, desc="obstacle + control runs", unit="step") as bar:
+        def progress(declare: bool, n: int) -> None:
+            with lock:
+                done[declare] = n
+                bar.update(sum(done.values()) - bar.n)
+
+        report = obstacle_runs(cfg, lambda name: _brain_rig(args.in_process, args.seed, maps=args.maps,
+                                                            ns=f"{ns}/{name}"),
+                               progress, parallel=not args.in_process)
+    report["maps"] = str(args.maps)
+    report["seed"] = args.seed
+    report["rig"] = "in-process" if args.in_process else "bus"
+    base = args.report.with_suffix("")
+    args.report.parent.mkdir(parents=True, exist_ok=True)
+    report["figures"] = {"paths": str(figure(report, base.with_name(base.name + "_paths.png")))}
+    write_json(args.report, report)
+    s = report["summary"]
+    print(f"obstacle run: min clearance {100 * s['min_clearance_m']:.1f} cm (without declaring it "
+          f"{100 * s['control_min_clearance_m']:.1f} cm), {'reached' if s['reached'] else 'NOT reached'} with error "
+          f"{100 * s['error_m']:.1f} cm in {s['time_s']:.1f} s; hand keeps clear and reaches: "
+          f"{s['keeps_clear_and_reaches']}; report {args.report}")
     return 0
