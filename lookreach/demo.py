@@ -11,8 +11,10 @@
    each with its own brain and body, each part starting from the initial posture), and the two autonomous sequences
    (scenes ``three`` and ``arc``, Fig. 9). Reports and figures (error map, Fig. 6; precision scatter, Fig. 8;
    sequences, Fig. 9) in ``OUT/reaching/``.
-5. The obstacle run is not there yet: the experiments have no obstacle experiment (``experiments/reach.py``); the
-   demo says so in ``summary.json`` and the index instead of inventing one.
+5. The obstacle run (``lookreach obstacle``, experiments/obstacle.py), beside the runs of 4.: a grey post on the
+   straight path from the hand's start to a red target, declared to the brain, and the same run without the
+   declaration as the control (each with its own brain and body, same seed): ``OUT/reaching/obstacle.json`` and the
+   top view of both paths, ``OUT/reaching/obstacle_paths.png``.
 6. ``OUT/summary.json`` (the numbers), ``OUT/demo_timing.json`` (wall time, total and per stage, load; read by
    ``lookreach bench`` as ``demo.wall``) and ``OUT/index.html``.
 
@@ -52,9 +54,7 @@ REGIMES = {
 WORKSPACE = ((0.40, 0.80), (-0.30, 0.30))  # x, y of base_link [m] (issue 6, the paper's workspace)
 LEARN_GRID = 0.10
 SEQUENCES = {"three": 9, "arc": 9}  # scene: reaches (three objects three times each; nine arc targets)
-OBSTACLE_GAP = ("not run: experiments/reach.py has no obstacle experiment yet (ReachConfig.obstacles is not used by "
-                "run_reach, and nothing records the hand's path); the brain's obstacle repellers are tested on their "
-                "own in tests/reaching/test_arm.py")
+OBSTACLE_RUNS = {"obstacle_declared": True, "obstacle_control": False}  # job name: post declared to the brain
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -208,6 +208,16 @@ def _sequence_run(scene: str, reaches: int, in_process: bool, seed: int, maps: P
     return report
 
 
+def _obstacle_part(declare: bool, in_process: bool, seed: int, maps: Path, ns: str, progress) -> dict:
+    """One of the obstacle run's two reaches (post declared or not), on its own fresh rig (same seed for both)."""
+    from experiments.obstacle import ObstacleConfig, run_path
+
+    with _rig(in_process, seed, maps, ns) as rig:
+        run = run_path(rig, ObstacleConfig(), declare)
+    progress(1)
+    return run
+
+
 def _merge_reach(parts: list[dict]) -> dict:
     """One report from the parts (the targets in order, the summary over all of them, as run_reach computes it)."""
     rows = [dict(r) for p in parts for r in p["targets"]]
@@ -240,6 +250,9 @@ def _after_learning(args, maps: Path, reaching: Path, stages: dict) -> dict:
     for scene, n in _sequences(args).items():
         work.append((f"sequence_{scene}", n, lambda prog, scene=scene, n=n: _sequence_run(
             scene, n, args.in_process, args.seed, maps, f"caren/demo{os.getpid()}/{scene}", prog)))
+    for name, declare in OBSTACLE_RUNS.items():
+        work.append((name, 1, lambda prog, name=name, declare=declare: _obstacle_part(
+            declare, args.in_process, args.seed, maps, f"caren/demo{os.getpid()}/{name}", prog)))
     work.sort(key=lambda w: -w[1])  # longest first: the pool ends together
     lock = threading.Lock()
     done = {name: 0 for name, _, _ in work}
@@ -307,6 +320,17 @@ def _reach_outputs(runs: dict, reaching: Path, learn_grid: float, sequences: dic
         s["order"] = [r["nearest"] for r in rep["reaches"]]
         s["asked"] = n
         summary[f"sequence_{scene}"] = s
+    runs_ob = {name: runs["results"][name] for name in OBSTACLE_RUNS}
+    bad = {name: rep["error"] for name, rep in runs_ob.items() if "error" in rep}
+    if bad:
+        failures.update(bad)
+    else:
+        from experiments.obstacle import ObstacleConfig, figure, obstacle_report
+
+        report = obstacle_report(ObstacleConfig(), runs_ob["obstacle_declared"], runs_ob["obstacle_control"])
+        report["figures"] = {"paths": str(figure(report, reaching / "obstacle_paths.png"))}
+        write_json(reaching / "obstacle.json", report)
+        summary["obstacle"] = report["summary"]
     return summary, failures
 
 
@@ -333,7 +357,9 @@ def _checks(summary: dict) -> dict:
         out["arc: all nine targets reached, error < 5 cm"] = (
             arc["n"] == 9 and all(v == 1 for v in arc["per_object"].values())
             and arc["max_error_m"] is not None and arc["max_error_m"] < 0.05)
-    out["obstacle: hand keeps clear and reaches"] = None  # not run (see OBSTACLE_GAP)
+    ob = summary.get("obstacle")
+    out["obstacle: hand keeps clear and reaches"] = None if not ob else bool(
+        ob["min_clearance_m"] > 0.0 and ob["reached"] and ob["error_m"] < 0.05)  # None: not run
     return out
 
 
@@ -368,7 +394,12 @@ def _write_index(out: Path, summary: dict | None = None, timing: dict | None = N
             if s:
                 rows.append((f"sequence {scene}", f"{s['n']} reaches, order {' '.join(s['order'])}; per object "
                              f"{s['per_object']}; error mean {_cm(s['mean_error_m'])}, max {_cm(s['max_error_m'])}"))
-        rows.append(("obstacle run", "GAP: " + summary.get("obstacle", {}).get("status", "")))
+        ob = summary.get("obstacle")
+        if ob:
+            rows.append(("obstacle run", f"min clearance {_cm(ob['min_clearance_m'])} with the post declared, "
+                         f"{_cm(ob['control_min_clearance_m'])} without (control; < 0: through the post); "
+                         f"{'reached' if ob['reached'] else 'NOT reached'}, error {_cm(ob['error_m'])}, "
+                         f"{ob['time_s']:.1f} s"))
         for name, err in summary.get("failures", {}).items():
             rows.append((f"FAILED: {name}", str(err)))
         if timing:
@@ -464,7 +495,6 @@ def _run(args: argparse.Namespace) -> int:
         got, failures = _reach_outputs(runs, reaching, args.learn_grid, _sequences(args))
         summary.update(got)
         summary["failures"].update(failures)
-    summary["obstacle"] = {"status": OBSTACLE_GAP}
     summary["checks"] = _checks(summary)
     (args.out / "summary.json").write_text(json.dumps(summary, indent=1) + "\n")
 

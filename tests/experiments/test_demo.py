@@ -56,19 +56,24 @@ def test_checks_follow_the_issue():
             "reach": {"n": 96, "reached": 96, "mean_error_m": 0.015, "max_error_m": 0.045},
             "sequence_three": {"n": 9, "per_object": objects, "max_error_m": 0.03},
             "sequence_arc": {"n": 9, "per_object": {f"arc_{i}": 1 for i in range(9)}, "max_error_m": 0.04}}
+    assert demo._checks(good)["obstacle: hand keeps clear and reaches"] is None  # not run: never "met"
+    good["obstacle"] = {"min_clearance_m": 0.012, "reached": True, "error_m": 0.03}
     checks = demo._checks(good)
-    assert checks.pop("obstacle: hand keeps clear and reaches") is None  # the gap is reported, never "met"
-    assert all(checks.values()) and len(checks) == 6
+    assert all(checks.values()) and len(checks) == 7
     bad = json.loads(json.dumps(good))
     bad["learn"]["acts_in_order"] = 34
     bad["reach"]["mean_error_m"] = 0.025
     bad["sequence_three"]["per_object"] = {"a": 5, "b": 4, "c": 0}
     bad["sequence_arc"]["max_error_m"] = 0.06
+    bad["obstacle"]["min_clearance_m"] = -0.004  # the hand touched the post
     checks = demo._checks(bad)
     assert not checks["every learning act in the paper's order"]
     assert not checks["reach mean error < 2 cm"] and checks["reach max error < 5 cm"]
     assert not checks["three: each object reached 3 times, error < 5 cm"]
     assert not checks["arc: all nine targets reached, error < 5 cm"]
+    assert not checks["obstacle: hand keeps clear and reaches"]
+    for change in ({"error_m": 0.06}, {"reached": False}):  # clear of the post, but not at the target
+        assert not demo._checks({"obstacle": {**good["obstacle"], **change}})["obstacle: hand keeps clear and reaches"]
 
 
 def test_reach_figures_draw_error_map_precision_and_sequence(tmp_path):
@@ -85,21 +90,25 @@ def test_reach_figures_draw_error_map_precision_and_sequence(tmp_path):
     assert reach_figures.sequence(seq, objects, tmp_path / "seq.png").stat().st_size > 10_000
 
 
-def test_index_links_every_figure_and_states_the_numbers_and_the_gap(tmp_path):
+def test_index_links_every_figure_and_states_the_numbers(tmp_path):
     (tmp_path / "reaching").mkdir()
     for name in ("reaching/reach_error_map.png", "field_regimes.png"):
         (tmp_path / name).write_bytes(b"\x89PNG")
     (tmp_path / "reaching" / "reach.json").write_text("{}")
     summary = {"reach": {"n": 96, "reached": 95, "mean_error_m": 0.021, "max_error_m": 0.049, "within_5cm": 95,
                          "within_2cm": 50},
-               "obstacle": {"status": demo.OBSTACLE_GAP}, "failures": {"sequence_arc": "RigError: no telemetry"},
-               "checks": {"reach mean error < 2 cm": False, "obstacle: hand keeps clear and reaches": None}}
+               "obstacle": {"min_clearance_m": 0.017, "control_min_clearance_m": -0.047, "reached": True,
+                            "error_m": 0.021, "time_s": 3.8},
+               "failures": {"sequence_arc": "RigError: no telemetry"},
+               "checks": {"reach mean error < 2 cm": False, "obstacle: hand keeps clear and reaches": True,
+                          "arc: all nine targets reached, error < 5 cm": None}}
     timing = {"wall_s": 612.0, "stages_s": {"learn": 100.0}, "cpus": 2, "load_average_start": [3.0, 2.0, 1.0],
               "rig": "bus"}
     demo._write_index(tmp_path, summary, timing)
     page = (tmp_path / "index.html").read_text()
     for text in ('src="reaching/reach_error_map.png"', 'href="reaching/reach.json"', "95/96 reached",
-                 "mean 2.1 cm", "GAP: not run", "FAILED: sequence_arc", "612 s", "NOT met", "not run"):
+                 "mean 2.1 cm", "min clearance 1.7 cm with the post declared, -4.7 cm without", "error 2.1 cm",
+                 "FAILED: sequence_arc", "612 s", "NOT met", "not run", ">met<"):
         assert text in page, text
 
 
@@ -151,3 +160,41 @@ def test_only_a_gain_map_the_brain_can_load_is_reused(tmp_path):
     broken = tmp_path / "broken.npz"
     broken.write_bytes(b"not a maps file")
     assert not demo._usable_gains(broken)
+
+
+def _obstacle_run(path, declare: bool) -> dict:
+    from experiments.obstacle import ObstacleConfig, clearances
+
+    cfg = ObstacleConfig()
+    path = np.asarray(path, float)
+    clear = clearances(path, cfg.obstacle, cfg.radius, 0.04)
+    k = int(np.argmin(clear))
+    return {"declared": declare, "reached": True, "time_s": 3.0, "steps": len(path), "start": path[0].tolist(),
+            "hand": path[-1].tolist(), "error_m": float(np.hypot(*(path[-1] - cfg.target))),
+            "hand_target_m": path[-1].tolist(), "min_clearance_m": float(clear[k]),
+            "closest_point": path[k].tolist(), "path": path.tolist()}
+
+
+def test_the_obstacle_runs_become_a_report_a_figure_and_a_check(tmp_path):
+    from experiments.obstacle import ObstacleConfig
+
+    cfg = ObstacleConfig()
+    s = np.linspace(0.0, 1.0, 60)[:, None]
+    straight = np.asarray(cfg.start) + s * (np.subtract(cfg.target, cfg.start))
+    around = straight + np.sin(np.pi * s) * np.array([-0.12, 0.0])  # bulges away from the post, towards the robot
+    t = demo.offset_grid(0.10)[:2]
+    runs = {"n_parts": 1, "results": {"reach0": _reach_report(t, [0.01, 0.02]),
+                                      "obstacle_declared": _obstacle_run(around, True),
+                                      "obstacle_control": _obstacle_run(straight, False)}}
+    summary, failures = demo._reach_outputs(runs, tmp_path, 0.10, {})
+    assert not failures
+    ob = summary["obstacle"]
+    assert ob["control_min_clearance_m"] < 0.0 < ob["min_clearance_m"] and ob["straight_line_hits"]
+    assert demo._checks(summary)["obstacle: hand keeps clear and reaches"] is True
+    report = json.loads((tmp_path / "obstacle.json").read_text())
+    assert report["with_obstacle"]["declared"] and not report["without_obstacle"]["declared"]
+    assert (tmp_path / "obstacle_paths.png").stat().st_size > 10_000
+    runs["results"]["obstacle_control"] = {"error": "RigError: no telemetry"}
+    summary, failures = demo._reach_outputs(runs, tmp_path, 0.10, {})
+    assert "obstacle" not in summary and failures == {"obstacle_control": "RigError: no telemetry"}
+    assert demo._checks(summary)["obstacle: hand keeps clear and reaches"] is None
