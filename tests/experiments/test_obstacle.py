@@ -83,3 +83,19 @@ def test_hand_keeps_clear_of_the_declared_post_and_reaches_the_target(learned_re
     write_json(tmp_path / "obstacle.json", report)
     assert json.loads((tmp_path / "obstacle.json").read_text())["summary"]["straight_line_hits"] is True
     assert figure(report, tmp_path / "obstacle.png").stat().st_size > 10_000
+
+
+@pytest.mark.slow
+def test_lookreach_obstacle_over_the_bus_writes_report_and_figure(learned_reach, tmp_path):  # noqa: F811
+    from lookreach.cli import main
+
+    _, maps, _ = learned_reach
+    out = tmp_path / "obstacle.json"
+    assert main(["obstacle", "--maps", str(maps), "--report", str(out), "--target", *map(str, TARGET)]) == 0
+    report = json.loads(out.read_text())
+    assert report["rig"] == "bus"
+    declared, free = report["with_obstacle"], report["without_obstacle"]
+    assert declared["declared"] and not free["declared"]
+    assert free["min_clearance_m"] < 0.0 < declared["min_clearance_m"]  # the declaration went over the bus
+    assert declared["reached"] and declared["error_m"] < ERROR_BOUND_M
+    assert (tmp_path / "obstacle_paths.png").stat().st_size > 10_000
