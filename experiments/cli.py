@@ -308,15 +308,16 @@ def _obstacle(args: argparse.Namespace) -> int:
 
     from tqdm import tqdm
 
-    from experiments.obstacle import ObstacleConfig, figure
+    from experiments.obstacle import ObstacleConfig, figure, scene_objects
     from lookreach.cli import CliError
 
-    try:
-        cfg = ObstacleConfig() if args.target is None else ObstacleConfig(target=tuple(args.target))
-    except ValueError as err:
-        raise CliError(f"--target: {err}") from None
     if args.target is not None and not all(math.isfinite(v) for v in args.target):
         raise CliError("--target: expected finite coordinates")
+    try:
+        cfg = ObstacleConfig() if args.target is None else ObstacleConfig(target=tuple(args.target))
+        scene_objects(cfg)  # both objects must stand on the table
+    except ValueError as err:
+        raise CliError(f"--target: {err}") from None
     if not args.maps.is_file():
         raise CliError(f"{args.maps}: no such maps file")
     ns = f"caren/obstacle{os.getpid()}"

@@ -89,12 +89,19 @@ def segment_clearance(a, b, centre, radius: float, hand_radius: float) -> float:
     return float(np.hypot(*(a + s * ab - c))) - radius - hand_radius
 
 
+def scene_objects(cfg: ObstacleConfig) -> tuple[SceneObject, SceneObject]:
+    """The post and the target object (a SceneError, a ValueError, if either is off the table)."""
+    return (SceneObject(POST, POST_COLOUR, "cylinder", (2.0 * cfg.radius, cfg.height), cfg.obstacle),
+            SceneObject(OBJECT, cfg.colour, "cylinder", cfg.size, tuple(map(float, cfg.target))))
+
+
 def _place(rig, cfg: ObstacleConfig, declare: bool) -> None:
     """The post and the target object on the table; the post declared to the brain (or no obstacles); reach mode."""
-    for name in (OBJECT, POST):
-        rig.remove(name)
-    rig.add(SceneObject(POST, POST_COLOUR, "cylinder", (2.0 * cfg.radius, cfg.height), cfg.obstacle))
-    rig.add(SceneObject(OBJECT, cfg.colour, "cylinder", cfg.size, tuple(map(float, cfg.target))))
+    objects = scene_objects(cfg)
+    for obj in objects:
+        rig.remove(obj.name)
+    for obj in objects:
+        rig.add(obj)
     rig.set_obstacles([[*cfg.obstacle, cfg.radius]] if declare else [])
     rig.set_mode("reach", hue_of_rgb(NAMED_COLOURS[cfg.colour]))
 

@@ -55,6 +55,19 @@ def test_the_default_post_stands_on_the_straight_line_from_the_start_to_the_targ
             ObstacleConfig(**bad)
 
 
+def test_lookreach_obstacle_refuses_a_target_off_the_table_before_any_robot_starts(tmp_path, capsys):
+    from lookreach.cli import main
+
+    maps = tmp_path / "maps.npz"
+    maps.write_bytes(b"")  # never read: the target is checked first
+    for target in (["3.0", "0.0"], ["nan", "0.0"]):
+        with pytest.raises(SystemExit) as exc:
+            main(["obstacle", "--maps", str(maps), "--report", str(tmp_path / "o.json"), "--target", *target])
+        assert exc.value.code == 2
+        assert "--target" in capsys.readouterr().err
+    assert not (tmp_path / "o.json").exists()
+
+
 @pytest.mark.slow
 def test_hand_keeps_clear_of_the_declared_post_and_reaches_the_target(learned_reach, tmp_path):  # noqa: F811
     _, maps, _ = learned_reach
