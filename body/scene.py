@@ -20,6 +20,9 @@ Scene file (JSON, UTF-8)::
 - ``position``: [x, y] of the object's centre on the table, base_link [m]; the object's footprint must lie on the
   table. Objects stand on the table top (z = 0).
 - ``yaw`` (optional, boxes): rotation about the vertical [deg], default 0.
+- ``stand`` (optional): height [m] of a thin grey post the object sits on, in [0, 0.30], default 0 (on the table
+  top). Grey has no colour strength, so the brain sees only the object, raised to the stand's height: the gaze ->
+  hand map is learned where the gaze meets the hand, and an object seen at that height is reached without parallax.
 
 Any other key, a missing key, a wrong type or value raises :class:`SceneError` (a ValueError) whose message starts with
 the field's path, e.g. ``objects[2].position: ...``.
@@ -54,7 +57,11 @@ SHAPES = ("sphere", "cylinder", "box")
 SIZE_RANGE = (0.01, 0.30)
 #: Saturated colours whose hue is closer than this to the hand's are refused [deg].
 HAND_HUE_EXCLUSION_DEG = 40.0
-_OBJECT_KEYS = {"name", "colour", "shape", "size", "position", "yaw"}
+_OBJECT_KEYS = {"name", "colour", "shape", "size", "position", "yaw", "stand"}
+#: A stand is a grey cylinder of this diameter [m].
+STAND_DIAMETER = 0.012
+STAND_RANGE = (0.0, 0.30)
+STAND_RGB = NAMED_COLOURS["grey"]
 _FILE_KEYS = {"description", "objects"}
 
 
@@ -145,6 +152,7 @@ class SceneObject:
     size: tuple[float, ...] | float
     position: tuple[float, float]
     yaw: float = 0.0  # [deg], about the vertical
+    stand: float = 0.0  # height of the grey post it sits on [m]
 
     def __post_init__(self) -> None:
         if not isinstance(self.name, str) or not self.name.strip():
@@ -161,16 +169,25 @@ class SceneObject:
         _check_on_table(self.shape, self.size, x, y, "position")
         object.__setattr__(self, "position", (x, y))
         object.__setattr__(self, "yaw", _number(self.yaw, "yaw"))
+        stand = _number(self.stand, "stand")
+        if not STAND_RANGE[0] <= stand <= STAND_RANGE[1]:
+            raise SceneError(f"stand: {stand} m is outside [{STAND_RANGE[0]}, {STAND_RANGE[1]}] m")
+        object.__setattr__(self, "stand", stand)
+
+    @property
+    def own_height(self) -> float:
+        """The object's own height, without its stand [m]."""
+        return self.size[0] if self.shape == "sphere" else self.size[-1] if self.shape == "cylinder" else self.size[2]
 
     @property
     def height(self) -> float:
         """Height of the object's top above the table [m]."""
-        return self.size[0] if self.shape == "sphere" else self.size[-1] if self.shape == "cylinder" else self.size[2]
+        return self.stand + self.own_height
 
     @property
     def centre(self) -> tuple[float, float, float]:
-        """The object's centre in base_link (it stands on the table top) [m]."""
-        return (self.position[0], self.position[1], 0.5 * self.height)
+        """The object's centre in base_link (on the table top or on its stand) [m]."""
+        return (self.position[0], self.position[1], self.stand + 0.5 * self.own_height)
 
     def to_dict(self) -> dict:
         name = next((k for k, v in NAMED_COLOURS.items() if v == self.colour), None)
@@ -179,6 +196,8 @@ class SceneObject:
                "position": [self.position[0], self.position[1]]}
         if self.yaw:
             out["yaw"] = self.yaw
+        if self.stand:
+            out["stand"] = self.stand
         return out
 
 
@@ -196,7 +215,7 @@ def object_from_dict(d, where: str) -> SceneObject:
         raise SceneError(f"{where}.shape: expected a string, got {d['shape']!r}")
     try:
         return SceneObject(name=d["name"], colour=d["colour"], shape=d["shape"], size=d["size"],
-                           position=d["position"], yaw=d.get("yaw", 0.0))
+                           position=d["position"], yaw=d.get("yaw", 0.0), stand=d.get("stand", 0.0))
     except SceneError as err:
         raise SceneError(f"{where}.{err}") from None
 

@@ -15,7 +15,7 @@ import pinocchio as pin
 from body import model as M
 from body.camera import Solid
 from body.kinematics import Kinematics
-from body.scene import Scene, SceneObject
+from body.scene import STAND_DIAMETER, STAND_RGB, Scene, SceneObject
 
 FLOOR_Z = -0.75
 HEAD_LINKS = ("head_pan_link", "head_tilt_link", "camera_link")
@@ -35,8 +35,18 @@ def _layer(pose: np.ndarray, kind: str, size) -> int:
     return 0 if top <= 1e-9 else 2
 
 
+def object_solids(obj: SceneObject) -> list[Solid]:
+    """A scene object as solids: its stand (if any) and itself."""
+    solids = [object_solid(obj)]
+    if obj.stand > 0:
+        pose = np.eye(4)
+        pose[:3, 3] = (obj.position[0], obj.position[1], 0.5 * obj.stand)
+        solids.insert(0, Solid("cylinder", pose, (0.5 * STAND_DIAMETER, obj.stand), STAND_RGB))
+    return solids
+
+
 def object_solid(obj: SceneObject) -> Solid:
-    """A scene object as a solid standing on the table top."""
+    """A scene object as a solid standing on the table top or on its stand."""
     pose = np.eye(4)
     pose[:3, 3] = obj.centre
     if obj.shape == "sphere":
@@ -90,7 +100,7 @@ class World:
 
     def objects(self) -> list[Solid]:
         if self.scene.version != self._objects_version:
-            self._objects = [object_solid(o) for o in self.scene.objects]
+            self._objects = [s for o in self.scene.objects for s in object_solids(o)]
             self._objects_version = self.scene.version
         return self._objects
 

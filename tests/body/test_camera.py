@@ -55,6 +55,25 @@ def test_rendered_ball_centre_lands_on_its_projection(lone_body, xy):
     assert np.abs(centroid(mask) - expected).max() < 1.0
 
 
+def test_ball_on_a_stand_is_seen_at_its_raised_centre_and_the_stand_has_no_colour(lone_body):
+    body = lone_body
+    body.scene.clear()
+    body.scene.add(SceneObject("ball", "blue", "sphere", 0.04, (0.6, 0.1), stand=0.12))
+    img = body.render_camera()
+    mask = hue_mask(img, hue_of((30, 60, 220)))
+    raised = body.kinematics.project(np.array([0.6, 0.1, 0.14]))
+    on_table = body.kinematics.project(np.array([0.6, 0.1, 0.02]))
+    assert mask.sum() > 20 and np.abs(centroid(mask) - raised).max() < 1.0
+    assert np.hypot(*(raised - on_table)) > 10.0  # the raise is visible, so the check above can fail
+    # The stand is drawn under the ball (a column of pixels darker than the table) and has no colour.
+    column = img[int(raised[1]) + 12: int(on_table[1]) - 2, int(round(on_table[0]))].astype(float)
+    assert len(column) > 5
+    sat = (column.max(axis=1) - column.min(axis=1)) / np.maximum(column.max(axis=1), 1.0)
+    assert sat.max() < 0.1
+    table = img[int(on_table[1]) + 15, int(round(on_table[0]))].astype(float).mean()
+    assert (column.mean(axis=1) < table - 20).sum() >= 3
+
+
 def test_ball_is_about_as_big_as_the_pinhole_predicts(lone_body):
     body = lone_body
     body.scene.clear()

@@ -116,3 +116,14 @@ def test_live_edits(body):
     assert "extra" not in scene and len(scene) == n
     with pytest.raises(SceneError, match="^name"):
         scene.remove("extra")
+
+
+def test_an_object_on_a_stand_is_raised_and_a_bad_stand_is_refused_by_name(tmp_path):
+    scene = load_scene(write(tmp_path, [{**GOOD, "stand": 0.12}]))
+    ball = scene.get("ball")
+    assert ball.centre == pytest.approx((0.6, 0.0, 0.145)) and ball.height == pytest.approx(0.17)
+    assert ball.to_dict()["stand"] == pytest.approx(0.12)
+    assert "stand" not in load_scene(write(tmp_path, [GOOD])).get("ball").to_dict()
+    for bad in (-0.01, 0.5, "high", float("nan")):
+        with pytest.raises(SceneError, match=r"objects\[0\]\.stand"):
+            load_scene(write(tmp_path, [{**GOOD, "stand": bad}]))
