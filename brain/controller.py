@@ -92,6 +92,8 @@ class Brain:
             self.sim.set_input("ior_on", 1.0)
         else:
             self.looking.set_cue(cue_hue)
+        if mode == "learn" or (mode == "reach" and cue_hue is not None):
+            self.sim.set_input("fovea_on", 0.0)  # one cued thing: select it even where the gaze already is
         self.looking.set_active(mode == "look")
         self.reaching.set_task(mode if mode in ("learn", "reach") else None)
 

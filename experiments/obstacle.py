@@ -1,12 +1,12 @@
 """The obstacle run: with an obstacle on the straight path the hand keeps clear of it and still reaches the target.
 
-A grey post stands on the table on the straight line from where the hand starts (the body's initial hand position)
-to a target object, a red upright cylinder as in ``run_reach`` (experiments/reach.py). Grey has no colour saturation,
+A grey post stands on the table on the straight line from where the hand starts (the body's initial hand position) to a
+target object, a red ball on a grey stand as in ``run_reach`` (experiments/reach.py). Grey has no colour saturation,
 so the perceptual field gets no input from the post (brain/perception.py: colour strength = saturation) and the
 looking system never selects it. The paper leaves open how obstacles are sensed; here the experiment declares the
 post to the brain (its table position and radius, like a known fixture) with ``rig.set_obstacles`` (in process the
-brain's ``set_obstacles``, over the bus the brain's ``control/brain/obstacles`` queryable); the arm's heading dynamics,
-Eq. (3) (brain/reaching/arm.py), then repel the hand's heading from it.
+brain's ``set_obstacles``, over the bus the brain's ``control/brain/obstacles`` queryable); the arm's heading
+dynamics, Eq. (3) (brain/reaching/arm.py), then repel the hand's heading from it.
 
 The brain (mode ``reach``, cued to the target's colour) looks at the target and reaches; every control period the
 hand position (``tel.peaks["hand_pos"]``) is recorded until the reach's CoS comes on or a step limit. Clearance at a
@@ -40,10 +40,11 @@ class ObstacleConfig:
 
     - ``start``: where the hand starts, the body's initial hand position (``BodyConfig.initial_hand``); only used to
       place the post (the report measures the start from the path).
-    - ``target``: the target object's position; its colour and size are ``ReachConfig``'s (red, 5 x 25 cm).
+    - ``target``: the target object's position; its colour, size and stand are ``ReachConfig``'s (a red
+      5 cm ball, its centre at the hand's gaze height).
     - ``along``: the post's centre is at this fraction of the straight line from ``start`` to ``target``.
     - ``radius``, ``height``: the post (a cylinder of diameter 2 ``radius``), declared to the brain with ``radius``;
-      15 cm high, lower than the target, higher than the hand's tool point (10 cm above the table): the hand would hit
+      15 cm high, higher than the hand's tool point (10 cm above the table): the hand would hit
       it.
     - ``max_steps``: control periods (10 ms) per run before it counts as not reached; ``path_every``: the report
       keeps every this many path points (the clearance is measured on all of them).
@@ -55,7 +56,8 @@ class ObstacleConfig:
     radius: float = 0.03
     height: float = 0.15
     colour: str = ReachConfig.colour
-    size: tuple[float, float] = ReachConfig.size
+    size: float = ReachConfig.size
+    stand: float = ReachConfig.stand
     max_steps: int = 3000
     path_every: int = 5
 
@@ -92,7 +94,7 @@ def segment_clearance(a, b, centre, radius: float, hand_radius: float) -> float:
 def scene_objects(cfg: ObstacleConfig) -> tuple[SceneObject, SceneObject]:
     """The post and the target object (a SceneError, a ValueError, if either is off the table)."""
     return (SceneObject(POST, POST_COLOUR, "cylinder", (2.0 * cfg.radius, cfg.height), cfg.obstacle),
-            SceneObject(OBJECT, cfg.colour, "cylinder", cfg.size, tuple(map(float, cfg.target))))
+            SceneObject(OBJECT, cfg.colour, "sphere", cfg.size, tuple(map(float, cfg.target)), stand=cfg.stand))
 
 
 def _place(rig, cfg: ObstacleConfig, declare: bool) -> None:

@@ -7,17 +7,16 @@ came in the paper's order (move hand -> look at hand -> learning window -> next 
 
 ``run_reach``: per target one object is placed there, the brain (mode ``reach``, cued to the object's colour) finds
 it, looks, and reaches; the hand position when the reach's CoS comes on is compared with the target in the table
-plane. Objects are upright cylinders (5 cm x 25 cm) whose visible middle is near the height where the gaze meets the
-hand while learning (15.4 cm above the table, measured over the 35 acts of the 10 cm grid), which is what the map
-associates gaze with: the hand's height is constant (paper Sec. III-C), so a gaze direction names a point of the
-hand plane; an object seen at another height is reached short or long by parallax (about 1 cm along x per cm of
-height). The fixation on an upright cylinder is accepted anywhere within the foveal window (brain.reaching.system);
-where the saccade lands along the cylinder varies (sd 3 cm of height over 48 reaches), and that gives most of the
-reach error, along x (the line of sight).
+plane. Objects are 5 cm balls on thin grey stands (grey has no colour strength: the brain sees only the ball) whose
+centre is at the height where the gaze meets the hand while learning (15.4 cm above the table, sd 0.8 cm, measured
+over the 35 acts of the 10 cm grid), which is what the map associates gaze with: the hand's height is constant
+(paper Sec. III-C), so a gaze direction names a point of the hand plane; an object seen at another height is reached
+short or long by parallax (about 1 cm along x per cm of height). A small object also gives the saccade one place to
+land (on a standing 25 cm cylinder it landed anywhere along it, sd 3 cm of height).
 
 ``run_sequence``: the objects of a scene stay on the table and the brain chooses among them (Fig. 9); inhibition of
 return (the colour just fixated is inhibited for a few seconds) moves it on to the next object. The shipped scenes
-``three`` and ``arc`` hold cylinders of the same size as ``run_reach``'s, each of its own hue.
+``three`` and ``arc`` hold balls on stands like ``run_reach``'s, each of its own hue.
 """
 
 from __future__ import annotations
@@ -34,6 +33,9 @@ from brain.perception import hue_of_rgb
 TRACED = ("org.learn", "org.move_hand", "org.move_head", "org.learn_window", "org.cos_learn", "org.cos_move_hand",
           "org.cos_move_head", "org.hand_first", "org.learn_done", "org.reach", "org.cos_reach", "org.head_first")
 OBJECT = "reach_target"
+#: Where the gaze meets the hand while learning, above the table [m] (mean over the 35 acts of the 10 cm grid).
+HAND_GAZE_HEIGHT = 0.154
+OBJECT_DIAMETER = 0.05
 
 
 @dataclass(frozen=True)
@@ -111,7 +113,8 @@ def run_learn(rig, cfg: LearnConfig = LearnConfig(), progress=None) -> dict:
 class ReachConfig:
     targets: tuple[tuple[float, float], ...] = ((0.6, 0.0),)
     colour: str = "red"
-    size: tuple[float, float] = (0.05, 0.25)  # cylinder [diameter, height] (see the module docstring)
+    size: float = OBJECT_DIAMETER  # ball diameter [m] (see the module docstring)
+    stand: float = HAND_GAZE_HEIGHT - 0.5 * OBJECT_DIAMETER  # the ball's centre at the hand's gaze height
     max_steps_per_target: int = 3000
     restart: bool = True  # in process: body and brain state (not the maps) back to the start before each target
     obstacles: tuple = field(default_factory=tuple)
@@ -131,7 +134,7 @@ def run_reach(rig, cfg: ReachConfig, progress=None) -> dict:
             rig.obs = rig.body.reset()
             reaches = None
         rig.remove(OBJECT)
-        rig.add(SceneObject(OBJECT, cfg.colour, "cylinder", cfg.size, (float(x), float(y))))
+        rig.add(SceneObject(OBJECT, cfg.colour, "sphere", cfg.size, (float(x), float(y)), stand=cfg.stand))
         tel = rig.step()
         if reaches is None:
             reaches = tel.counters.get("org.reaches", 0)

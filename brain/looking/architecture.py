@@ -4,7 +4,8 @@ Fields (x, y: image cells; pan, tilt: gaze cells):
 
 - ``perceptual`` (x, y, hue): camera input (colour strength) + colour cue along hue; detection regime.
 - ``target`` (x, y): hue-summed perceptual output while ``select`` is on; selects one object (strong global
-  inhibition), with foveal inhibition so that the object already looked at is not chosen again;
+  inhibition), with foveal inhibition (gated by ``fovea_on``) so that in free looking the object already looked at
+  is not chosen again;
 - ``target_memory`` (x, y): holds the selected target's retinal position (self-sustained) through the saccade and
   the adaptation window, also when the object is gone (memory saccades).
 - ``error`` (x, y): perceptual output after the saccade (gated by ``sbg_done``) with a broad foveal bias: the
@@ -80,6 +81,10 @@ def add_looking(arch: Architecture, p: LookingParams = LookingParams()) -> None:
     arch.add(GaussInput("fovea_weights", (X, Y, H), amplitude=1.0, center=(*centre, 0.0),
                         sigma=(5.0, 5.0, 1e3)))  # flat along hue
     arch.add(ExternalInput("ior_on", ()))  # inhibition of return (free looking); off while a colour is cued
+    # Foveal inhibition of the target field: on while looking (the next saccade goes elsewhere); off while a task of
+    # the behavioural organisation cues one thing (the hand, an object), so that a cued object the gaze is already on
+    # is still selected (a small corrective saccade) and "move head" is satisfied.
+    arch.add(ExternalInput("fovea_on", ()))
 
     # -- fields -----------------------------------------------------------------------------------------------------
     # Detection regime: local excitation only (one separable component keeps this 49k-cell field cheap).
@@ -92,7 +97,7 @@ def add_looking(arch: Architecture, p: LookingParams = LookingParams()) -> None:
     arch.add(Field("target", (X, Y), tau=p.tau_field, h=-5.0, kernel=Kernel.gauss(30.0, 1.5),
                    global_inhibition=-0.5))
     arch.connect("perceptual", "target", 6.0, projection=Projection((0, 1, None)), gate="select")
-    arch.connect("fovea", "target", p.fovea_inhibition)
+    arch.connect("fovea", "target", p.fovea_inhibition, gate="fovea_on")
     arch.connect("eof", "target", -15.0)
 
     memory = dict(h=-5.0, kernel=Kernel.mexican_hat(40.0, 2.0, 20.0, 4.0), global_inhibition=-0.05)

@@ -82,6 +82,7 @@ class LookingSystem:
         """Bias the perceptual field towards a colour (hue in degrees), or towards every colour (None)."""
         H = self.p.retina.hue_bins
         self.sim.set_input("ior_on", 1.0 if hue_deg is None else 0.0)
+        self.sim.set_input("fovea_on", 1.0)
         if hue_deg is None:
             cue = np.ones(H)
         else:

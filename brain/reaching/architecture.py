@@ -27,19 +27,21 @@ from brain.reaching.arm import ArmParams
 @dataclass(frozen=True)
 class ReachingParams:
     """Hand space: the workspace x in [0.40, 0.80] m, y in [-0.30, 0.30] m of base_link with 4 cm margin, 2 cm cells.
-    Gaze space: the looking system's (0.042 x 0.037 rad cells); CAREN sees the workspace at pan +-0.56 rad, tilt
-    0.59-0.93 rad."""
+    Gaze space: the head directions that look at the workspace (CAREN: pan +-0.56 rad, tilt 0.58-0.93 rad) with
+    margin, 0.033 x 0.0125 rad cells: finer than the looking system's gaze space, which must cover the whole table."""
 
     hand_x: Axis = Axis(0.36, 0.84, 24)
     hand_y: Axis = Axis(-0.34, 0.34, 34)
-    gaze_pan: Axis = Axis(-1.0, 1.0, 48)
-    gaze_tilt: Axis = Axis(0.3, 1.4, 30)
-    # Widths of the proprioceptive Gaussian inputs [cells] (pan, tilt). Over the workspace, 10 cm of hand x is about
-    # 2-3 tilt cells and 10 cm of y 3-4 pan cells: blobs of this width make neighbouring learned nodes overlap, so
-    # the read-out between them mixes both. Measured: finer gaze axes (0.029 x 0.018 rad) with 3-cell blobs lowered
-    # the mean error between the nodes but left single large errors where one learning act was off; 2-cell blobs
-    # there snap to the nearest node.
-    gaze_sigma: tuple[float, float] = (2.5, 2.5)
+    gaze_pan: Axis = Axis(-0.8, 0.8, 48)
+    gaze_tilt: Axis = Axis(0.45, 1.05, 48)
+    # Widths of the proprioceptive Gaussian gaze input [cells] (pan, tilt). Neighbouring learning nodes (10 cm) are
+    # 0.12-0.15 rad of pan and 0.06-0.10 rad of tilt apart. The read-out between two nodes mixes both by the overlap
+    # of their gaze blobs: too little overlap snaps to the nearest node, too much pulls every read-out towards the
+    # middle of the grid (reached short at its far edge, long at its near edge). Measured (48 targets 2.5 cm off the
+    # nodes, maps of the 10 cm grid, mean / max error): (2.5, 4.5) 2.0 / 4.4-4.6 cm; (2.0, 2.5) and (2.0, 4.0) snap
+    # (3.0 / 5.5, 2.5 / 6.2); (3.0, 5.5) 2.4 / 8.0; (3.0, 4.5) 2.2 / 5.7; (2.5, 5.0) 2.1 / 5.3; (2.5, 3.5) 2.2 / 4.8;
+    # the looking system's coarser gaze axes (0.042 x 0.037 rad) with (2.5, 2.5) cells 2.6 / 7.4.
+    gaze_sigma: tuple[float, float] = (2.5, 4.5)
     hand_sigma: float = 2.5
     input_amplitude: float = 7.0
     sigmoid_beta: float = 1.5

@@ -118,9 +118,8 @@ class ReachingSystem:
             sim.set_gauss("reach.goal", amplitude=0.0)
         else:
             sim.set_gauss("reach.goal", amplitude=p.goal_amplitude, center=_cells(self.hand_axes, goal))
-        percept = sim.output("perceptual")[self._fovea]
-        cue = sim.output("colour_cue")
-        sim.set_input(name("fovea"), min(1.0, float((percept @ cue).max())))
+        cued = sim.output("perceptual")[self._fovea] @ sim.output("colour_cue")
+        sim.set_input(name("fovea"), min(1.0, float(cued.max())))
         sim.set_input(name("hand_at_target"), 1.0 if self.arm.at_target else 0.0)
         c = sim.node(name("learn_window"))
         mismatch = sim.learning_rate("reach.map") * p.tau_learn / c if c > 0.5 else math.inf

@@ -60,6 +60,27 @@ def test_reaching_between_the_learned_nodes_lands_within_the_bound(learned_reach
         assert np.linalg.norm(g[1] - t[1]) < 0.05
 
 
+def test_an_object_already_in_the_fovea_is_reached_without_a_saccade(learned_reach):
+    """The target field's foveal inhibition never selects what the gaze is on: "move head" is then satisfied by the
+    cue in the innermost foveal cells (no gaze shift), and the reach goes on."""
+    from body import BodyConfig
+    from body.kinematics import Kinematics
+    from experiments.reach import HAND_GAZE_HEIGHT
+    from experiments.rig import default_intrinsics
+
+    _, path, _ = learned_reach
+    target = (0.6, 0.0)
+    head = Kinematics(default_intrinsics()).look_at((*target, HAND_GAZE_HEIGHT), head_q0=(0.0, 0.8))
+    brain = Brain(BrainConfig(seed=5))
+    brain.load_maps(path)
+    rig = InProcessRig(brain, body_config=BodyConfig(initial_head=tuple(head)))
+    report = run_reach(rig, ReachConfig(targets=(target,), max_steps_per_target=1500))
+    r = report["targets"][0]
+    assert r["reached"], r
+    assert np.abs(np.subtract(r["gaze_rad"], head)).max() < 0.03  # the head stayed (a saccade would move it)
+    assert r["error_m"] < ERROR_BOUND_M
+
+
 def test_an_unlearned_map_does_not_reach(tmp_path):
     rig = InProcessRig(Brain(BrainConfig(seed=5)))
     report = run_reach(rig, ReachConfig(targets=((0.6, 0.0),), max_steps_per_target=600))
