@@ -118,6 +118,7 @@ class BodyNode(Node):
         self.serve(keys.CONTROL_SCENE_MOVE, self._ctl_move)
         self.serve(keys.CONTROL_SCENE_REMOVE, self._ctl_remove)
         self.serve(keys.CONTROL_BODY_STATUS, lambda _req: self._status_doc())
+        self.serve(keys.CONTROL_BODY_RESET, self._ctl_reset)
 
     def _on_head(self, payload: bytes, sample) -> None:
         tag = unpack_stamp(sample.attachment)
@@ -290,6 +291,31 @@ class BodyNode(Node):
             "rejected": self.rejections.counts(),
             "body_rejected": dict(getattr(self.body, "rejected", {}) or {}),
         }
+
+    def _ctl_reset(self, req: dict) -> dict:
+        """Simulation only: arm, hand and head back to the initial posture (``Body.reset()``; the scene is kept).
+
+        Lockstep stays consistent: under ``_cond`` no period can run in between, so the commands received so far are
+        dropped, the reset observation is published at once (it is the next one the body publishes) and only answers
+        to its stamp advance the body; answers to earlier observations still in flight are ignored by their stamp.
+        """
+        if req:
+            raise ControlError(f"{keys.CONTROL_BODY_RESET} takes no fields, got {sorted(req)}")
+        with self._cond:
+            with self._body_lock:
+                obs = self.body.reset()
+            self._head = self._twist = None
+            self._prev, self._obs = None, obs
+            if self.lockstep:
+                self.publish(obs)
+                if self._period_start is not None:
+                    self._period_start = time.perf_counter_ns()
+            else:  # free-running: the loop publishes the next period, stepped from the reset state
+                self._stamp = codecs.seconds_to_ns(obs.time)
+            doc = self._status_doc()
+        hand, head = [float(v) for v in obs.hand_pos], [float(v) for v in obs.head_q]
+        self.log.info("body reset: hand %s, head %s", [round(v, 4) for v in hand], [round(v, 4) for v in head])
+        return {**doc, "hand": hand, "head": head}
 
     def _ctl_list(self, _req: dict) -> dict:
         with self._body_lock:

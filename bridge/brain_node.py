@@ -105,6 +105,7 @@ class BrainNode(Node):
         self.serve(keys.CONTROL_BRAIN_LOAD, lambda req: self._ctl_maps(req, "load_maps"))
         self.serve(keys.CONTROL_BRAIN_STATUS, lambda _req: self._status_doc())
         self.serve(keys.CONTROL_BRAIN_OBSTACLES, self._ctl_obstacles)
+        self.serve(keys.CONTROL_BRAIN_RESET, self._ctl_reset)
 
     def _image_loop(self) -> None:
         # Iteration ends when the subscriber is undeclared at shutdown.
@@ -355,6 +356,23 @@ class BrainNode(Node):
         if isinstance(result, dict):
             out["result"] = result
         return out
+
+    def _ctl_reset(self, req: dict) -> dict:
+        """The controller's ``reset()`` (the DNF brain: fields back to rest, learned maps and mode kept), between two
+        steps: under the work lock no observation is being answered meanwhile. The answer kept for repeats is
+        dropped, so a repeated observation is answered by the reset controller, never with a command from before."""
+        if req:
+            raise ControlError(f"{keys.CONTROL_BRAIN_RESET} takes no fields, got {sorted(req)}")
+        hook = self._hook("reset")
+        with self._work_lock:
+            with self._ctrl_lock:
+                hook()
+            with self._cond:
+                self._answered = self._answer = None
+                self._resend = False
+            steps = self.steps
+        self.log.info("controller reset after step %d", steps)
+        return {"mode": self.current_mode(), "steps": steps}
 
     def _ctl_obstacles(self, req: dict) -> dict:
         if "obstacles" not in req:  # a query without obstacles reads the current ones

@@ -71,15 +71,18 @@ CONTROL_SCENE_ADD = "control/scene/add"
 CONTROL_SCENE_MOVE = "control/scene/move"
 CONTROL_SCENE_REMOVE = "control/scene/remove"
 CONTROL_BODY_STATUS = "control/body/status"
+CONTROL_BODY_RESET = "control/body/reset"  # simulation only: arm, hand and head back to the initial posture
 CONTROL_BRAIN_MODE = "control/brain/mode"
 CONTROL_BRAIN_SAVE = "control/brain/maps/save"
 CONTROL_BRAIN_LOAD = "control/brain/maps/load"
 CONTROL_BRAIN_STATUS = "control/brain/status"
 CONTROL_BRAIN_OBSTACLES = "control/brain/obstacles"
+CONTROL_BRAIN_RESET = "control/brain/reset"  # the controller's fields back to rest (learned maps and mode kept)
 
-BODY_CONTROLS = (CONTROL_SCENE_LIST, CONTROL_SCENE_ADD, CONTROL_SCENE_MOVE, CONTROL_SCENE_REMOVE, CONTROL_BODY_STATUS)
+BODY_CONTROLS = (CONTROL_SCENE_LIST, CONTROL_SCENE_ADD, CONTROL_SCENE_MOVE, CONTROL_SCENE_REMOVE, CONTROL_BODY_STATUS,
+                 CONTROL_BODY_RESET)
 BRAIN_CONTROLS = (CONTROL_BRAIN_MODE, CONTROL_BRAIN_SAVE, CONTROL_BRAIN_LOAD, CONTROL_BRAIN_STATUS,
-                  CONTROL_BRAIN_OBSTACLES)
+                  CONTROL_BRAIN_OBSTACLES, CONTROL_BRAIN_RESET)
 
 
 def check_namespace(ns: str) -> str:
