@@ -127,11 +127,11 @@ def run_reach(rig, cfg: ReachConfig, progress=None) -> dict:
     results = []
     reaches = None
     for i, (x, y) in enumerate(cfg.targets):
-        if i and cfg.restart and hasattr(rig, "body"):
-            # In process: every reach starts from the initial posture (the bus has no body reset: there the hand
-            # starts where the last reach ended, and an object that is already in the fovea gets no new saccade).
-            rig.brain.reset()
-            rig.obs = rig.body.reset()
+        if i and cfg.restart and hasattr(rig, "reset"):
+            # Every reach starts from the initial posture, in process and over the bus (control/body/reset and
+            # control/brain/reset): otherwise the hand starts where the last reach ended, and an object next to it,
+            # under or behind the hand, is never selected. The reach count is read again after the reset.
+            rig.reset()
             reaches = None
         rig.remove(OBJECT)
         rig.add(SceneObject(OBJECT, cfg.colour, "sphere", cfg.size, (float(x), float(y)), stand=cfg.stand))

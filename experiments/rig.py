@@ -1,8 +1,9 @@
 """Rigs: one brain and one body, stepped together in one process or as two processes over the bus.
 
-Both rigs expose the same small surface: ``step() -> Telemetry`` (one control period), scene edits, the brain's mode,
-its declared obstacles, saving its maps, and the robot's kinematics for ground-truth measurements (the experiment
-measures with the body's model; the brain never sees it).
+Both rigs expose the same small surface: ``step() -> Telemetry`` (one control period), ``reset()`` (body and brain
+state back to the start, the learned maps kept), scene edits, the brain's mode, its declared obstacles, saving its
+maps, and the robot's kinematics for ground-truth measurements (the experiment measures with the body's model; the
+brain never sees it).
 """
 
 from __future__ import annotations
@@ -36,6 +37,11 @@ class InProcessRig:
         command, telemetry = self.brain.step(self.obs)
         self.obs = self.body.step(command)
         return telemetry
+
+    def reset(self) -> None:
+        """Brain fields back to rest (maps and mode kept) and the body back to its initial posture (scene kept)."""
+        self.brain.reset()
+        self.obs = self.body.reset()
 
     def add(self, obj: SceneObject) -> None:
         self.body.scene.add(obj)
@@ -94,6 +100,7 @@ class BusRig:
              "--controller", "dnf", "--seed", str(seed), *options], stdin=subprocess.DEVNULL)
         self.session = open_session(SessionConfig(connect=(body_ep, brain_ep)))
         self._telemetry: queue.Queue = queue.Queue()
+        self._skip_through = -1  # telemetry of brain steps up to this one is from before the last reset()
         self._sub = self.session.declare_subscriber(self.keys.telemetry, self._on_telemetry)
         self.kinematics = Kinematics(default_intrinsics())
         deadline = time.monotonic() + startup_timeout
@@ -135,12 +142,23 @@ class BusRig:
                 self._check_alive()
         raise AssertionError("unreachable")
 
+    def reset(self) -> None:
+        """``control/body/reset`` (initial posture, scene kept), then ``control/brain/reset`` (fields to rest, maps and
+        mode kept). The telemetry of every brain step up to the brain's reset is dropped, also what is still on its
+        way, so the next :meth:`step` returns the first step of the reset brain."""
+        self.control("body/reset")
+        reply = self.control("brain/reset")
+        self._skip_through = int(reply["steps"])
+
     def step(self) -> Telemetry:
-        try:
-            doc = self._telemetry.get(timeout=self.step_timeout)
-        except queue.Empty:
-            self._check_alive()
-            raise RigError(f"no telemetry for {self.step_timeout} s") from None
+        while True:
+            try:
+                doc = self._telemetry.get(timeout=self.step_timeout)
+            except queue.Empty:
+                self._check_alive()
+                raise RigError(f"no telemetry for {self.step_timeout} s") from None
+            if int(doc.get("step", self._skip_through + 1)) > self._skip_through:
+                break
         nan = float("nan")
         return Telemetry(
             time=float(doc["time"]),

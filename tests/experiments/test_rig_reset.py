@@ -1,0 +1,89 @@
+"""``reset()`` of both rigs: the hand back at its initial position, the learned state kept; ``run_reach`` restarts the
+rig before each target after the first."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from body import BodyConfig
+from experiments.reach import ReachConfig, run_reach
+from experiments.rig import BusRig, InProcessRig
+from lookreach.interfaces import Telemetry
+
+HAND0 = np.array(BodyConfig().initial_hand)
+
+
+def _hand(tel: Telemetry) -> np.ndarray:
+    return np.array(tel.peaks["hand_pos"][:2])
+
+
+def _move_hand(rig, distance: float = 0.05, max_steps: int = 1000) -> Telemetry:
+    rig.set_mode("learn")
+    for _ in range(max_steps):
+        tel = rig.step()
+        if np.hypot(*(_hand(tel) - HAND0)) > distance:
+            return tel
+    raise AssertionError(f"the hand did not move {distance} m in {max_steps} steps")
+
+
+def test_bus_rig_reset_brings_the_hand_back_and_the_lockstep_loop_goes_on():
+    with BusRig(seed=0) as rig:
+        before = _move_hand(rig)
+        rig.reset()
+        first = rig.step()
+        assert first.time < 0.05, "the first step after reset() must be of the reset body (time from 0)"
+        assert np.hypot(*(_hand(first) - HAND0)) < 0.01
+        assert first.counters["org.goals_left"] == before.counters["org.goals_left"], "learned progress is kept"
+        times = [rig.step().time for _ in range(20)]
+        assert np.allclose(np.diff([first.time, *times]), 0.01, atol=1e-6)
+        assert rig.control("brain/mode")["mode"] == "learn", "the mode is kept"
+
+
+def test_in_process_rig_reset_brings_the_hand_back():
+    from brain.controller import Brain, BrainConfig
+
+    rig = InProcessRig(Brain(BrainConfig(seed=0)))
+    before = _move_hand(rig)
+    rig.reset()
+    assert rig.obs.time == 0.0 and np.hypot(*(rig.obs.hand_pos[:2] - HAND0)) < 1e-6
+    first = rig.step()
+    assert first.time == 0.0 and first.counters["org.goals_left"] == before.counters["org.goals_left"]
+
+
+class _FakeRig:
+    """Reaches at once wherever the object is: counts resets and where they happen."""
+
+    def __init__(self) -> None:
+        self.kinematics = type("K", (), {"gaze_on_table": staticmethod(lambda q: None)})()
+        self.calls: list[str] = []
+        self.reaches = 0
+        self.t = 0.0
+
+    def reset(self) -> None:
+        self.calls.append("reset")
+
+    def set_mode(self, mode, cue=None) -> None:
+        pass
+
+    def remove(self, name) -> None:
+        pass
+
+    def add(self, obj) -> None:
+        self.calls.append("add")
+        self.target = obj.position[:2]
+
+    def step(self) -> Telemetry:
+        self.t += 0.01
+        self.reaches += 1
+        return Telemetry(self.t, {}, {"hand_pos": (*self.target, 0.1), "head_q": (0.0, 0.9)}, {},
+                         {"org.reaches": self.reaches})
+
+
+@pytest.mark.parametrize("restart", [True, False])
+def test_run_reach_resets_the_rig_before_each_target_after_the_first(restart):
+    rig = _FakeRig()
+    report = run_reach(rig, ReachConfig(targets=((0.6, 0.0), (0.65, 0.05), (0.5, -0.1)), restart=restart))
+    assert report["summary"]["reached"] == 3
+    expected = ["add", "reset", "add", "reset", "add"] if restart else ["add"] * 3
+    assert rig.calls == expected
