@@ -47,8 +47,9 @@ def test_body_reset_returns_the_hand_and_lockstep_goes_on_from_the_reset_observa
                "both nodes", both)
     hand0, head0 = _initial()
 
-    def moved() -> bool:
-        return bool(poses) and np.hypot(*(poses[-1][1][1][:2] - hand0)) > 0.03
+    def moved() -> bool:  # and long enough after t = 0 that no message of the start is still on its way
+        late = any(isinstance(doc, dict) and doc["time"] > 0.5 for _, doc in list(tele))
+        return late and np.hypot(*(poses[-1][1][1][:2] - hand0)) > 0.03
 
     wait_until(moved, 30, "the hand moving away from its initial position", both)
 
@@ -100,3 +101,72 @@ def test_body_reset_returns_the_hand_and_lockstep_goes_on_from_the_reset_observa
     assert status["rejected"].get(f"{keys.CONTROL_BODY_RESET}:bad_request") == 2
     assert _ask(probe, keys.CONTROL_BRAIN_STATUS)["rejected"].get(f"{keys.CONTROL_BRAIN_RESET}:bad_request") == 1
     assert body.alive() and brain.alive()
+
+
+def test_body_reset_in_real_time_steps_on_from_the_initial_posture(procs, probe_factory):
+    body_port, brain_port = free_port(), free_port()
+    probe = probe_factory(body_port, brain_port)
+    poses = probe.record(KEYS.hand_pose, codecs.decode_pose)
+    body = procs.body(body_port, "realtime")
+    brain = procs.brain(brain_port, body_port, "realtime")
+    both = [body, brain]
+    hand0, _ = _initial()
+    wait_until(lambda: bool(poses) and poses[-1][1][0] > 1.2e9 and np.hypot(*(poses[-1][1][1][:2] - hand0)) > 0.03,
+               30, "the hand moving away from its initial position", both)
+    reply = _ask(probe, keys.CONTROL_BODY_RESET)
+    t_reply = time.monotonic()
+    assert reply["time"] == 0.0 and np.hypot(*(np.array(reply["hand"][:2]) - hand0)) < 0.01, reply
+    wait_until(lambda: any(at > t_reply and 0.1 < stamp * 1e-9 < 0.5 for at, (stamp, _) in list(poses)), 10,
+               "periods after the reset, with the time from 0", both)
+    assert body.alive() and brain.alive()
+
+
+class _Publisher:
+    def __init__(self) -> None:
+        self.sent: list[bytes] = []
+
+    def put(self, payload, **_kw) -> None:
+        self.sent.append(bytes(payload))
+
+
+def test_body_reset_is_the_next_observation_and_answers_from_before_it_do_not_step():
+    """The handshake itself, without a session: what the body publishes and when it steps around a reset."""
+    from standin_body import make_body
+
+    from bridge.body_node import BodyNode, BodyNodeConfig, _Received
+    from bridge.session import SessionConfig
+
+    node = BodyNode(make_body(), BodyNodeConfig(), SessionConfig())
+    poses = _Publisher()
+    node.pub_info, node.pub_image, node.pub_joints, node.pub_clock = (_Publisher() for _ in range(4))
+    node.pub_pose = poses
+
+    def answer(stamp: int, part: str = "both") -> None:
+        with node._cond:
+            if part in ("both", "head"):
+                node._head = _Received(stamp, np.zeros(2), time.monotonic())
+            if part in ("both", "twist"):
+                node._twist = _Received(stamp, np.array([0.2, 0.1, 0.0]), time.monotonic())
+            node._advance_if_answered()
+
+    node._obs = node.body.reset()
+    node.publish(node._obs)
+    node._period_start = time.perf_counter_ns()  # the lockstep loop is running
+    for _ in range(10):
+        answer(node.stamp_ns())
+    assert node.steps == 10
+    before = node.stamp_ns()  # observation 10 is out, the brain is answering it
+    answer(before, "head")  # half of its answer is already here
+
+    reply = node._ctl_reset({})
+    stamp, pos = codecs.decode_pose(poses.sent[-1])
+    assert stamp == 0 and reply["time"] == 0.0 and np.allclose(pos[:2], [0.5, 0.0], atol=1e-3)
+    assert np.allclose(reply["hand"], pos) and node.stamp_ns() == 0
+
+    answer(before, "twist")  # the rest of the answer to observation 10 arrives after the reset: no step
+    answer(before)
+    assert node.steps == 10 and len(poses.sent) == 12
+    answer(0, "twist")  # only a whole answer to the reset observation steps the body
+    assert node.steps == 10
+    answer(0, "head")
+    assert node.steps == 11 and codecs.decode_pose(poses.sent[-1])[0] == 10_000_000
