@@ -127,11 +127,15 @@ def run_reach(rig, cfg: ReachConfig, progress=None) -> dict:
     results = []
     reaches = None
     for i, (x, y) in enumerate(cfg.targets):
-        if i and cfg.restart and hasattr(rig, "reset"):
+        if i and cfg.restart and (hasattr(rig, "reset") or hasattr(rig, "body")):
             # Every reach starts from the initial posture, in process and over the bus (control/body/reset and
             # control/brain/reset): otherwise the hand starts where the last reach ended, and an object next to it,
             # under or behind the hand, is never selected. The reach count is read again after the reset.
-            rig.reset()
+            if hasattr(rig, "reset"):
+                rig.reset()
+            else:  # a rig holding body and brain without reset() (fmu.master.MasterRig)
+                rig.brain.reset()
+                rig.obs = rig.body.reset()
             reaches = None
         rig.remove(OBJECT)
         rig.add(SceneObject(OBJECT, cfg.colour, "sphere", cfg.size, (float(x), float(y)), stand=cfg.stand))
