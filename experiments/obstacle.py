@@ -170,13 +170,14 @@ def obstacle_report(cfg: ObstacleConfig, declared: dict, control: dict, hand_rad
 def run_obstacle(rig, cfg: ObstacleConfig = ObstacleConfig(), progress=None, control_rig=None) -> dict:
     """The run with the post declared, then the control run without (same start, same noise).
 
-    ``control_rig``: a second rig of the same seed for the control run (over the bus, where the body has no reset,
-    each run needs its own brain and body). Without one, ``rig`` must be an in-process rig: both runs then start from
-    the body's initial posture and the brain's state at the start (noise generator included)."""
+    ``control_rig``: a second rig of the same seed for the control run (over the bus each run gets its own brain and
+    body, so that both start from the same state, noise generator included, and run side by side). Without one,
+    ``rig`` must be an in-process rig: both runs then start from the body's initial posture and the brain's state at
+    the start (noise generator included)."""
     if control_rig is None:
         if not (hasattr(rig, "body") and hasattr(rig, "brain")):
-            raise ValueError("run_obstacle: a bus rig needs a control_rig for the run without the obstacle (the "
-                             "body has no reset over the bus)")
+            raise ValueError("run_obstacle: a bus rig needs a control_rig for the run without the obstacle (a bus "
+                             "reset does not bring back the brain's noise generator)")
         rig.brain.reset()
         state = rig.brain.snapshot()
         rig.obs = rig.body.reset()

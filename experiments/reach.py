@@ -116,26 +116,22 @@ class ReachConfig:
     size: float = OBJECT_DIAMETER  # ball diameter [m] (see the module docstring)
     stand: float = HAND_GAZE_HEIGHT - 0.5 * OBJECT_DIAMETER  # the ball's centre at the hand's gaze height
     max_steps_per_target: int = 3000
-    restart: bool = True  # in process: body and brain state (not the maps) back to the start before each target
+    restart: bool = True  # body and brain state (not the maps) back to the start before each target (rig.reset())
     obstacles: tuple = field(default_factory=tuple)
 
 
 def run_reach(rig, cfg: ReachConfig, progress=None) -> dict:
-    """Reach for one object at each target in turn (the hand starts where the last reach ended)."""
+    """Reach for one object at each target in turn, each from the initial posture (``cfg.restart``)."""
     kin = rig.kinematics
     rig.set_mode("reach", hue_of_rgb(NAMED_COLOURS[cfg.colour]))
     results = []
     reaches = None
     for i, (x, y) in enumerate(cfg.targets):
-        if i and cfg.restart and (hasattr(rig, "reset") or hasattr(rig, "body")):
+        if i and cfg.restart:
             # Every reach starts from the initial posture, in process and over the bus (control/body/reset and
             # control/brain/reset): otherwise the hand starts where the last reach ended, and an object next to it,
             # under or behind the hand, is never selected. The reach count is read again after the reset.
-            if hasattr(rig, "reset"):
-                rig.reset()
-            else:  # a rig holding body and brain without reset() (fmu.master.MasterRig)
-                rig.brain.reset()
-                rig.obs = rig.body.reset()
+            rig.reset()
             reaches = None
         rig.remove(OBJECT)
         rig.add(SceneObject(OBJECT, cfg.colour, "sphere", cfg.size, (float(x), float(y)), stand=cfg.stand))

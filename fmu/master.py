@@ -236,6 +236,12 @@ class MasterRig:
         if name in self.body.scene:
             self.body.scene.remove(name)
 
+    def reset(self) -> None:
+        """The unit (fmi2Reset, then initialised again; its maps are parameters and stay) and the body back to the
+        start."""
+        self.brain.reset()
+        self.obs = self.body.reset()
+
     def set_mode(self, mode: str, cue_hue: float | None = None) -> None:
         self.brain.set_mode(mode, cue_hue)
 
