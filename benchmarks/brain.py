@@ -62,7 +62,7 @@ def run(quick: bool = False) -> dict[str, Figure]:
     for _ in range(30):
         whole.step(obs)
     figures["brain.step"] = figure_ms(
-        lambda: whole.step(obs), n, target=3.0,
+        lambda: whole.step(obs), n, target=2.0,
         baseline=("look mode (no reaching load)", lambda: brain.step(obs), n // 4),
     )
     return figures
