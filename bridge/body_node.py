@@ -314,7 +314,7 @@ class BodyNode(Node):
                 self._stamp = codecs.seconds_to_ns(obs.time)
             doc = self._status_doc()
         hand, head = [float(v) for v in obs.hand_pos], [float(v) for v in obs.head_q]
-        self.log.info("body reset: hand %s, head %s", [round(v, 4) for v in hand], [round(v, 4) for v in head])
+        self.log.debug("body reset: hand %s, head %s", [round(v, 4) for v in hand], [round(v, 4) for v in head])
         return {**doc, "hand": hand, "head": head}
 
     def _ctl_list(self, _req: dict) -> dict:

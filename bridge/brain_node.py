@@ -371,7 +371,7 @@ class BrainNode(Node):
                 self._answered = self._answer = None
                 self._resend = False
             steps = self.steps
-        self.log.info("controller reset after step %d", steps)
+        self.log.debug("controller reset after step %d", steps)
         return {"mode": self.current_mode(), "steps": steps}
 
     def _ctl_obstacles(self, req: dict) -> dict:
