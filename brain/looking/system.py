@@ -52,6 +52,7 @@ class LookingSystem:
         self.fixations = 0  # completed saccade cycles (rising edges of eof)
         self.saccades = 0  # completed saccades (rising edges of sbg_done)
         self._done_was_on = False
+        self.adapting = True  # the gain map adapts after saccades (set_cue: only while one colour is cued)
         self.set_cue(None)
 
     # -- configuration ---------------------------------------------------------------------------------------------
@@ -82,6 +83,9 @@ class LookingSystem:
         """Bias the perceptual field towards a colour (hue in degrees), or towards every colour (None)."""
         H = self.p.retina.hue_bins
         self.sim.set_input("ior_on", 1.0 if hue_deg is None else 0.0)
+        # The error after a saccade is the percept nearest the fovea: with one colour cued that is the target, with
+        # every colour it may be another object, which would teach the gain map a wrong gain.
+        self.adapting = hue_deg is not None
         self.sim.set_input("fovea_on", 1.0)
         if hue_deg is None:
             cue = np.ones(H)
@@ -178,7 +182,7 @@ class LookingSystem:
             self.error[:] = np.nan
         if sim.node("sbg_done") > 0.5 and not self._done_was_on:
             self.gain_at_saccade = self.gain_in_use.copy()  # what scaled the burst that just ended
-        if np.all(np.isfinite(self.target_offset)) and np.all(np.isfinite(self.error)):
+        if self.adapting and np.all(np.isfinite(self.target_offset)) and np.all(np.isfinite(self.error)):
             M_star = self.gain.target_matrix(self.gain_at_saccade, self.target_offset, self.error, p.error_offset)
             self.gain.adapt(dt, sim.node("adapt"), M_star, a, b)
 

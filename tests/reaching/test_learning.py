@@ -111,3 +111,18 @@ def test_maps_round_trip_with_the_coupling(learned_reach, tmp_path):
     moved = save_maps(tmp_path / "moved.npz", {"gain_map": maps["gain_map"], "reach_map": W}, {"reaching": other})
     with pytest.raises(MapsError, match="gaze axes"):
         fresh.load_maps(moved)
+
+
+def test_reaching_for_any_object_leaves_the_gain_map_as_it_was(learned_reach):
+    """Without a colour cue the percept nearest the fovea after a saccade may be another object: the gain map must
+    not learn from it (a sequence of cue-less reaches used to halve some of its gains)."""
+    from body import load_scene
+    from experiments.reach import SequenceConfig, run_sequence
+
+    _, path, _ = learned_reach
+    brain = Brain(BrainConfig(seed=5))
+    brain.load_maps(path)
+    before = brain.looking.gain.W.copy()
+    report = run_sequence(InProcessRig(brain), load_scene("three").objects, SequenceConfig(reaches=2, max_steps=1500))
+    assert brain.looking.saccades >= 2 and report["summary"]["n"] >= 1  # saccades happened, so it could have learned
+    assert np.array_equal(brain.looking.gain.W, before)
