@@ -90,7 +90,9 @@ class Brain:
             self.looking.set_cue(self.config.reaching.hand_hue_deg)
             self.sim.set_input("colour_cue", 1.0 - self.sim.output("colour_cue"))
             self.sim.set_input("ior_on", 1.0)
-            self.looking.adapting = False  # any object but the hand: the post-saccadic percept may be another one
+            # The error after a saccade is the percept nearest the fovea; reaching from object to object among
+            # several, that may be another one than the target, which would teach the gain map a wrong gain.
+            self.looking.adapting = False
         else:
             self.looking.set_cue(cue_hue)
         if mode == "learn" or (mode == "reach" and cue_hue is not None):

@@ -52,7 +52,7 @@ class LookingSystem:
         self.fixations = 0  # completed saccade cycles (rising edges of eof)
         self.saccades = 0  # completed saccades (rising edges of sbg_done)
         self._done_was_on = False
-        self.adapting = True  # the gain map adapts after saccades (set_cue: only while one colour is cued)
+        self.adapting = True  # the gain map adapts after saccades (the controller turns it off in cue-less reaching)
         self.set_cue(None)
 
     # -- configuration ---------------------------------------------------------------------------------------------
@@ -83,9 +83,7 @@ class LookingSystem:
         """Bias the perceptual field towards a colour (hue in degrees), or towards every colour (None)."""
         H = self.p.retina.hue_bins
         self.sim.set_input("ior_on", 1.0 if hue_deg is None else 0.0)
-        # The error after a saccade is the percept nearest the fovea: with one colour cued that is the target, with
-        # every colour it may be another object, which would teach the gain map a wrong gain.
-        self.adapting = hue_deg is not None
+        self.adapting = True
         self.sim.set_input("fovea_on", 1.0)
         if hue_deg is None:
             cue = np.ones(H)
