@@ -39,7 +39,7 @@ class ArmParams:
     tau: float = 0.05          # time constant of the heading dynamics [s]
     lambda_tar: float = 1.0    # strength of the target attractor
     beta1: float = 3.0         # obstacle repeller strength at contact
-    beta2: float = 0.05        # decay length of the repeller strength with distance [m]
+    beta2: float = 0.10        # decay length of the repeller strength with distance [m] (5 cm left ~1 cm clearance)
     dtheta: float = 0.35       # angular half-width of an obstacle as seen by the hand [rad]
     hand_radius: float = 0.04  # R [m]
     v_max: float = 0.25        # [m/s]
