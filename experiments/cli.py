@@ -283,8 +283,8 @@ def _sequence(args: argparse.Namespace) -> int:
 
 
 def obstacle_runs(cfg, rig_for, progress=None, parallel: bool = True) -> dict:
-    """The obstacle run and its control, each on its own fresh rig of the same seed (``rig_for(name)`` makes it:
-    over the bus the body has no reset), side by side when ``parallel``; returns the report."""
+    """The obstacle run and its control, each on its own fresh rig of the same seed (``rig_for(name)`` makes it: both
+    start from the same brain state, noise generator included), side by side when ``parallel``; returns the report."""
     from concurrent.futures import ThreadPoolExecutor
 
     from experiments.obstacle import obstacle_report, run_path

@@ -143,12 +143,16 @@ def run_path(rig, cfg: ObstacleConfig, declare: bool, progress=None, hand_radius
             "path": path[keep].tolist(), "wall_s": time.monotonic() - t_wall}
 
 
+def keeps_clear_and_reaches(summary: dict) -> bool:
+    """The issue's check on a run's summary: the hand kept clear of the post (clearance > 0), the reach's CoS came,
+    and the hand ended within 5 cm of the target."""
+    return bool(summary["min_clearance_m"] > 0.0 and summary["reached"] and summary["error_m"] < 0.05)
+
+
 def obstacle_report(cfg: ObstacleConfig, declared: dict, control: dict, hand_radius: float | None = None) -> dict:
     """The report of the run with the declared post and of the control run without it."""
     R = ArmParams().hand_radius if hand_radius is None else hand_radius
     line = segment_clearance(declared["start"], cfg.target, cfg.obstacle, cfg.radius, R)
-    keeps_clear = declared["min_clearance_m"] > 0.0
-    reaches = declared["reached"] and declared["error_m"] < 0.05
     summary = {
         "min_clearance_m": declared["min_clearance_m"],
         "control_min_clearance_m": control["min_clearance_m"],
@@ -158,8 +162,8 @@ def obstacle_report(cfg: ObstacleConfig, declared: dict, control: dict, hand_rad
         "reached": declared["reached"], "error_m": declared["error_m"], "time_s": declared["time_s"],
         "control_reached": control["reached"], "control_error_m": control["error_m"],
         "control_time_s": control["time_s"],
-        "keeps_clear_and_reaches": bool(keeps_clear and reaches),
     }
+    summary["keeps_clear_and_reaches"] = keeps_clear_and_reaches(summary)
     return {"experiment": "obstacle", "config": asdict(cfg),
             "obstacle": {"x": cfg.obstacle[0], "y": cfg.obstacle[1], "radius": cfg.radius, "height": cfg.height,
                          "colour": POST_COLOUR},

@@ -22,7 +22,7 @@ return (the colour just fixated is inhibited for a few seconds) moves it on to t
 from __future__ import annotations
 
 import time
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass
 
 import numpy as np
 
@@ -117,7 +117,6 @@ class ReachConfig:
     stand: float = HAND_GAZE_HEIGHT - 0.5 * OBJECT_DIAMETER  # the ball's centre at the hand's gaze height
     max_steps_per_target: int = 3000
     restart: bool = True  # body and brain state (not the maps) back to the start before each target (rig.reset())
-    obstacles: tuple = field(default_factory=tuple)
 
 
 def run_reach(rig, cfg: ReachConfig, progress=None) -> dict:

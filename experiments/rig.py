@@ -55,7 +55,7 @@ class InProcessRig:
 
     def set_obstacles(self, obstacles) -> None:
         """Declare obstacles [[x, y, r], ...] [m] to the brain's arm (what the bus's control/brain/obstacles does)."""
-        self.brain.set_obstacles([tuple(map(float, o)) for o in obstacles])
+        self.brain.set_obstacles(obstacles)
 
     def save_maps(self, path: Path) -> None:
         self.brain.save_maps(path)

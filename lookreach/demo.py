@@ -358,8 +358,12 @@ def _checks(summary: dict) -> dict:
             arc["n"] == 9 and all(v == 1 for v in arc["per_object"].values())
             and arc["max_error_m"] is not None and arc["max_error_m"] < 0.05)
     ob = summary.get("obstacle")
-    out["obstacle: hand keeps clear and reaches"] = None if not ob else bool(
-        ob["min_clearance_m"] > 0.0 and ob["reached"] and ob["error_m"] < 0.05)  # None: not run
+    if ob:
+        from experiments.obstacle import keeps_clear_and_reaches
+
+        out["obstacle: hand keeps clear and reaches"] = keeps_clear_and_reaches(ob)
+    else:
+        out["obstacle: hand keeps clear and reaches"] = None  # not run
     return out
 
 
