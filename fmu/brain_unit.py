@@ -17,7 +17,8 @@ pythonfmu3 0.3 turn any Python exception into ``Fatal`` and release the Python i
 freed memory and the host process crashes. Instead, the adapters log the message with status Error through the
 host's logger and :meth:`BrainUnit.fail` keeps it as pending. A pending error is withdrawn when the host corrects
 the value (sets the same variable again, validly, before the step); otherwise the next ``do_step`` does not step
-and reports it (``fmi2Discard`` - the only non-fatal failure a pythonfmu 0.7 step can return - and ``fmi3Error``).
+and reports it (``fmi2Error`` through the FMI 2 unit's front library, fmu/status_shim.c, else ``fmi2Discard``, the
+only non-fatal failure a pythonfmu 0.7 step can return; ``fmi3Error``).
 Errors that no value can correct (setting an output, a fixed parameter after initialisation) always fail the next
 step. After the failed step the unit goes on with the values it kept; a host that moves on to the next
 communication point gets the missed internal steps done by the next step (the unit counts its steps from the start

@@ -8,7 +8,9 @@ Python needs numpy, opencv-python-headless, threadpoolctl and pyfftw (the brain'
 
 from __future__ import annotations
 
+import os
 import shutil
+import subprocess
 import tempfile
 import zipfile
 from dataclasses import dataclass
@@ -31,6 +33,9 @@ class BuildResult:
     path: Path
     fmi: int
     maps: Path | None
+    #: What a host sees of a rejected call: "error" (fmi2Error / fmi3Error) or "discard" (FMI 2 only: pythonfmu's own
+    #: statuses, fmi2OK from the call and fmi2Discard from the refused step; for hosts that abort on fmi2Error).
+    bad_input: str = "error"
 
 
 def _stage_package(src: Path, dest: Path, skip: set[str]) -> None:
@@ -43,11 +48,19 @@ def _stage_package(src: Path, dest: Path, skip: set[str]) -> None:
         shutil.copy2(f, dest / rel)
 
 
-def build(out_dir: str | Path, fmi: int = 2, maps: str | Path | None = None) -> BuildResult:
+BAD_INPUT = ("error", "discard")
+
+
+def build(out_dir: str | Path, fmi: int = 2, maps: str | Path | None = None, bad_input: str = "error") -> BuildResult:
     """Build the FMI ``fmi`` (2 or 3) unit into ``out_dir``; ``maps`` (a file from Brain.save_maps) is shipped as
-    the unit's default learned maps (the ``maps_path`` parameter still overrides it)."""
+    the unit's default learned maps (the ``maps_path`` parameter still overrides it). ``bad_input`` chooses the
+    status of a rejected call (see :class:`BuildResult`; fmu/README.md, "Bad input")."""
     if fmi not in FMU_NAMES:
         raise BuildError(f"--fmi must be 2 or 3, got {fmi}")
+    if bad_input not in BAD_INPUT:
+        raise BuildError(f"--bad-input must be one of {', '.join(BAD_INPUT)}, got {bad_input!r}")
+    if fmi == 3 and bad_input != "error":
+        raise BuildError("--bad-input discard is for FMI 2 only: the FMI 3 unit always returns fmi3Error")
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     maps_path = Path(maps) if maps is not None else None
@@ -87,10 +100,44 @@ def build(out_dir: str | Path, fmi: int = 2, maps: str | Path | None = None) -> 
 
             built = Fmu3Builder.build_FMU(entry, dest=built_dir, project_files=extra, canGetAndSetFMUState=True,
                                           canSerializeFMUState=True, **options)
+        if fmi == 2 and bad_input == "error":
+            _add_status_shim(Path(built), Path(tmp))
         target = out_dir / FMU_NAMES[fmi]
         shutil.move(str(built), target)
     _check(target)
-    return BuildResult(path=target, fmi=fmi, maps=maps_path)
+    return BuildResult(path=target, fmi=fmi, maps=maps_path, bad_input=bad_input)
+
+
+def _add_status_shim(fmu: Path, tmp: Path) -> None:
+    """Put the front library of fmu/status_shim.c in front of pythonfmu's linux64 binary, so a rejected call returns
+    fmi2Error instead of fmi2OK / fmi2Discard. Compiled with ``$CC`` (else ``cc``). Other platforms' binaries are left
+    as pythonfmu built them (pythonfmu's statuses)."""
+    model_id = FMU_NAMES[2].removesuffix(".fmu")
+    inner_name = f"binaries/linux64/{model_id}.so"
+    with zipfile.ZipFile(fmu) as z:
+        if inner_name not in z.namelist():
+            raise BuildError(f"pythonfmu built no {inner_name}")
+    compiled = tmp / f"{model_id}.so"
+    cc = os.environ.get("CC", "cc")
+    cmd = [cc, "-shared", "-fPIC", "-O2", "-fvisibility=hidden", "-o", str(compiled),
+           str(ROOT / "fmu" / "status_shim.c"), "-ldl"]
+    try:
+        subprocess.run(cmd, check=True, capture_output=True, text=True)
+    except (OSError, subprocess.CalledProcessError) as err:
+        detail = err.stderr.strip() if isinstance(err, subprocess.CalledProcessError) else str(err)
+        raise BuildError(f"compiling the FMI 2 unit's front library failed ({' '.join(cmd)}: {detail}); install a C "
+                         "compiler or set CC, or build with --bad-input discard") from None
+    rebuilt = tmp / "with_shim.fmu"
+    with zipfile.ZipFile(fmu) as src, zipfile.ZipFile(rebuilt, "w", zipfile.ZIP_DEFLATED) as dst:
+        for item in src.infolist():
+            data = src.read(item)
+            if item.filename == inner_name:
+                dst.writestr(f"binaries/linux64/{model_id}_pythonfmu.so", data)
+                dst.write(compiled, inner_name)
+            else:
+                dst.writestr(item, data)
+    shutil.move(str(rebuilt), fmu)
+    return True
 
 
 def _check(path: Path) -> None:

@@ -1,7 +1,7 @@
 """Run the FMI 2.0 unit (or, with fmpy, the FMI 3.0 unit) in a co-simulation host on a fixed input schedule.
 
     python -P fmu/hosts.py {fmpy,fmpy3,libcosim,ecos} UNIT.fmu OUT.json [--steps N] [--step-size H]
-    python -P fmu/hosts.py {faults,faults3,faults-libcosim,faults-ecos} UNIT.fmu OUT.json
+    python -P fmu/hosts.py {faults,faults3,faults-libcosim,faults-libcosim-error,faults-ecos} UNIT.fmu OUT.json
 
 Each host gets the same inputs at the same communication points (:func:`inputs_at`: look mode, a slowly moving head,
 a grey retina with a red object that jumps halfway through) and records every Real and Integer output after each
@@ -431,6 +431,41 @@ def run_faults_libcosim(unit: Unit) -> dict:
     return record
 
 
+def run_faults_libcosim_error(unit: Unit) -> dict:
+    """A NaN input in libcosim with the default unit (fmi2Error): libcosim fails the step and, as it does after any
+    model error, steps that execution no more; the process goes on."""
+    from libcosimpy.CosimExecution import CosimExecution
+    from libcosimpy.CosimLogging import CosimLogLevel, log_output_level
+    from libcosimpy.CosimManipulator import CosimManipulator
+    from libcosimpy.CosimObserver import CosimObserver
+    from libcosimpy.CosimSlave import CosimLocalSlave
+
+    log_output_level(CosimLogLevel.WARNING)
+    execution = CosimExecution.from_step_size(step_size=10_000_000)
+    index = execution.add_local_slave(CosimLocalSlave(fmu_path=str(unit.path), instance_name="brain"))
+    manipulator = CosimManipulator.create_override()
+    observer = CosimObserver.create_last_value()
+    execution.add_manipulator(manipulator=manipulator)
+    execution.add_observer(observer=observer)
+    vr = unit.vr
+    execution.integer_initial_value(index, vr["mode"], 1)
+    calls: list[tuple[str, str]] = []
+
+    def step(what: str) -> None:
+        ok = execution.step()
+        steps = observer.last_integer_values(index, [vr["steps"]])[0]
+        calls.append((what, f"{'ok' if ok else 'failed'}, steps={steps}"))
+
+    step("step 1")
+    manipulator.slave_real_values(index, [vr["head_q[1]"]], [math.nan])
+    step("step with head_q[1]=nan")
+    manipulator.slave_real_values(index, [vr["head_q[1]"]], [0.2])
+    step("step with head_q[1]=0.2")
+    record = {"calls": calls, "head_q1": observer.last_real_values(index, [vr["head_q[1]"]])[0]}
+    execution.stop()
+    return record
+
+
 def run_faults_ecos(unit: Unit) -> dict:
     """A NaN input and an out-of-range mode in ecos: what ``sim.step()`` says and whether the unit stepped."""
     from ecospy import EcosSimulation, EcosSimulationStructure
@@ -464,7 +499,7 @@ def run_faults_ecos(unit: Unit) -> dict:
 
 
 FAULTS = {"faults": run_faults, "faults3": run_faults3, "faults-libcosim": run_faults_libcosim,
-          "faults-ecos": run_faults_ecos}
+          "faults-libcosim-error": run_faults_libcosim_error, "faults-ecos": run_faults_ecos}
 HOSTS = {"fmpy": run_fmpy, "fmpy3": run_fmpy, "libcosim": run_libcosim, "ecos": run_ecos, **FAULTS}
 
 

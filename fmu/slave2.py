@@ -22,6 +22,9 @@ from fmu.brain_unit import BrainUnit, UnitError
 from fmu.variables import MODEL_NAME, UNITS, Var
 
 _TYPES = {"Real": Real, "Integer": Integer, "Boolean": Boolean, "String": String}
+#: Reserved value reference (not in the model description) through which the unit's front library
+#: (fmu/status_shim.c) asks whether the call served last was rejected, to return fmi2Error for it.
+STATUS_VR = 2**32 - 1
 
 
 class LookReachBrain(Fmi2Slave):
@@ -43,6 +46,7 @@ class LookReachBrain(Fmi2Slave):
                 self._register(v)
         self._flat_arr = np.array(self._flat, dtype=np.intp)
         self._units = {v.unit for v in self.unit.table if v.unit}
+        self._rejected = False  # the call served last was rejected (read and cleared through STATUS_VR)
 
     def _register(self, v: Var) -> None:
         base = self.unit.offset.get(v.name)
@@ -87,9 +91,11 @@ class LookReachBrain(Fmi2Slave):
     # Every call from pythonfmu goes through _guard: no exception may reach pythonfmu (see fmu.brain_unit).
 
     def _guard(self, fn, *args, default=None):
+        self._rejected = False
         try:
             return fn(*args)
         except Exception as err:  # noqa: BLE001
+            self._rejected = True
             self.log(self.unit.reject(err), Fmi2Status.error)
             return default
 
@@ -100,6 +106,9 @@ class LookReachBrain(Fmi2Slave):
         self._guard(lambda: self.unit.set_reals(self._reals(vrs), values))
 
     def get_integer(self, vrs):
+        if len(vrs) == 1 and vrs[0] % 2**32 == STATUS_VR:  # pythonfmu hands value references over as signed ints
+            rejected, self._rejected = self._rejected, False
+            return [int(rejected)]
         return self._guard(lambda: [int(x) for x in self._get(vrs, "Integer")], default=[0] * len(vrs))
 
     def set_integer(self, vrs, values):
@@ -132,7 +141,7 @@ class LookReachBrain(Fmi2Slave):
         except Exception as err:  # noqa: BLE001
             message = str(err) if isinstance(err, UnitError) else f"{type(err).__name__}: {err}"
             self.log(message, Fmi2Status.error)
-            return False  # fmi2Discard
+            return False  # fmi2Discard from pythonfmu, fmi2Error from the front library
 
     def terminate(self):
         self._guard(self.unit.terminate)

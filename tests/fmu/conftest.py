@@ -25,6 +25,14 @@ def units(tmp_path_factory) -> dict[int, Path]:
 
 
 @pytest.fixture(scope="session")
+def fmu2_discard(tmp_path_factory) -> Path:
+    """The FMI 2 unit with pythonfmu's own statuses (``--bad-input discard``), for hosts that abort on fmi2Error."""
+    from fmu.build import build
+
+    return build(tmp_path_factory.mktemp("units_discard"), fmi=2, bad_input="discard").path
+
+
+@pytest.fixture(scope="session")
 def fmu2(units) -> Path:
     return units[2]
 

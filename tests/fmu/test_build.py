@@ -6,6 +6,7 @@ from __future__ import annotations
 import json
 import subprocess
 import sys
+import zipfile
 
 import numpy as np
 import pytest
@@ -81,6 +82,49 @@ def test_cli_rejects_a_bad_maps_file(tmp_path, capsys):
 def test_cli_builds_the_fmi3_unit(tmp_path):
     assert main(["fmu", "build", "--fmi", "3", "--out", str(tmp_path)]) == 0
     assert (tmp_path / "LookReachBrain3.fmu").is_file()
+
+
+def _dynamic_fmi2_symbols(library: bytes, tmp_path) -> set[str]:
+    path = tmp_path / "lib.so"
+    path.write_bytes(library)
+    out = subprocess.run(["nm", "-D", "--defined-only", str(path)], capture_output=True, text=True, check=True).stdout
+    return {line.split()[-1] for line in out.splitlines() if line.split()[-1].startswith("fmi2")}
+
+
+def test_the_fmi2_unit_has_a_front_library_for_every_fmi2_function(fmu2, tmp_path):
+    with zipfile.ZipFile(fmu2) as z:
+        front = z.read("binaries/linux64/LookReachBrain.so")
+        inner = z.read("binaries/linux64/LookReachBrain_pythonfmu.so")
+    inner_symbols = _dynamic_fmi2_symbols(inner, tmp_path)
+    assert len(inner_symbols) >= 30  # FMI 2.0 co-simulation has 37 functions, model exchange ones aside
+    assert _dynamic_fmi2_symbols(front, tmp_path) == inner_symbols
+
+
+def test_the_discard_unit_is_pythonfmus_alone(fmu2_discard):
+    with zipfile.ZipFile(fmu2_discard) as z:
+        names = z.namelist()
+    assert "binaries/linux64/LookReachBrain.so" in names
+    assert not any("_pythonfmu" in n for n in names)
+
+
+@pytest.mark.parametrize("args, message", [
+    (["--fmi", "3", "--bad-input", "discard"], "--bad-input discard is for FMI 2 only"),
+    (["--bad-input", "ignore"], "invalid choice: 'ignore'"),
+])
+def test_cli_rejects_bad_status_choices(tmp_path, capsys, args, message):
+    with pytest.raises(SystemExit) as exc:
+        main(["fmu", "build", "--out", str(tmp_path), *args])
+    assert exc.value.code == 2
+    assert message in capsys.readouterr().err
+
+
+def test_a_missing_compiler_is_a_build_error_that_names_the_way_out(tmp_path, monkeypatch):
+    from fmu.build import BuildError, build
+
+    monkeypatch.setenv("CC", str(tmp_path / "no-such-cc"))
+    with pytest.raises(BuildError, match="--bad-input discard"):
+        build(tmp_path / "out", fmi=2)
+    assert not (tmp_path / "out" / "LookReachBrain.fmu").exists()
 
 
 def test_maps_save_path_writes_the_learned_maps_at_terminate(fmu2, tmp_path):

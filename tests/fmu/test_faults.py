@@ -1,9 +1,11 @@
 """Bad input in each host, each in its own process: every bad call is logged with status Error, nothing bad is
 stored, the next step fails unless the host corrected the value first, and the host process and the instance go on.
 
-What the host sees of a failed step (fmu/README.md, "Bad input"): fmpy FMI 2.0 fmi2Discard (the only non-fatal
-failure a pythonfmu 0.7 step can return), fmpy FMI 3.0 fmi3Error, libcosim a failed ``execution.step()``; ecos
-ignores the step status, so there the unit's ``steps`` output shows that it did not step.
+What the host sees (fmu/README.md, "Bad input"): fmpy FMI 2.0 fmi2Error from the bad call and from the step after it
+(the unit's front library, fmu/status_shim.c), fmpy FMI 3.0 fmi3OK from the call and fmi3Error from the step,
+libcosim a failed ``execution.step()`` (after which it steps that execution no more; the unit built with
+``--bad-input discard`` gives libcosim pythonfmu's statuses, and its steps resume once the value is corrected);
+ecos ignores the step status, so there the unit's ``steps`` output shows that it did not step.
 """
 
 from __future__ import annotations
@@ -16,7 +18,7 @@ from fmu.brain_unit import BrainUnit, UnitError
 
 from .conftest import finish_host, start_host
 
-DISCARD = "fmi2DoStep failed with status 2 (discard)"
+ERROR2 = "fmi2DoStep failed with status 3 (error)"
 ERROR3 = "fmi3DoStep failed with status 3 (error)"
 
 
@@ -37,8 +39,15 @@ def faults3(fmu3, tmp_path_factory):
 
 
 @pytest.fixture(scope="module")
-def faults_libcosim(fmu2, tmp_path_factory):
-    return _run("faults-libcosim", fmu2, tmp_path_factory)
+def faults_libcosim(fmu2_discard, tmp_path_factory):
+    # libcosim aborts the process (std::terminate) when fmi2Set* returns fmi2Error while it initialises: hosts like it
+    # use the unit built with --bad-input discard.
+    return _run("faults-libcosim", fmu2_discard, tmp_path_factory)
+
+
+@pytest.fixture(scope="module")
+def faults_libcosim_error(fmu2, tmp_path_factory):
+    return _run("faults-libcosim-error", fmu2, tmp_path_factory)
 
 
 @pytest.fixture(scope="module")
@@ -71,14 +80,17 @@ def test_bad_call_is_logged_as_an_error(faults, call, message):
                                   "set head_q[1]=nan, head_q[2]=0.5 in one call"])
 def test_the_step_after_a_bad_call_fails_and_the_next_one_runs(faults, call):
     calls, _, lines = faults
-    assert calls[call] == "ok"  # pythonfmu cannot fail the set call itself without losing the instance
-    assert DISCARD in calls[f"step after {call}"]
+    setter = "fmi2SetInteger" if "mode" in call else "fmi2SetReal"
+    assert calls[call] == f"FMICallException: {setter} failed with status 3 (error)."
+    assert ERROR2 in calls[f"step after {call}"]
     assert any(line.startswith("[ERROR] step from t =") and "earlier call was rejected" in line for line in lines)
 
 
 def test_a_bad_value_corrected_before_the_step_does_not_fail_it(faults):
     calls, _, lines = faults
-    assert calls["set head_q[1]=nan (corrected)"] == "ok" and calls["set mode=-1 (corrected)"] == "ok"
+    # the bad call itself is an error; the valid value set before the step withdraws it
+    assert calls["set head_q[1]=nan (corrected)"].endswith("fmi2SetReal failed with status 3 (error).")
+    assert calls["set mode=-1 (corrected)"].endswith("fmi2SetInteger failed with status 3 (error).")
     assert calls["doStep 21"] == "ok" and calls["doStep 24"] == "ok"
     assert any("mode = -1 rejected" in line for line in lines)  # still logged
 
@@ -90,12 +102,17 @@ def test_the_good_values_of_a_partly_bad_call_are_stored(faults):
 
 def test_a_unit_whose_initialisation_failed_refuses_every_step(faults):
     calls, _, lines = faults
-    assert DISCARD in calls["step after failed init"] and DISCARD in calls["step again after failed init"]
+    assert calls["set maps_path"] == "ok"  # the file is looked for at initialisation
+    assert calls["exit init with missing maps"] == ("FMICallException: fmi2ExitInitializationMode failed with "
+                                                    "status 3 (error).")
+    assert ERROR2 in calls["step after failed init"] and ERROR2 in calls["step again after failed init"]
     assert any("the unit is not initialised: maps_path: /nonexistent/maps.npz" in line for line in lines)
 
 
 def test_the_instance_keeps_running_with_its_good_values(faults):
     calls, record, _ = faults
+    assert calls["set dt=-1"] == calls["set dt=nan"] == "FMICallException: fmi2SetReal failed with status 3 (error)."
+    assert ERROR2 in calls["step after bad parameters"]
     steps = [v for k, v in calls.items() if k.startswith("doStep")]
     assert len(steps) == 30 and all(v == "ok" for v in steps)
     assert record["steps"] == 30 and record["outputs_finite"]
@@ -123,7 +140,7 @@ def test_fmi3_a_step_after_a_bad_call_returns_fmi3_error(faults3):
 # -- libcosim, ecos (FMI 2.0) ----------------------------------------------------------------------------------------
 
 
-def test_libcosim_a_step_with_a_bad_input_fails_until_it_is_corrected(faults_libcosim):
+def test_libcosim_discard_unit_a_step_with_a_bad_input_fails_until_it_is_corrected(faults_libcosim):
     calls, record, lines = faults_libcosim
     assert calls["step after bad parameter dt=-1"].startswith("failed")
     assert calls["step 1"].startswith("ok")
@@ -134,6 +151,15 @@ def test_libcosim_a_step_with_a_bad_input_fails_until_it_is_corrected(faults_lib
     assert calls["step with mode=99"].startswith("failed") and calls["step with mode=1"].startswith("ok")
     assert record["head_q1"] == 0.2 and record["dt"] == 0.01
     # libcosim logs the unit's messages with their status
+    assert any("status=error" in line and "head_q[1] = nan rejected" in line for line in lines)
+
+
+def test_libcosim_with_the_default_unit_fails_the_step_and_survives(faults_libcosim_error):
+    calls, record, lines = faults_libcosim_error
+    assert calls["step 1"] == "ok, steps=1"
+    assert calls["step with head_q[1]=nan"] == "failed, steps=1"
+    # libcosim does not step an execution again after a model error, whatever the unit would do
+    assert calls["step with head_q[1]=0.2"].startswith("failed")
     assert any("status=error" in line and "head_q[1] = nan rejected" in line for line in lines)
 
 
