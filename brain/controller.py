@@ -25,6 +25,7 @@ from brain.reaching import (
     add_reaching,
     grid_goals,
 )
+from brain.reaching.sequencing import SequencingParams, add_sequencing, homing_velocity
 from lookreach.interfaces import Command, Observation, Telemetry
 from lookreach.runtime import limit_blas_threads
 
@@ -44,6 +45,7 @@ class BrainConfig:
     looking: LookingParams = field(default_factory=LookingParams)
     reaching: ReachingParams = field(default_factory=ReachingParams)
     organisation: OrganisationParams = field(default_factory=OrganisationParams)
+    sequencing: SequencingParams = field(default_factory=SequencingParams)
     learn_grid: float = 0.10  # spacing of the learning goals over the workspace [m] (brain.reaching.goals)
 
 
@@ -61,6 +63,7 @@ class Brain:
         add_looking(arch, config.looking)
         add_organisation(arch, config.organisation)
         add_reaching(arch, config.reaching)
+        add_sequencing(arch, config.sequencing)
         self.network = arch.build(dt=config.dt)
         self.sim = Simulator(self.network, seed=config.seed)
         self.looking = LookingSystem(self.sim, config.looking)
@@ -80,16 +83,20 @@ class Brain:
             raise ValueError(f"unknown brain mode {mode!r} (known: {', '.join(ALL_MODES)})")
         self.mode = mode
         self.cue = cue_hue
+        sequence = mode == "reach" and cue_hue is None
+        self.sim.set_input("seq_on", 1.0 if sequence else 0.0)
         if mode == "learn":
             # The hand is small in the retina (a weak colour input): its hue is cued more strongly than an object's.
             self.looking.set_cue(self.config.reaching.hand_hue_deg)
             self.sim.set_input("colour_cue", self.config.reaching.hand_cue_gain * self.sim.output("colour_cue"))
-        elif mode == "reach" and cue_hue is None:
-            # Reaching for "anything" means anything but the own hand: every hue except the hand's; with inhibition
-            # of return, so that a sequence of reaches goes from object to object (the paper's Fig. 9).
-            self.looking.set_cue(self.config.reaching.hand_hue_deg)
+        elif sequence:
+            # Reaching for "anything" means anything but the own hand: every hue except the hand's. The memory of
+            # reached colours (brain.reaching.sequencing) takes the place of the looking system's inhibition of
+            # return, so that a sequence of reaches goes from object to object (the paper's Fig. 9).
+            # A narrow exclusion (reaching.hand_exclusion): objects of hues near the hand's keep most of their cue.
+            self.looking.set_cue(self.config.reaching.hand_hue_deg, width=self.config.reaching.hand_exclusion)
             self.sim.set_input("colour_cue", 1.0 - self.sim.output("colour_cue"))
-            self.sim.set_input("ior_on", 1.0)
+            self.sim.set_input("ior_on", 0.0)
             # The error after a saccade is the percept nearest the fovea; reaching from object to object among
             # several, that may be another one than the target, which would teach the gain map a wrong gain.
             self.looking.adapting = False
@@ -148,10 +155,13 @@ class Brain:
         reaching.before_step(obs.head_q, obs.hand_pos)
         self.sim.step()
         head = self.looking.after_step()
+        if self.mode == "reach" and self.cue is None:
+            head = head + homing_velocity(self.config.sequencing, obs.head_q, self.sim.node("seq.search"))
         hand = reaching.after_step(obs.hand_pos)
         nodes, peaks, counters = self.looking.telemetry()
         r_nodes, r_peaks, r_counters = reaching.telemetry()
         nodes.update(r_nodes)
+        nodes.update({n: self.sim.node(n) for n in ("seq.store", "seq.search", "seq.clear")})
         peaks.update(r_peaks)
         counters.update(r_counters)
         peaks["head_q"] = tuple(map(float, obs.head_q))  # what the brain saw: lets an observer pair events and pose

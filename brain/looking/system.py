@@ -79,8 +79,9 @@ class LookingSystem:
         self.gain.W[...] = W
         self.gain_loaded = True
 
-    def set_cue(self, hue_deg: float | None) -> None:
-        """Bias the perceptual field towards a colour (hue in degrees), or towards every colour (None)."""
+    def set_cue(self, hue_deg: float | None, width: float = 1.0) -> None:
+        """Bias the perceptual field towards a colour (hue in degrees; a Gaussian ``width`` hue bins wide), or towards
+        every colour (None)."""
         H = self.p.retina.hue_bins
         self.sim.set_input("ior_on", 1.0 if hue_deg is None else 0.0)
         self.adapting = True
@@ -90,7 +91,7 @@ class LookingSystem:
         else:
             d = np.arange(H) - hue_bin(hue_deg, H)
             d = (d + H / 2) % H - H / 2
-            cue = np.exp(-0.5 * d**2)
+            cue = np.exp(-0.5 * (d / width) ** 2)
         self.sim.set_input("colour_cue", cue)
 
     def set_active(self, on: bool) -> None:

@@ -59,6 +59,10 @@ class ReachingParams:
     fovea_half: int = 2              # foveal window of the "fixated" check: 2 * fovea_half retina cells per axis
     hand_hue_deg: float = 304.0      # the hand's colour (magenta), the cue while looking at the hand
     hand_cue_gain: float = 1.6       # the hand's cue relative to an object's (the hand covers few retina cells)
+    # Reaching for any object: the cue is 1 - a Gaussian this many hue bins wide at the hand's hue. 0.5 keeps the hand
+    # (304 deg, split over two bins) below threshold and gives hues 40 deg away (the arc's ends, 262 and 345 deg)
+    # 0.99 of the cue; 1.0 gave them 0.7-0.8, and they were never chosen.
+    hand_exclusion: float = 0.5
     arm: ArmParams = field(default_factory=ArmParams)
 
 

@@ -1,0 +1,89 @@
+"""Choosing the next object in an autonomous sequence (the paper's Fig. 9): a memory of the objects already reached
+and a search node that clears it when nothing is left to choose.
+
+The paper leaves open how its system picks one object after the other; here it is two more dynamical elements,
+active in cue-less reaching only (input ``seq_on``):
+
+- ``seq.store`` (node): on while ``org.cos_move_head`` (the gaze has landed on the object chosen for this reach)
+  AND ``seq_on`` AND NOT ``org.move_hand`` / ``org.cos_move_hand`` (the arm has not started): the moment to
+  remember what the gaze rests on. Later the hand covers the object (at the end of a reach the fovea sees mostly
+  the hand), so it is read early.
+- ``seq.reached`` (hue): a self-sustained working-memory field of the colours of reached objects. While ``seq.store``
+  is on it receives the perceptual field's output at the fovea (projected onto hue, weighted by a narrow foveal
+  Gaussian ``seq.fovea`` so that a neighbouring object does not count): the hue bins in which the fixated object is
+  detected. It keeps them as peaks (self-excitation within a bin only, no global inhibition: several at once, and a
+  peak does not spread to the neighbouring bin, which may hold a neighbouring object's colour; an object's hue
+  falls between two bins and is detected in one or both). Its output inhibits the perceptual field at those hues,
+  so those objects are no longer candidates for the target field. Unlike the looking system's inhibition of return
+  (``visited_hue``, a trace that fades in seconds), it does not fade: every object in the scene is reached once
+  before any is reached again. It takes the place of that inhibition of return in a sequence (``ior_on`` is off
+  there), which would also take the object out of the perceptual field before it is stored.
+- ``seq.search`` (node): the "move head" intention is on but no target is being looked at (no peak in the target
+  memory, no saccade): it integrates slowly (``search_tau``). When it is on, the head turns back to the survey gaze
+  (``home_gaze``, from where the whole workspace is in view) by the attractor dynamics of :func:`homing_velocity`:
+  an object not yet reached may only have been out of the camera's view (from one end of a scene the other end can
+  be outside it). If one is there, the target field selects it and the target memory's peak switches the search
+  off.
+- ``seq.clear`` (node): the search has lasted (``clear_tau``) with the head back at the survey gaze, so every
+  object in view has been reached: it clears ``seq.reached`` and the round begins again. With the colours free the
+  target field selects, the search node is switched off, and ``seq.clear`` relaxes.
+
+The memory is over colour, so objects of one colour count as one; scenes for sequences give each object its hue.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from brain.dnf import Architecture, ExternalInput, Field, GaussInput, Kernel, Node, Projection
+
+
+@dataclass(frozen=True)
+class SequencingParams:
+    store_input: float = 3.0        # perceptual output at the fovea -> reached memory, while seq.store is on
+    fovea_sigma: float = 2.5        # [retina cells] a 5 cm ball is ~4 cells wide; neighbours on the arc ~6 cells
+    memory_excitation: float = 8.0  # integral of the self-excitation kernel (centre weight ~7): sustains a peak alone
+    memory_sigma: float = 0.35      # [hue bins] within one bin: the arc's nine hues are ~1.5 bins apart
+    inhibition: float = -8.0        # reached memory -> perceptual field, along hue
+    search_tau: float = 1.0         # [s] the search node crosses threshold ~1.8 s after "move head" found nothing
+    clear_tau: float = 1.0          # [s] seq.clear crosses threshold ~1.8 s after the search began
+    clear: float = -30.0            # seq.clear -> reached memory
+    home_gaze: tuple[float, float] = (0.0, 0.9)  # [rad] pan, tilt overlooking CAREN's workspace (its reset gaze)
+    home_rate: float = 3.0          # [1/s] lambda of the homing dynamics (0.5 rad closes to 0.03 rad in 0.9 s)
+
+
+def homing_velocity(p: SequencingParams, head_q: np.ndarray, search: float) -> np.ndarray:
+    """Head velocity back to the survey gaze while searching: dq/dt = lambda (q_home - q) f(u_search) [rad/s]."""
+    return p.home_rate * (np.asarray(p.home_gaze, float) - np.asarray(head_q, float)[:2]) * float(search)
+
+
+def add_sequencing(arch: Architecture, p: SequencingParams | None = None) -> None:
+    """Add the reached-colour memory and the search node (needs the looking system and the organisation)."""
+    p = p or SequencingParams()
+    X, Y, H = arch.shape_of("camera")
+    arch.add(ExternalInput("seq_on", ()))  # cue-less reaching (a sequence among the objects on the table)
+    arch.add(GaussInput("seq.fovea", (X, Y, H), amplitude=1.0, center=((X - 1) / 2, (Y - 1) / 2, 0.0),
+                        sigma=(p.fovea_sigma, p.fovea_sigma, 1e3)))  # flat along hue
+
+    arch.add(Node("seq.store", tau=0.03, h=-5.0))
+    arch.connect("org.cos_move_head", "seq.store", 3.0)
+    arch.connect("seq_on", "seq.store", 3.0)
+    arch.connect("org.move_hand", "seq.store", -6.0)
+    arch.connect("org.cos_move_hand", "seq.store", -6.0)  # the hand has arrived and covers the object
+
+    arch.add(Field("seq.reached", (H,), tau=0.05, h=-5.0, kernel=Kernel.gauss(p.memory_excitation, p.memory_sigma),
+                   borders="cyclic"))
+    arch.connect("perceptual", "seq.reached", p.store_input, projection=Projection((None, None, 0)),
+                 pattern="seq.fovea", gate="seq.store")
+    arch.connect("seq.reached", "perceptual", p.inhibition, projection=Projection((2,)), gate="seq_on")
+
+    arch.add(Node("seq.search", tau=p.search_tau, h=-5.0))
+    arch.connect("org.move_head", "seq.search", 6.0)
+    arch.connect("target_memory", "seq.search", -10.0, projection=Projection((None, None), "max"))
+    arch.connect("sbg_done", "seq.search", -10.0)
+
+    arch.add(Node("seq.clear", tau=p.clear_tau, h=-5.0))
+    arch.connect("seq.search", "seq.clear", 6.0)
+    arch.connect("seq.clear", "seq.reached", p.clear)

@@ -1,0 +1,86 @@
+"""Autonomous sequences (brain.reaching.sequencing): the memory of reached colours makes every object be reached once
+per round, the search node turns the head back to the survey gaze and clears the memory when nothing is left.
+
+One in-process run of six cue-less reaches among three balls placed on the learned grid (tests/reaching/conftest.py),
+recorded step by step; the shipped scenes run in ``make demo``.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from body.scene import SceneObject
+from brain.controller import Brain, BrainConfig
+from brain.perception import hue_bin, hue_of_rgb
+from brain.reaching.sequencing import SequencingParams
+from experiments.reach import SequenceConfig, run_sequence
+from experiments.rig import InProcessRig
+
+BALLS = [SceneObject(name, rgb, "sphere", 0.05, pos, stand=0.129) for name, rgb, pos in (
+    ("yellow", (230, 200, 30), (0.5, -0.1)),
+    ("cyan", (30, 200, 220), (0.7, 0.0)),
+    ("red", (230, 40, 40), (0.5, 0.1)),
+)]
+REACHES = 6
+
+
+@pytest.fixture(scope="module")
+def sequence(learned_reach):
+    _, path, _ = learned_reach
+    brain = Brain(BrainConfig(seed=7))
+    brain.load_maps(path)
+    rig = InProcessRig(brain)
+    trace = {"clears": [], "memory_at_reach": []}
+    step, was = rig.step, {"clear": False, "reach": False}
+
+    def recording_step():
+        tel = step()
+        clear, reach = tel.nodes["seq.clear"] > 0.5, tel.nodes["org.cos_reach"] > 0.5
+        if clear and not was["clear"]:
+            trace["clears"].append((tel.time, np.array(tel.peaks["head_q"])))
+        if reach and not was["reach"]:
+            trace["memory_at_reach"].append(brain.sim.output("seq.reached").copy())
+        was.update(clear=clear, reach=reach)
+        return tel
+
+    rig.step = recording_step
+    t0 = rig.step().time
+    report = run_sequence(rig, BALLS, SequenceConfig(reaches=REACHES, max_steps=REACHES * 1500))
+    times = t0 + np.cumsum([r["time_s"] for r in report["reaches"]])
+    return report, trace, times
+
+
+def test_every_ball_is_reached_once_per_round(sequence):
+    report, _, _ = sequence
+    order = [r["nearest"] for r in report["reaches"]]
+    assert len(order) == REACHES, order
+    assert sorted(order[:3]) == sorted(order[3:]) == sorted(b.name for b in BALLS), order
+    assert max(r["error_m"] for r in report["reaches"]) < 0.05
+
+
+def test_the_memory_holds_the_reached_colours_and_nothing_else(sequence):
+    report, trace, _ = sequence
+    bins = {b.name: hue_bin(hue_of_rgb(b.colour), 16) for b in BALLS}
+    seen: set[str] = set()
+    for k, memory in enumerate(trace["memory_at_reach"][:3]):
+        seen.add(report["reaches"][k]["nearest"])
+        on = set(np.flatnonzero(memory > 0.5))
+        # each reached colour holds the bin its hue falls in (or the next one), no other colour holds a bin
+        for name, b in bins.items():
+            held = on & {int(np.floor(b)) % 16, int(np.ceil(b)) % 16}
+            assert bool(held) == (name in seen), (k, name, sorted(on))
+        assert len(on) <= 2 * len(seen)
+
+
+def test_the_search_returns_the_gaze_and_clears_the_memory_once_between_rounds(sequence):
+    _, trace, times = sequence
+    clears = trace["clears"]
+    assert len(clears) == 1, [t for t, _ in clears]
+    t, head = clears[0]
+    assert times[2] < t < times[3]
+    # the head was back at the survey gaze when the memory was cleared
+    assert np.allclose(head, SequencingParams().home_gaze, atol=0.05), head
+    # and the round after it starts from an empty memory: one colour held at the fourth reach
+    fourth = trace["memory_at_reach"][3]
+    assert 1 <= np.count_nonzero(fourth > 0.5) <= 2
