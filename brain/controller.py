@@ -25,7 +25,7 @@ from brain.reaching import (
     add_reaching,
     grid_goals,
 )
-from brain.reaching.sequencing import SequencingParams, add_sequencing, homing_velocity
+from brain.reaching.sequencing import SequencingParams, add_sequencing, at_home, homing_velocity
 from lookreach.interfaces import Command, Observation, Telemetry
 from lookreach.runtime import limit_blas_threads
 
@@ -102,7 +102,7 @@ class Brain:
             self.looking.adapting = False
         else:
             self.looking.set_cue(cue_hue)
-        if mode == "learn" or (mode == "reach" and cue_hue is not None):
+        if mode in ("learn", "reach"):
             self.sim.set_input("fovea_on", 0.0)  # one cued thing: select it even where the gaze already is
         self.looking.set_active(mode == "look")
         self.reaching.set_task(mode if mode in ("learn", "reach") else None)
@@ -153,15 +153,19 @@ class Brain:
             self.sim.set_input("look_task", reaching.look_drive())
         self.looking.before_step(obs.image, obs.head_q, obs.intrinsics)
         reaching.before_step(obs.head_q, obs.hand_pos)
+        sequence = self.mode == "reach" and self.cue is None
+        if sequence:
+            self.sim.set_input("seq.at_home", 1.0 if at_home(self.config.sequencing, obs.head_q) else 0.0)
         self.sim.step()
         head = self.looking.after_step()
-        if self.mode == "reach" and self.cue is None:
-            head = head + homing_velocity(self.config.sequencing, obs.head_q, self.sim.node("seq.search"))
+        if sequence:
+            drive = self.sim.node("seq.survey") + self.sim.node("seq.search")
+            head = head + homing_velocity(self.config.sequencing, obs.head_q, drive)
         hand = reaching.after_step(obs.hand_pos)
         nodes, peaks, counters = self.looking.telemetry()
         r_nodes, r_peaks, r_counters = reaching.telemetry()
         nodes.update(r_nodes)
-        nodes.update({n: self.sim.node(n) for n in ("seq.store", "seq.search", "seq.clear")})
+        nodes.update({n: self.sim.node(n) for n in ("seq.store", "seq.survey", "seq.search", "seq.clear")})
         peaks.update(r_peaks)
         counters.update(r_counters)
         peaks["head_q"] = tuple(map(float, obs.head_q))  # what the brain saw: lets an observer pair events and pose

@@ -42,21 +42,29 @@ from brain.dnf import Architecture, ExternalInput, Field, GaussInput, Kernel, No
 
 @dataclass(frozen=True)
 class SequencingParams:
-    store_input: float = 3.0        # perceptual output at the fovea -> reached memory, while seq.store is on
-    fovea_sigma: float = 2.5        # [retina cells] a 5 cm ball is ~4 cells wide; neighbours on the arc ~6 cells
+    store_input: float = 5.0        # perceptual output at the fovea -> reached memory, while seq.store is on
+    fovea_sigma: float = 1.5        # [retina cells] a 5 cm ball is ~4 cells wide; neighbours on the arc ~6 cells
     memory_excitation: float = 8.0  # integral of the self-excitation kernel (centre weight ~7): sustains a peak alone
     memory_sigma: float = 0.35      # [hue bins] within one bin: the arc's nine hues are ~1.5 bins apart
     inhibition: float = -8.0        # reached memory -> perceptual field, along hue
     search_tau: float = 1.0         # [s] the search node crosses threshold ~1.8 s after "move head" found nothing
+    search_boost: float = 2.0       # seq.search -> target field (homogeneous)
     clear_tau: float = 1.0          # [s] seq.clear crosses threshold ~1.8 s after the search began
     clear: float = -30.0            # seq.clear -> reached memory
     home_gaze: tuple[float, float] = (0.0, 0.9)  # [rad] pan, tilt overlooking CAREN's workspace (its reset gaze)
     home_rate: float = 3.0          # [1/s] lambda of the homing dynamics (0.5 rad closes to 0.03 rad in 0.9 s)
+    home_tolerance: float = 0.03    # [rad] "at the survey gaze" (seq.at_home)
 
 
-def homing_velocity(p: SequencingParams, head_q: np.ndarray, search: float) -> np.ndarray:
-    """Head velocity back to the survey gaze while searching: dq/dt = lambda (q_home - q) f(u_search) [rad/s]."""
-    return p.home_rate * (np.asarray(p.home_gaze, float) - np.asarray(head_q, float)[:2]) * float(search)
+def homing_velocity(p: SequencingParams, head_q: np.ndarray, drive: float) -> np.ndarray:
+    """Head velocity back to the survey gaze: dq/dt = lambda (q_home - q) d, with d = min(1, f(u_survey) +
+    f(u_search)) [rad/s]."""
+    return p.home_rate * (np.asarray(p.home_gaze, float) - np.asarray(head_q, float)[:2]) * min(1.0, float(drive))
+
+
+def at_home(p: SequencingParams, head_q: np.ndarray) -> bool:
+    """The sensor signal of ``seq.at_home``: the head is within ``home_tolerance`` of the survey gaze."""
+    return bool(np.max(np.abs(np.asarray(p.home_gaze, float) - np.asarray(head_q, float)[:2])) < p.home_tolerance)
 
 
 def add_sequencing(arch: Architecture, p: SequencingParams | None = None) -> None:
@@ -79,10 +87,22 @@ def add_sequencing(arch: Architecture, p: SequencingParams | None = None) -> Non
                  pattern="seq.fovea", gate="seq.store")
     arch.connect("seq.reached", "perceptual", p.inhibition, projection=Projection((2,)), gate="seq_on")
 
+    # Survey: after each reach the head turns back to the survey gaze before the next object is chosen.
+    arch.add(ExternalInput("seq.at_home", ()))
+    arch.add(Node("seq.survey", tau=0.05, h=-5.0, self_excitation=5.0))
+    arch.connect("org.cos_reach", "seq.survey", 4.0)
+    arch.connect("seq_on", "seq.survey", 2.0)
+    arch.connect("seq.at_home", "seq.survey", -10.0)
+    arch.connect("seq.survey", "org.move_head", -8.0)
+
     arch.add(Node("seq.search", tau=p.search_tau, h=-5.0))
     arch.connect("org.move_head", "seq.search", 6.0)
     arch.connect("target_memory", "seq.search", -10.0, projection=Projection((None, None), "max"))
     arch.connect("sbg_done", "seq.search", -10.0)
+    # While searching, the target field is lifted: with many equally salient objects in view its competition can
+    # settle just below threshold (no selection at all); the lift makes it select one. Without a percept (all
+    # reached) the lift alone stays below threshold.
+    arch.connect("seq.search", "target", p.search_boost)
 
     arch.add(Node("seq.clear", tau=p.clear_tau, h=-5.0))
     arch.connect("seq.search", "seq.clear", 6.0)
