@@ -10,6 +10,9 @@ same-run baseline without the bus, so what the transport costs is visible:
   joints) against a ``lookreach brain --controller idle`` process; one period = publish the observation (camera_info,
   image, pose, joint_states, clock), wait for both commands, step. Baseline: the same loop in one process - body step,
   every message encoded and decoded, controller step - without the bus.
+* ``bus.roundtrip`` / ``bus.roundtrip.image``: the floor under both, raw Zenoh ping-pong between two Python
+  processes with the bridge's session configuration (8 bytes there and back; a 320x240x3 payload there, 8 bytes
+  back), no codec and no controller.
 """
 
 from __future__ import annotations
@@ -162,6 +165,68 @@ def image_latency(n: int) -> Figure:
                   baseline="CDR encode + decode alone, no bus", baseline_median=base)
 
 
+# ---- round-trip floor ----------------------------------------------------------------------------------------------
+
+
+def pong(connect: str) -> None:
+    """Child of the round-trip figure: answer every ping with its first 8 bytes, from Zenoh's callback thread."""
+    import zenoh
+
+    from bridge.session import SessionConfig, open_session
+
+    with open_session(SessionConfig(connect=(connect,))) as session:
+        pub = session.declare_publisher("bench/bus/pong", priority=zenoh.Priority.REAL_TIME, express=True,
+                                        congestion_control=zenoh.CongestionControl.BLOCK)
+        session.declare_subscriber("bench/bus/ping", zenoh.handlers.Callback(
+            lambda smp: pub.put(smp.payload.to_bytes()[:8]), indirect=False))
+        stop = session.declare_subscriber("bench/bus/stop", zenoh.handlers.RingChannel(1))
+        token = session.liveliness().declare_token("bench/bus/pong")
+        stop.recv()
+        token.undeclare()
+
+
+def round_trips(n: int) -> dict[str, Figure]:
+    """Raw Zenoh ping-pong between two Python processes on loopback with the bridge's session configuration: no
+    codec, no controller, one message each way. What any control period over this bus costs at least."""
+    import zenoh
+
+    from bridge.session import SessionConfig, free_port, open_session
+
+    endpoint = f"tcp/127.0.0.1:{free_port()}"
+    child = subprocess.Popen([sys.executable, "-c", f"from benchmarks.bus import pong; pong({endpoint!r})"],
+                             env=_child_env())
+    got = threading.Event()
+    out: dict[str, Figure] = {}
+    try:
+        with open_session(SessionConfig(listen=(endpoint,))) as session:
+            session.declare_subscriber("bench/bus/pong", zenoh.handlers.Callback(lambda _: got.set(), indirect=False))
+            pub = session.declare_publisher("bench/bus/ping", priority=zenoh.Priority.REAL_TIME, express=True,
+                                            congestion_control=zenoh.CongestionControl.BLOCK)
+            _wait_for_token(session, "bench/bus/pong", 30)
+            time.sleep(0.2)
+            for name, size in (("bus.roundtrip", 8), ("bus.roundtrip.image", WIDTH * HEIGHT * 3)):
+                payload = bytes(np.random.default_rng(0).integers(0, 256, size, dtype=np.uint8))
+                t = []
+                for i in range(n + 20):
+                    got.clear()
+                    t0 = time.perf_counter_ns()
+                    pub.put(payload)
+                    if got.wait(2.0) and i >= 20:
+                        t.append((time.perf_counter_ns() - t0) * 1e-6)
+                arr = np.array(t)
+                out[name] = Figure(median=float(np.median(arr)), unit="ms", n=len(arr),
+                                   p99=float(np.percentile(arr, 99)))
+            session.put("bench/bus/stop", b"")
+            time.sleep(0.1)
+    finally:
+        try:
+            child.wait(5)
+        except subprocess.TimeoutExpired:
+            child.kill()
+            child.wait()
+    return out
+
+
 # ---- lockstep period -----------------------------------------------------------------------------------------------
 
 
@@ -218,4 +283,5 @@ def run(quick: bool = False) -> dict[str, Figure]:
     return {
         "bus.image.latency": image_latency(300 if quick else 2000),
         "bus.lockstep.period": lockstep_period(500 if quick else 3000),
+        **round_trips(300 if quick else 2000),
     }

@@ -93,7 +93,8 @@ def add_sequencing(arch: Architecture, p: SequencingParams | None = None) -> Non
     arch.connect("org.cos_reach", "seq.survey", 4.0)
     arch.connect("seq_on", "seq.survey", 2.0)
     arch.connect("seq.at_home", "seq.survey", -10.0)
-    arch.connect("seq.survey", "org.move_head", -8.0)
+    # Gated by seq_on, like every coupling from these elements into the rest: other tasks run exactly as without them.
+    arch.connect("seq.survey", "org.move_head", -8.0, gate="seq_on")
 
     arch.add(Node("seq.search", tau=p.search_tau, h=-5.0))
     arch.connect("org.move_head", "seq.search", 6.0)
@@ -102,7 +103,7 @@ def add_sequencing(arch: Architecture, p: SequencingParams | None = None) -> Non
     # While searching, the target field is lifted: with many equally salient objects in view its competition can
     # settle just below threshold (no selection at all); the lift makes it select one. Without a percept (all
     # reached) the lift alone stays below threshold.
-    arch.connect("seq.search", "target", p.search_boost)
+    arch.connect("seq.search", "target", p.search_boost, gate="seq_on")
 
     arch.add(Node("seq.clear", tau=p.clear_tau, h=-5.0))
     arch.connect("seq.search", "seq.clear", 6.0)

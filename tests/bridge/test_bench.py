@@ -1,4 +1,5 @@
-"""``lookreach bench --json --only bus`` runs and reports both bus figures with their same-run baselines."""
+"""``lookreach bench --json --only bus`` runs and reports both bus figures with their same-run baselines, and the
+raw round-trip floor under them."""
 
 from __future__ import annotations
 
@@ -14,7 +15,12 @@ def test_bus_bench_quick_reports_both_figures():
                          capture_output=True, text=True, env=env(), cwd=ROOT, timeout=120)
     assert out.returncode == 0, out.stderr[-3000:]
     figures = json.loads(out.stdout)["figures"]
+    floors = {name: figures.pop(name) for name in ("bus.roundtrip", "bus.roundtrip.image")}
     assert set(figures) == {"bus.image.latency", "bus.lockstep.period"}
+    for name, fig in floors.items():
+        assert fig["unit"] == "ms" and fig["n"] >= 200 and 0 < fig["median"] <= fig["p99"], name
+    # a lockstep period holds one round trip with an image in it (medians of separate runs: with some slack)
+    assert figures["bus.lockstep.period"]["median"] > 0.5 * floors["bus.roundtrip.image"]["median"]
     for name, fig in figures.items():
         assert fig["unit"] == "ms" and fig["n"] >= 200, name
         assert 0 < fig["median"] <= fig["p99"], name
