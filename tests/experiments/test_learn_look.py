@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import numpy as np
+import pytest
 
 from body import SceneObject
 from body.scene import NAMED_COLOURS
@@ -11,6 +12,10 @@ from brain.perception import hue_of_rgb
 from experiments.measure import gaze_error_deg
 from experiments.rig import InProcessRig
 from tests.experiments.conftest import SACCADES
+
+# The shared learn-look run (300 saccades, ~200 s alone on the 2-core machine) is set up inside the first test's
+# time budget; with another job on the cores it took over the default 300 s.
+pytestmark = pytest.mark.timeout(600)
 
 
 def test_post_saccadic_error_falls_below_one_degree_from_a_clearly_larger_start(learned):
