@@ -71,8 +71,9 @@ class Architecture:
         kernel=None,
         gate: str | None = None,
         pattern: str | None = None,
+        gate_floor: float = 0.0,
     ) -> Connection:
-        conn = Connection(source, target, weight, projection, kernel, gate, pattern)
+        conn = Connection(source, target, weight, projection, kernel, gate, pattern, gate_floor)
         self.connections.append(conn)
         return conn
 
@@ -183,6 +184,10 @@ class Architecture:
             raise ArchitectureError(f"{where}: weight must be finite, got {conn.weight}")
         if conn.gate is not None:
             self._need_scalar(conn.gate, where, "gate")
+        if not (_finite(conn.gate_floor) and 0.0 <= conn.gate_floor < 1.0):
+            raise ArchitectureError(f"{where}: gate_floor must be in [0, 1), got {conn.gate_floor}")
+        if conn.gate_floor and conn.gate is None:
+            raise ArchitectureError(f"{where}: gate_floor needs a gate")
         src_shape, tgt_shape = self.shape_of(conn.source), self.shape_of(conn.target)
         if conn.pattern is not None:
             pat = self._need(conn.pattern, where, "pattern")

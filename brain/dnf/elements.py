@@ -140,6 +140,8 @@ class Connection:
     ``gate`` names a 0-D element whose output multiplies the connection (an intention node switching a coupling on).
     ``pattern`` names a GaussInput or ExternalInput of the source's shape whose values weight the source cell by
     cell before the projection (a synaptic weight pattern, e.g. "what is at the fovea").
+    ``gate_floor``: a gate output below it counts as 0 and the coupling is skipped (a node at rest still outputs its
+    sigmoid's tail, ~0.001: for a large source that is a full multiply every step for next to no input).
     """
 
     source: str
@@ -149,6 +151,7 @@ class Connection:
     kernel: Kernel | None = None
     gate: str | None = None
     pattern: str | None = None
+    gate_floor: float = 0.0
 
 
 Element = Field | Node | GaussInput | ExternalInput | MemoryTrace | HebbianCoupling

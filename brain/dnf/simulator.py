@@ -173,6 +173,7 @@ class _ConnectionRT:
         self.src = source_out
         self.target_acc = target_acc
         self.gate_out = gate_out
+        self.gate_floor = float(spec.gate_floor)
         self.weight = float(spec.weight)
         self.clock = clock  # the simulator's step counter, boxed: contractions are cached per step
         self.contraction = None
@@ -210,7 +211,10 @@ class _ConnectionRT:
     def add_into(self, acc: np.ndarray) -> None:
         w = self.weight
         if self.gate_out is not None:
-            w *= float(self.gate_out)
+            g = float(self.gate_out)
+            if self.gate_floor and g < self.gate_floor:
+                return
+            w *= g
             if w == 0.0:
                 return
         if self.pattern is not None:

@@ -84,7 +84,7 @@ def add_sequencing(arch: Architecture, p: SequencingParams | None = None) -> Non
     arch.add(Field("seq.reached", (H,), tau=0.05, h=-5.0, kernel=Kernel.gauss(p.memory_excitation, p.memory_sigma),
                    borders="cyclic"))
     arch.connect("perceptual", "seq.reached", p.store_input, projection=Projection((None, None, 0)),
-                 pattern="seq.fovea", gate="seq.store")
+                 pattern="seq.fovea", gate="seq.store", gate_floor=0.01)  # skipped while seq.store is off
     arch.connect("seq.reached", "perceptual", p.inhibition, projection=Projection((2,)), gate="seq_on")
 
     # Survey: after each reach the head turns back to the survey gaze before the next object is chosen.

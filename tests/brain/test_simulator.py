@@ -119,6 +119,25 @@ def test_node_boost_expands_over_a_field_and_gates_a_connection():
     assert np.allclose(sim.activation("f"), 2.0 + 2.0 * np.arange(10.0))
 
 
+def test_a_gate_below_its_floor_switches_the_coupling_off_entirely():
+    arch = Architecture()
+    arch.add(ExternalInput("gate", ()))
+    arch.add(ExternalInput("pattern", (10,)))
+    arch.add(Field("floored", (10,), h=0.0, tau=0.02))
+    arch.add(Field("plain", (10,), h=0.0, tau=0.02))
+    arch.connect("pattern", "floored", 1.0, gate="gate", gate_floor=0.01)
+    arch.connect("pattern", "plain", 1.0, gate="gate")
+    sim = Simulator(arch.build(dt=0.01))
+    sim.set_input("pattern", np.arange(10.0))
+    sim.set_input("gate", 0.005)  # a node's resting tail: the plain coupling passes it on, the floored one does not
+    sim.run(200)
+    assert np.allclose(sim.activation("floored"), 0.0)
+    assert np.allclose(sim.activation("plain"), 0.005 * np.arange(10.0))
+    sim.set_input("gate", 0.5)
+    sim.run(200)
+    assert np.allclose(sim.activation("floored"), 0.5 * np.arange(10.0))
+
+
 def test_memory_trace_builds_where_active_and_decays_elsewhere():
     arch = Architecture()
     arch.add(Field("u", (40,), h=-5.0, kernel=Kernel.mexican_hat(4.0, 2.0, 1.5, 4.0)))

@@ -46,6 +46,17 @@ def test_projection_size_mismatch():
               connections=[("a", "b", 1.0, {"projection": Projection((0, None))})])
 
 
+@pytest.mark.parametrize("floor, gate, message", [(1.5, "g", "gate_floor must be in"), (0.1, None, "needs a gate")])
+def test_gate_floor_is_checked(floor, gate, message):
+    arch = Architecture()
+    arch.add(ExternalInput("g", ()))
+    arch.add(ExternalInput("a", (10,)))
+    arch.add(Field("b", (10,)))
+    arch.connect("a", "b", 1.0, gate=gate, gate_floor=floor)
+    with pytest.raises(ArchitectureError, match=rf"connection 'a' -> 'b'.*{message}"):
+        arch.build(dt=0.01)
+
+
 def test_unknown_element_in_a_connection():
     with pytest.raises(ArchitectureError, match=r"connection 'a' -> 'ghost'.*target 'ghost'"):
         build(Field("a", (10,)), connections=[("a", "ghost", 1.0)])
