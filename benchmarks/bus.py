@@ -101,6 +101,23 @@ def image_echo(connect: str) -> None:
         token.undeclare()
 
 
+def _reap(child: subprocess.Popen) -> None:
+    """Wait for a bench child that was told to stop; kill it if it does not."""
+    try:
+        child.wait(5)
+    except subprocess.TimeoutExpired:
+        child.kill()
+        child.wait()
+
+
+def _express(session, key: str):
+    """A publisher for the round-trip figure: real-time priority, express, blocking (nothing dropped)."""
+    import zenoh
+
+    return session.declare_publisher(key, priority=zenoh.Priority.REAL_TIME, express=True,
+                                     congestion_control=zenoh.CongestionControl.BLOCK)
+
+
 def _wait_for_token(session, key: str, timeout: float) -> None:
     deadline = time.monotonic() + timeout
     while time.monotonic() < deadline:
@@ -148,11 +165,7 @@ def image_latency(n: int) -> Figure:
             session.put("bench/bus/stop", b"")
             time.sleep(0.1)
     finally:
-        try:
-            child.wait(5)
-        except subprocess.TimeoutExpired:
-            child.kill()
-            child.wait()
+        _reap(child)
     data = bytes(codecs.encode_image(0, body.image))
 
     def serialise_only() -> None:
@@ -175,8 +188,7 @@ def pong(connect: str) -> None:
     from bridge.session import SessionConfig, open_session
 
     with open_session(SessionConfig(connect=(connect,))) as session:
-        pub = session.declare_publisher("bench/bus/pong", priority=zenoh.Priority.REAL_TIME, express=True,
-                                        congestion_control=zenoh.CongestionControl.BLOCK)
+        pub = _express(session, "bench/bus/pong")
         session.declare_subscriber("bench/bus/ping", zenoh.handlers.Callback(
             lambda smp: pub.put(smp.payload.to_bytes()[:8]), indirect=False))
         stop = session.declare_subscriber("bench/bus/stop", zenoh.handlers.RingChannel(1))
@@ -200,8 +212,7 @@ def round_trips(n: int) -> dict[str, Figure]:
     try:
         with open_session(SessionConfig(listen=(endpoint,))) as session:
             session.declare_subscriber("bench/bus/pong", zenoh.handlers.Callback(lambda _: got.set(), indirect=False))
-            pub = session.declare_publisher("bench/bus/ping", priority=zenoh.Priority.REAL_TIME, express=True,
-                                            congestion_control=zenoh.CongestionControl.BLOCK)
+            pub = _express(session, "bench/bus/ping")
             _wait_for_token(session, "bench/bus/pong", 30)
             time.sleep(0.2)
             for name, size in (("bus.roundtrip", 8), ("bus.roundtrip.image", WIDTH * HEIGHT * 3)):
@@ -219,11 +230,7 @@ def round_trips(n: int) -> dict[str, Figure]:
             session.put("bench/bus/stop", b"")
             time.sleep(0.1)
     finally:
-        try:
-            child.wait(5)
-        except subprocess.TimeoutExpired:
-            child.kill()
-            child.wait()
+        _reap(child)
     return out
 
 

@@ -83,7 +83,7 @@ class Brain:
             raise ValueError(f"unknown brain mode {mode!r} (known: {', '.join(ALL_MODES)})")
         self.mode = mode
         self.cue = cue_hue
-        sequence = mode == "reach" and cue_hue is None
+        sequence = self.in_sequence
         self.sim.set_input("seq_on", 1.0 if sequence else 0.0)
         if mode == "learn":
             # The hand is small in the retina (a weak colour input): its hue is cued more strongly than an object's.
@@ -106,6 +106,11 @@ class Brain:
             self.sim.set_input("fovea_on", 0.0)  # one cued thing: select it even where the gaze already is
         self.looking.set_active(mode == "look")
         self.reaching.set_task(mode if mode in ("learn", "reach") else None)
+
+    @property
+    def in_sequence(self) -> bool:
+        """Reaching without a colour cue: the brain chooses one object after the other (brain.reaching.sequencing)."""
+        return self.mode == "reach" and self.cue is None
 
     def set_learning_goals(self, goals) -> None:
         """Replace the learning goals [(x, y) m] (default: the grid of ``BrainConfig.learn_grid``), from the first."""
@@ -153,7 +158,7 @@ class Brain:
             self.sim.set_input("look_task", reaching.look_drive())
         self.looking.before_step(obs.image, obs.head_q, obs.intrinsics)
         reaching.before_step(obs.head_q, obs.hand_pos)
-        sequence = self.mode == "reach" and self.cue is None
+        sequence = self.in_sequence
         if sequence:
             self.sim.set_input("seq.at_home", 1.0 if at_home(self.config.sequencing, obs.head_q) else 0.0)
         self.sim.step()

@@ -137,7 +137,6 @@ def _add_status_shim(fmu: Path, tmp: Path) -> None:
             else:
                 dst.writestr(item, data)
     shutil.move(str(rebuilt), fmu)
-    return True
 
 
 def _check(path: Path) -> None:

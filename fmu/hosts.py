@@ -388,81 +388,78 @@ def run_faults3(unit: Unit) -> dict:
     return record
 
 
+class _LibcosimFaults:
+    """One libcosim execution of the unit with an override manipulator and a last-value observer; ``step(what)``
+    records whether ``execution.step()`` succeeded and the unit's ``steps`` output."""
+
+    def __init__(self, unit: Unit, initial: dict[str, float]):
+        from libcosimpy.CosimExecution import CosimExecution
+        from libcosimpy.CosimLogging import CosimLogLevel, log_output_level
+        from libcosimpy.CosimManipulator import CosimManipulator
+        from libcosimpy.CosimObserver import CosimObserver
+        from libcosimpy.CosimSlave import CosimLocalSlave
+
+        log_output_level(CosimLogLevel.WARNING)
+        self.vr = unit.vr
+        self.execution = CosimExecution.from_step_size(step_size=10_000_000)
+        self.index = self.execution.add_local_slave(CosimLocalSlave(fmu_path=str(unit.path), instance_name="brain"))
+        self.manipulator = CosimManipulator.create_override()
+        self.observer = CosimObserver.create_last_value()
+        self.execution.add_manipulator(manipulator=self.manipulator)
+        self.execution.add_observer(observer=self.observer)
+        for name, value in initial.items():
+            if unit.types[name] == "Integer":
+                self.execution.integer_initial_value(self.index, self.vr[name], int(value))
+            else:
+                self.execution.real_initial_value(self.index, self.vr[name], float(value))
+        self.calls: list[tuple[str, str]] = []
+
+    def step(self, what: str) -> None:
+        ok = self.execution.step()
+        steps = self.observer.last_integer_values(self.index, [self.vr["steps"]])[0]
+        self.calls.append((what, f"{'ok' if ok else 'failed'}, steps={steps}"))
+
+    def set_real(self, name: str, value: float) -> None:
+        self.manipulator.slave_real_values(self.index, [self.vr[name]], [value])
+
+    def set_integer(self, name: str, value: int) -> None:
+        self.manipulator.slave_integer_values(self.index, [self.vr[name]], [value])
+
+    def real(self, name: str) -> float:
+        return self.observer.last_real_values(self.index, [self.vr[name]])[0]
+
+
 def run_faults_libcosim(unit: Unit) -> dict:
     """A NaN input and an invalid parameter in libcosim: what ``execution.step()`` says, then the same input
     corrected. libcosim's override manipulator sets its value before every step until it is changed."""
-    from libcosimpy.CosimExecution import CosimExecution
-    from libcosimpy.CosimLogging import CosimLogLevel, log_output_level
-    from libcosimpy.CosimManipulator import CosimManipulator
-    from libcosimpy.CosimObserver import CosimObserver
-    from libcosimpy.CosimSlave import CosimLocalSlave
-
-    log_output_level(CosimLogLevel.WARNING)
-    execution = CosimExecution.from_step_size(step_size=10_000_000)
-    index = execution.add_local_slave(CosimLocalSlave(fmu_path=str(unit.path), instance_name="brain"))
-    manipulator = CosimManipulator.create_override()
-    observer = CosimObserver.create_last_value()
-    execution.add_manipulator(manipulator=manipulator)
-    execution.add_observer(observer=observer)
-    vr = unit.vr
-    execution.real_initial_value(index, vr["dt"], -1.0)
-    execution.integer_initial_value(index, vr["mode"], 1)
-    calls: list[tuple[str, str]] = []
-
-    def step(what: str) -> None:
-        ok = execution.step()
-        steps = observer.last_integer_values(index, [vr["steps"]])[0]
-        calls.append((what, f"{'ok' if ok else 'failed'}, steps={steps}"))
-
-    step("step after bad parameter dt=-1")
-    step("step 1")
-    manipulator.slave_real_values(index, [vr["head_q[1]"]], [math.nan])
-    step("step with head_q[1]=nan")
-    step("step with head_q[1]=nan again")
-    manipulator.slave_real_values(index, [vr["head_q[1]"]], [0.2])
-    step("step with head_q[1]=0.2")
-    manipulator.slave_integer_values(index, [vr["mode"]], [99])
-    step("step with mode=99")
-    manipulator.slave_integer_values(index, [vr["mode"]], [1])
-    step("step with mode=1")
-    record = {"calls": calls, "head_q1": observer.last_real_values(index, [vr["head_q[1]"]])[0],
-              "dt": observer.last_real_values(index, [vr["dt"]])[0]}
-    execution.stop()
+    run = _LibcosimFaults(unit, {"dt": -1.0, "mode": 1})
+    run.step("step after bad parameter dt=-1")
+    run.step("step 1")
+    run.set_real("head_q[1]", math.nan)
+    run.step("step with head_q[1]=nan")
+    run.step("step with head_q[1]=nan again")
+    run.set_real("head_q[1]", 0.2)
+    run.step("step with head_q[1]=0.2")
+    run.set_integer("mode", 99)
+    run.step("step with mode=99")
+    run.set_integer("mode", 1)
+    run.step("step with mode=1")
+    record = {"calls": run.calls, "head_q1": run.real("head_q[1]"), "dt": run.real("dt")}
+    run.execution.stop()
     return record
 
 
 def run_faults_libcosim_error(unit: Unit) -> dict:
     """A NaN input in libcosim with the default unit (fmi2Error): libcosim fails the step and, as it does after any
     model error, steps that execution no more; the process goes on."""
-    from libcosimpy.CosimExecution import CosimExecution
-    from libcosimpy.CosimLogging import CosimLogLevel, log_output_level
-    from libcosimpy.CosimManipulator import CosimManipulator
-    from libcosimpy.CosimObserver import CosimObserver
-    from libcosimpy.CosimSlave import CosimLocalSlave
-
-    log_output_level(CosimLogLevel.WARNING)
-    execution = CosimExecution.from_step_size(step_size=10_000_000)
-    index = execution.add_local_slave(CosimLocalSlave(fmu_path=str(unit.path), instance_name="brain"))
-    manipulator = CosimManipulator.create_override()
-    observer = CosimObserver.create_last_value()
-    execution.add_manipulator(manipulator=manipulator)
-    execution.add_observer(observer=observer)
-    vr = unit.vr
-    execution.integer_initial_value(index, vr["mode"], 1)
-    calls: list[tuple[str, str]] = []
-
-    def step(what: str) -> None:
-        ok = execution.step()
-        steps = observer.last_integer_values(index, [vr["steps"]])[0]
-        calls.append((what, f"{'ok' if ok else 'failed'}, steps={steps}"))
-
-    step("step 1")
-    manipulator.slave_real_values(index, [vr["head_q[1]"]], [math.nan])
-    step("step with head_q[1]=nan")
-    manipulator.slave_real_values(index, [vr["head_q[1]"]], [0.2])
-    step("step with head_q[1]=0.2")
-    record = {"calls": calls, "head_q1": observer.last_real_values(index, [vr["head_q[1]"]])[0]}
-    execution.stop()
+    run = _LibcosimFaults(unit, {"mode": 1})
+    run.step("step 1")
+    run.set_real("head_q[1]", math.nan)
+    run.step("step with head_q[1]=nan")
+    run.set_real("head_q[1]", 0.2)
+    run.step("step with head_q[1]=0.2")
+    record = {"calls": run.calls, "head_q1": run.real("head_q[1]")}
+    run.execution.stop()
     return record
 
 

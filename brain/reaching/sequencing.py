@@ -1,8 +1,8 @@
-"""Choosing the next object in an autonomous sequence (the paper's Fig. 9): a memory of the objects already reached
-and a search node that clears it when nothing is left to choose.
+"""Choosing the next object in an autonomous sequence (the paper's Fig. 9): a memory of the objects already reached,
+a survey gaze before each choice, and a search that clears the memory when nothing is left to choose.
 
-The paper leaves open how its system picks one object after the other; here it is two more dynamical elements,
-active in cue-less reaching only (input ``seq_on``):
+The paper leaves open how its system picks one object after the other; here it is a few more dynamical elements,
+active in cue-less reaching only (input ``seq_on``; every coupling from them into the rest is gated by it):
 
 - ``seq.store`` (node): on while ``org.cos_move_head`` (the gaze has landed on the object chosen for this reach)
   AND ``seq_on`` AND NOT ``org.move_hand`` / ``org.cos_move_hand`` (the arm has not started): the moment to
@@ -18,12 +18,15 @@ active in cue-less reaching only (input ``seq_on``):
   (``visited_hue``, a trace that fades in seconds), it does not fade: every object in the scene is reached once
   before any is reached again. It takes the place of that inhibition of return in a sequence (``ior_on`` is off
   there), which would also take the object out of the perceptual field before it is stored.
+- ``seq.survey`` (node): switched on by ``org.cos_reach`` (a reach is done) and self-sustained until the sensor
+  input ``seq.at_home`` (:func:`at_home`) says the head is back at the survey gaze (``home_gaze``, from where the
+  whole workspace is in view), driven there by :func:`homing_velocity`; meanwhile it inhibits "move head", so the
+  next object is chosen from the survey gaze, where every saccade starts in the well-learned middle of the gain map.
 - ``seq.search`` (node): the "move head" intention is on but no target is being looked at (no peak in the target
   memory, no saccade): it integrates slowly (``search_tau``). When it is on, the head turns back to the survey gaze
-  (``home_gaze``, from where the whole workspace is in view) by the attractor dynamics of :func:`homing_velocity`:
-  an object not yet reached may only have been out of the camera's view (from one end of a scene the other end can
-  be outside it). If one is there, the target field selects it and the target memory's peak switches the search
-  off.
+  (an object not yet reached may only have been out of view) and the target field is lifted (with many equally
+  salient objects its competition can settle just below threshold). If an object is there, the target field
+  selects it and the target memory's peak switches the search off.
 - ``seq.clear`` (node): the search has lasted (``clear_tau``) with the head back at the survey gaze, so every
   object in view has been reached: it clears ``seq.reached`` and the round begins again. With the colours free the
   target field selects, the search node is switched off, and ``seq.clear`` relaxes.
@@ -68,7 +71,8 @@ def at_home(p: SequencingParams, head_q: np.ndarray) -> bool:
 
 
 def add_sequencing(arch: Architecture, p: SequencingParams | None = None) -> None:
-    """Add the reached-colour memory and the search node (needs the looking system and the organisation)."""
+    """Add the reached-colour memory, the survey, search and clear nodes (needs the looking system and the
+    organisation)."""
     p = p or SequencingParams()
     X, Y, H = arch.shape_of("camera")
     arch.add(ExternalInput("seq_on", ()))  # cue-less reaching (a sequence among the objects on the table)
