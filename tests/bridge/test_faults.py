@@ -62,7 +62,9 @@ def test_body_killed_and_restarted_brain_survives_and_resumes(procs, probe_facto
                [body2, brain])
     wait_until(lambda: (_latest_status(diags, "lookreach/brain") or {}).get("paused") == "false", 5, "resume",
                [brain])
-    assert int(_latest_status(diags, "lookreach/brain")["steps"]) > steps_paused
+    # The diagnostics that report the resume can be published before the first step after it: wait for a later one.
+    wait_until(lambda: int(_latest_status(diags, "lookreach/brain")["steps"]) > steps_paused, 5,
+               "the resumed brain to step", [brain, body2])
     assert brain.alive() and body2.alive()
 
 
