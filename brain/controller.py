@@ -102,6 +102,9 @@ class Brain:
             self.looking.adapting = False
         else:
             self.looking.set_cue(cue_hue)
+        # The tasks of Fig. 4 read where the gaze rests (the gaze field feeds the map): a fixation correction after
+        # each saccade centres the gaze on the target. Free looking (look) goes on to the next saccade instead.
+        self.sim.set_input("centre_on", 1.0 if mode in ("learn", "reach") else 0.0)
         if mode in ("learn", "reach"):
             self.sim.set_input("fovea_on", 0.0)  # one cued thing: select it even where the gaze already is
         self.looking.set_active(mode == "look")

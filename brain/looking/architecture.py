@@ -18,7 +18,9 @@ Fields (x, y: image cells; pan, tilt: gaze cells):
 Nodes, the saccadic burst generator after the brainstem model the paper's refs build on (long-lead burst ``trigger``,
 omnipause ``opn``, excitatory burst ``ebn`` whose output is the velocity profile, inhibitory burst ``ibn`` that ends the
 burst, ``sbg_done`` that holds "saccade finished"), and the organisation of a fixation (``select``, ``err_peak``,
-``adapt`` the adaptation window, ``eof`` end of fixation, which resets target, error and motor memory).
+``adapt`` the adaptation window, ``eof`` end of fixation, which resets target, error and motor memory, and
+``centre``, the fixation correction that pulls the gaze onto the target in the adaptation window when a task needs
+a precise fixation: input ``centre_on``).
 """
 
 from __future__ import annotations
@@ -60,6 +62,18 @@ class LookingParams:
     fovea_sigma: float = 1.5                       # [cells]
     ior_weight: float = -8.0                       # inhibition of a just-fixated colour (free looking)
     ior_decay: float = 4.0                         # [s] how long a fixated colour stays inhibited
+    # Fixation correction: after a saccade, while the error field holds the target, the gaze is pulled towards it,
+    # dq/dt = centring_rate * M e exp(-|e|^2 / (2 centring_range^2)) f(centre) (M the gain map, e the retinal error):
+    # e relaxes to zero at this rate. Slow against the perceptual field's time constant, so that the lagging percept
+    # of the landing hardly counts; a small basin (a 5 cm ball is ~4 cells wide), so that a landing on another object
+    # (neighbours ~6 cells apart) is not pulled away from.
+    centring_rate: float = 8.0                     # [1/s]
+    centring_range: float = 2.0                    # [cells]
+    error_inhibition: float = -0.5                 # global inhibition of the error field: it selects one percept
+    # With centre_on the error field prefers the percept nearest the fovea among neighbours (objects a few cells
+    # apart): a Gaussian bias this wide [cells] and this strong, beside the broad one every saccade has.
+    fixation_bias_sigma: float = 4.0
+    fixation_bias: float = 2.0
     tau_field: float = 0.05
     tau_burst: float = 0.02
 
@@ -78,6 +92,7 @@ def add_looking(arch: Architecture, p: LookingParams = LookingParams()) -> None:
     arch.add(GaussInput("prediction_input", (P, T), amplitude=0.0, center=(P / 2, T / 2), sigma=1.5))
     arch.add(GaussInput("fovea", (X, Y), amplitude=1.0, center=centre, sigma=p.fovea_sigma))
     arch.add(GaussInput("fovea_bias", (X, Y), amplitude=1.0, center=centre, sigma=12.0))
+    arch.add(GaussInput("fixation_bias", (X, Y), amplitude=1.0, center=centre, sigma=p.fixation_bias_sigma))
     arch.add(GaussInput("fovea_weights", (X, Y, H), amplitude=1.0, center=(*centre, 0.0),
                         sigma=(5.0, 5.0, 1e3)))  # flat along hue
     arch.add(ExternalInput("ior_on", ()))  # inhibition of return (free looking); off while a colour is cued
@@ -85,6 +100,8 @@ def add_looking(arch: Architecture, p: LookingParams = LookingParams()) -> None:
     # the behavioural organisation cues one thing (the hand, an object), so that a cued object the gaze is already on
     # is still selected (a small corrective saccade) and "move head" is satisfied.
     arch.add(ExternalInput("fovea_on", ()))
+    # Fixation correction (``centre``): on in the tasks that use where the gaze rests (reaching, learning).
+    arch.add(ExternalInput("centre_on", ()))
 
     # -- fields -----------------------------------------------------------------------------------------------------
     # Detection regime: local excitation only (one separable component keeps this 49k-cell field cheap).
@@ -105,9 +122,11 @@ def add_looking(arch: Architecture, p: LookingParams = LookingParams()) -> None:
     arch.connect("target", "target_memory", 9.0)
     arch.connect("eof", "target_memory", -60.0)
 
-    arch.add(Field("error", (X, Y), tau=p.tau_field, h=-5.0, kernel=Kernel.gauss(12.0, 2.0), global_inhibition=-0.1))
+    arch.add(Field("error", (X, Y), tau=p.tau_field, h=-5.0, kernel=Kernel.gauss(12.0, 2.0),
+                   global_inhibition=p.error_inhibition))
     arch.connect("perceptual", "error", 6.0, projection=Projection((0, 1, None)), gate="sbg_done")
     arch.connect("fovea_bias", "error", 2.0, gate="sbg_done")
+    arch.connect("fixation_bias", "error", p.fixation_bias, gate="centre_on", gate_floor=0.5)
     arch.connect("eof", "error", -15.0)
 
     arch.add(Field("motor_memory", (P, T), tau=p.tau_field, **memory))
@@ -162,6 +181,12 @@ def add_looking(arch: Architecture, p: LookingParams = LookingParams()) -> None:
     arch.add(Node("adapt", **node))
     arch.connect("sbg_done", "adapt", 3.5)
     arch.connect("err_peak", "adapt", 3.5)
+
+    # Fixation correction: the adaptation window (a saccade has ended and the error field holds its target) in a
+    # task that asks for it. Its output scales the corrective gaze velocity (LookingSystem.after_step).
+    arch.add(Node("centre", **node))
+    arch.connect("adapt", "centre", 3.5)
+    arch.connect("centre_on", "centre", 3.5)
 
     arch.add(Node("eof", h=-5.0, tau=0.3, self_excitation=2.0))
     arch.connect("sbg_done", "eof", 6.0)

@@ -9,7 +9,11 @@ Between two simulator steps (cedar's non-dynamic steps):
   read-out M (a 2 x 2 matrix) at target (x) motor memory scale the burst: v = M r f(ebn) / A (A: the burst's integral);
 - the integral of v since the saccade began, plus the motor memory's peak, is the gaze-prediction field's input;
 - after the saccade, the percept inside the error field's peak, at e (cells from the centre), says which gain the
-  saccade should have had (:meth:`AdaptiveGainMap.target_matrix`); the map moves towards it while ``adapt`` is on.
+  saccade should have had (:meth:`AdaptiveGainMap.target_matrix`); the map moves towards it while ``adapt`` is on;
+- while ``centre`` is on (the adaptation window of a task that asks for it), the gaze is pulled onto the target:
+  dq/dt = c M e exp(-|e|^2 / 2 s^2) f(centre) (c, s: ``LookingParams.centring_rate``, ``centring_range``; M: the
+  gain that scaled the burst), an attractor at e = 0 with a basin of a few cells. The movement it made counts as
+  what the saccade missed: the adaptation takes e + M^-1 (q - q_landing).
 """
 
 from __future__ import annotations
@@ -23,7 +27,7 @@ from brain.perception import Retina, hue_bin
 from brain.rate_code import block_pool, centroid
 from lookreach.interfaces import CameraIntrinsics
 
-NODES = ("select", "trigger", "opn", "ebn", "ibn", "sbg_done", "err_peak", "adapt", "eof")
+NODES = ("select", "trigger", "opn", "ebn", "ibn", "sbg_done", "err_peak", "adapt", "centre", "eof")
 
 
 class LookingSystem:
@@ -47,6 +51,7 @@ class LookingSystem:
         self.error = np.full(2, np.nan)
         self.gain_in_use = np.full((2, 2), np.nan)
         self.gain_at_saccade = np.full((2, 2), np.nan)
+        self.corrected = np.zeros(2)  # gaze moved by the fixation correction since the saccade ended [rad]
         self._trigger_was_on = False
         self._eof_was_on = False
         self.fixations = 0  # completed saccade cycles (rising edges of eof)
@@ -99,12 +104,13 @@ class LookingSystem:
         self.sim.set_input("look_task", 1.0 if on else 0.0)
 
     _STATE = ("integrated", "command", "predicted_gaze", "memory_gaze", "target_offset", "error", "gain_in_use",
-              "gain_at_saccade")
+              "gain_at_saccade", "corrected")
 
     def reset(self) -> None:
         """Forget the current saccade (the gain map, which is learned, is kept)."""
         self.integrated[:] = 0.0
         self.command[:] = 0.0
+        self.corrected[:] = 0.0
         for name in ("predicted_gaze", "memory_gaze", "target_offset", "error", "gain_in_use", "gain_at_saccade"):
             getattr(self, name)[:] = np.nan
         self._trigger_was_on = self._eof_was_on = self._done_was_on = False
@@ -181,8 +187,20 @@ class LookingSystem:
             self.error[:] = np.nan
         if sim.node("sbg_done") > 0.5 and not self._done_was_on:
             self.gain_at_saccade = self.gain_in_use.copy()  # what scaled the burst that just ended
-        if self.adapting and np.all(np.isfinite(self.target_offset)) and np.all(np.isfinite(self.error)):
-            M_star = self.gain.target_matrix(self.gain_at_saccade, self.target_offset, self.error, p.error_offset)
+            self.corrected[:] = 0.0
+        error_known = np.all(np.isfinite(self.error)) and np.all(np.isfinite(self.gain_at_saccade))
+        centre = sim.node("centre")
+        if centre > 0.01 and error_known:  # below that the node rests (centre_on off): no movement at all
+            basin = np.exp(-0.5 * float(self.error @ self.error) / p.centring_range**2)
+            v = p.centring_rate * centre * basin * (self.gain_at_saccade @ self.error)
+            self.command = self.command + v
+            self.integrated += v * dt
+            self.corrected += v * dt
+        if self.adapting and np.all(np.isfinite(self.target_offset)) and error_known:
+            e = self.error
+            if np.any(self.corrected):  # the error the saccade left, before the correction moved the gaze
+                e = e + np.linalg.lstsq(self.gain_at_saccade, self.corrected, rcond=None)[0]
+            M_star = self.gain.target_matrix(self.gain_at_saccade, self.target_offset, e, p.error_offset)
             self.gain.adapt(dt, sim.node("adapt"), M_star, a, b)
 
         done_on = sim.node("sbg_done") > 0.5

@@ -89,7 +89,13 @@ def add_sequencing(arch: Architecture, p: SequencingParams | None = None) -> Non
                    borders="cyclic"))
     arch.connect("perceptual", "seq.reached", p.store_input, projection=Projection((None, None, 0)),
                  pattern="seq.fovea", gate="seq.store", gate_floor=0.01)  # skipped while seq.store is off
-    arch.connect("seq.reached", "perceptual", p.inhibition, projection=Projection((2,)), gate="seq_on")
+    # The memory keeps reached colours out of the choice of the next target (seq.avoid), not out of sight: while
+    # the gaze rests on the chosen object and the arm reaches for it, that object stays perceived.
+    arch.add(Node("seq.avoid", tau=0.05, h=-5.0))
+    arch.connect("seq_on", "seq.avoid", 6.0)
+    arch.connect("org.cos_move_head", "seq.avoid", -6.0)
+    arch.connect("seq.reached", "perceptual", p.inhibition, projection=Projection((2,)), gate="seq.avoid",
+                 gate_floor=0.01)
 
     # Survey: after each reach the head turns back to the survey gaze before the next object is chosen.
     arch.add(ExternalInput("seq.at_home", ()))
