@@ -38,17 +38,20 @@ class InputError(ValueError):
 
 
 def gauss_pattern(shape, amplitude, center, sigma, borders) -> np.ndarray:
-    """a exp(-1/2 sum_k ((x_k - c_k) / s_k)^2), with the shortest distance on cyclic dimensions."""
+    """a exp(-1/2 sum_k ((x_k - c_k) / s_k)^2), with the shortest distance on cyclic dimensions (built as the outer
+    product of one 1-D Gaussian per dimension: n_1 + ... + n_d exponentials instead of n_1 ... n_d)."""
     sig = (sigma,) * len(shape) if isinstance(sigma, int | float) else tuple(sigma)
-    total = np.zeros(shape)
+    total = np.full(shape, float(amplitude))
+    if amplitude == 0:
+        return total
     for k, (n, c, s, b) in enumerate(zip(shape, center, sig, borders, strict=True)):
         d = np.arange(n) - c
         if b == "cyclic":
             d = (d + n / 2) % n - n / 2
         view = [1] * len(shape)
         view[k] = n
-        total = total + (-0.5 * (d / s) ** 2).reshape(view)
-    return amplitude * np.exp(total)
+        total *= np.exp(-0.5 * (d / s) ** 2).reshape(view)
+    return total
 
 
 def euler_step(u, acc, h, rate, noise, noise_scale, rng: np.random.Generator) -> None:
@@ -263,34 +266,58 @@ class _TraceRT:
 
 
 class _CouplingRT:
+    """A Hebbian coupling at run time. W is float32, rows = source cells of the read-out, columns = its targets.
+
+    The read-out I = sum_x W(x, :) f(x) is computed as c S + sum_x (f(x) - c) W(x, :), with c = min f and the
+    column sums S = sum_x W(x, :): a field at rest outputs nearly the same small f(h) almost everywhere (a logistic
+    sigmoid is not zero there), so only the rows between the first and the last cell that exceed c by more than
+    ``SPAN_EPS`` (one contiguous block around the peaks) enter the product. The skipped rows change I by less than
+    SPAN_EPS sum_x |W(x, :)|."""
+
+    SPAN_EPS = 1e-6
+
     def __init__(self, spec: HebbianCoupling, pre_out, post_out, gate_out, dt: float):
         self.spec = spec
         self.pre = pre_out
         self.post = post_out
         self.gate_out = gate_out
-        self.W = np.zeros((pre_out.size, post_out.size), dtype=np.float32)
         self.k = dt / spec.tau_learn
         self.dt = dt
         self.rate = 0.0  # max |dW/dt| of the last learning step: how far learning is from saturation
         if spec.readout == "post":
-            self.src32 = np.empty(pre_out.size, dtype=np.float32)
-            self.dst32 = np.empty(post_out.size, dtype=np.float32)
-            self.out = np.empty(post_out.shape)
-        else:
-            self.src32 = np.empty(post_out.size, dtype=np.float32)
-            self.dst32 = np.empty(pre_out.size, dtype=np.float32)
-            self.out = np.empty(pre_out.shape)
-        self.WT = None
+            n, self.out = pre_out.size, np.empty(post_out.shape)
+            self.W = np.zeros((pre_out.size, post_out.size), dtype=np.float32)
+        else:  # stored transposed, so that the read-out's rows are contiguous either way
+            n, self.out = post_out.size, np.empty(pre_out.shape)
+            self.W = np.zeros((post_out.size, pre_out.size), dtype=np.float32)
+        self.diff = np.empty(n)
+        self.diff32 = np.empty(n, dtype=np.float32)
+        self.active = np.empty(n, dtype=bool)
+        self.dst32 = np.empty(self.W.shape[1], dtype=np.float32)
+        self.S = np.zeros(self.W.shape[1])  # column sums of W (float64), kept up to date by every write
+        self.S_stale = False
+
+    def weights_changed(self) -> None:
+        """W was written from outside (loaded, restored, a view handed out): recompute its sums before the next use."""
+        self.S_stale = True
 
     def readout(self) -> None:
         """I(y) = sum_x W(x, y) f(u(x)) (or the transpose)."""
-        if self.spec.readout == "post":
-            np.copyto(self.src32, self.pre.reshape(-1))
-            np.matmul(self.src32, self.W, out=self.dst32)
-        else:
-            np.copyto(self.src32, self.post.reshape(-1))
-            np.matmul(self.W, self.src32, out=self.dst32)
-        np.copyto(self.out.reshape(-1), self.dst32)
+        if self.S_stale:
+            self.W.sum(axis=0, dtype=np.float64, out=self.S)
+            self.S_stale = False
+        src = (self.pre if self.spec.readout == "post" else self.post).reshape(-1)
+        c = float(src.min())
+        np.subtract(src, c, out=self.diff)
+        flat = self.out.reshape(-1)
+        np.multiply(self.S, c, out=flat)
+        active = np.greater(self.diff, self.SPAN_EPS, out=self.active)
+        i0 = int(active.argmax())
+        if active[i0]:
+            i1 = active.size - int(active[::-1].argmax())
+            np.copyto(self.diff32[i0:i1], self.diff[i0:i1])
+            np.matmul(self.diff32[i0:i1], self.W[i0:i1], out=self.dst32)
+            flat += self.dst32
 
     def gate(self) -> float:
         if self.spec.gate is None:
@@ -308,11 +335,16 @@ class _CouplingRT:
         ib = np.flatnonzero(post > self.spec.threshold)
         if ia.size == 0 or ib.size == 0:
             return
-        block = np.ix_(ia, ib)
         P = np.multiply.outer(pre[ia], post[ib])
+        rows, cols = (ia, ib) if self.spec.readout == "post" else (ib, ia)
+        if self.spec.readout != "post":
+            P = P.T
+        block = np.ix_(rows, cols)
         W = self.W[block].astype(float)
         dW = (self.k * c) * P * (P - W)
-        self.W[block] = W + dW
+        new = (W + dW).astype(np.float32)
+        self.W[block] = new
+        self.S[cols] += (new - W).sum(axis=0)  # as stored (float32-rounded), so S stays the sum of W
         self.rate = float(np.abs(dW).max()) / self.dt
 
 
@@ -455,7 +487,10 @@ class Simulator:
         if name not in self._couplings:
             raise InputError(f"element '{name}' is not a HebbianCoupling")
         c = self._couplings[name]
-        return c.W.reshape(c.pre.shape + c.post.shape)
+        c.weights_changed()  # the caller may write into the view
+        if c.spec.readout == "post":
+            return c.W.reshape(c.pre.shape + c.post.shape)
+        return c.W.T.reshape(c.pre.shape + c.post.shape)
 
     def learning_rate(self, name: str) -> float:
         """max |dW/dt| of a coupling's last learning step (0 when its gate was closed)."""
@@ -488,6 +523,8 @@ class Simulator:
         s = s if sigma is None else sigma
         if len(c) != len(spec.shape) or not all(math.isfinite(x) for x in (a, *c)):
             raise InputError(f"input '{name}': center must have {len(spec.shape)} finite values, amplitude finite")
+        if self._gauss[name] == (a, c, s):
+            return  # unchanged (a head at rest, an input kept off): the pattern is already there
         self._gauss[name] = (a, c, s)
         np.copyto(self._inputs[name], gauss_pattern(spec.shape, a, c, s, spec.border_list()))
 
@@ -501,7 +538,11 @@ class Simulator:
             raise InputError(f"coupling '{name}': expected weights {c.pre.shape + c.post.shape}, got {arr.shape}")
         if not np.all(np.isfinite(arr)):
             raise InputError(f"coupling '{name}': weights contain NaN or inf")
-        np.copyto(c.W, arr.reshape(c.W.shape))
+        if c.spec.readout == "post":
+            np.copyto(c.W, arr.reshape(c.W.shape))
+        else:
+            np.copyto(c.W, arr.reshape(c.pre.size, c.post.size).T)
+        c.weights_changed()
         c.readout()
 
     # -- state ----------------------------------------------------------------------------------------------------
@@ -534,6 +575,8 @@ class Simulator:
         self._gauss = dict(snap.gauss)
         self.rng.bit_generator.state = snap.rng
         self.time, self.steps = snap.time, snap.steps
+        for c in self._couplings.values():
+            c.weights_changed()
         self._refresh_outputs()
 
     def reset(self) -> None:

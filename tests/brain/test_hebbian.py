@@ -86,3 +86,28 @@ def test_readout_is_the_weighted_sum_of_the_other_fields_output(readout):
     else:
         expect = np.einsum("cd,abcd->ab", f_post, W)
     assert np.allclose(got, expect, rtol=1e-5, atol=1e-5)
+
+
+@pytest.mark.parametrize("readout", ["post", "pre"])
+def test_readout_stays_the_weighted_sum_while_learning_moves_the_peaks(readout):
+    """The read-out skips the rows where the source field rests (it keeps the weights' sums instead): it must equal
+    the full weighted sum after learning changed the weights and the peaks moved, and after a write into the view."""
+    sim = coupled(readout=readout)
+    sim.set_weights("map", np.random.default_rng(4).uniform(0.0, 0.5, PRE + POST))
+    settle(sim)
+    sim.set_input("c_learn", 1.0)
+    for centre in ((2.0, 2.0), (6.0, 5.0), (4.0, 1.0)):
+        sim.set_gauss("gaze_in", center=centre)
+        sim.set_gauss("hand_in", center=(centre[1], centre[0] / 2))
+        sim.run(60)
+        got = sim.output("map").copy()  # computed by the step, before the weights are read back
+        W = sim.weights("map").astype(float)
+        f_pre, f_post = sim.output("gaze"), sim.output("hand")
+        expect = np.einsum("ab,abcd->cd", f_pre, W) if readout == "post" else np.einsum("cd,abcd->ab", f_post, W)
+        assert np.allclose(got, expect, rtol=1e-5, atol=1e-5), np.abs(got - expect).max()
+    sim.weights("map")[...] = 0.25  # written through the view
+    sim.step()
+    W = sim.weights("map").astype(float)
+    f_pre, f_post = sim.output("gaze"), sim.output("hand")
+    expect = np.einsum("ab,abcd->cd", f_pre, W) if readout == "post" else np.einsum("cd,abcd->ab", f_post, W)
+    assert np.allclose(sim.output("map"), expect, rtol=1e-5, atol=1e-5)
