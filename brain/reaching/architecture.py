@@ -26,21 +26,26 @@ from brain.reaching.arm import ArmParams
 
 @dataclass(frozen=True)
 class ReachingParams:
-    """Hand space: the workspace x in [0.40, 0.80] m, y in [-0.30, 0.30] m of base_link with 4 cm margin, 2 cm cells.
+    """Hand space: the workspace x in [0.40, 0.80] m, y in [-0.30, 0.30] m of base_link with 10 cm margin, 2 cm cells:
+    the proprioceptive blob of a node at the workspace's edge (hand_sigma, 5 cm) fits inside the field. With 4 cm
+    margin it was cut at the border, and the hand target's centroid moved inwards there (96 targets between the
+    nodes, one gain map, maps of the 10 cm grid: mean / max error 1.92 / 4.52 cm with 4 cm margin, 1.65 / 3.69 cm
+    with 10 cm; 2.5 cm cells with 10 cm margin, a smaller field than before, 1.81 / 3.86 cm).
     Gaze space: the head directions that look at the workspace (CAREN: pan +-0.56 rad, tilt 0.58-0.93 rad) with
     margin, 0.033 x 0.0125 rad cells: finer than the looking system's gaze space, which must cover the whole table."""
 
-    hand_x: Axis = Axis(0.36, 0.84, 24)
-    hand_y: Axis = Axis(-0.34, 0.34, 34)
+    hand_x: Axis = Axis(0.30, 0.90, 30)
+    hand_y: Axis = Axis(-0.40, 0.40, 40)
     gaze_pan: Axis = Axis(-0.8, 0.8, 48)
     gaze_tilt: Axis = Axis(0.45, 1.05, 48)
     # Widths of the proprioceptive Gaussian gaze input [cells] (pan, tilt). Neighbouring learning nodes (10 cm) are
     # 0.12-0.15 rad of pan and 0.06-0.10 rad of tilt apart. The read-out between two nodes mixes both by the overlap
     # of their gaze blobs: too little overlap snaps to the nearest node, too much pulls every read-out towards the
     # middle of the grid (reached short at its far edge, long at its near edge). Measured (48 targets 2.5 cm off the
-    # nodes, maps of the 10 cm grid, mean / max error): (2.5, 4.5) 2.0 / 4.4-4.6 cm; (2.0, 2.5) and (2.0, 4.0) snap
-    # (3.0 / 5.5, 2.5 / 6.2); (3.0, 5.5) 2.4 / 8.0; (3.0, 4.5) 2.2 / 5.7; (2.5, 5.0) 2.1 / 5.3; (2.5, 3.5) 2.2 / 4.8;
-    # the looking system's coarser gaze axes (0.042 x 0.037 rad) with (2.5, 2.5) cells 2.6 / 7.4.
+    # nodes, maps of the 10 cm grid, mean / max error; hand space then with 4 cm margin): (2.5, 4.5) 2.0 / 4.4-4.6
+    # cm; (2.0, 2.5) and (2.0, 4.0) snap (3.0 / 5.5, 2.5 / 6.2); (3.0, 5.5) 2.4 / 8.0; (3.0, 4.5) 2.2 / 5.7;
+    # (2.5, 5.0) 2.1 / 5.3; (2.5, 3.5) 2.2 / 4.8; the looking system's coarser gaze axes (0.042 x 0.037 rad) with
+    # (2.5, 2.5) cells 2.6 / 7.4.
     gaze_sigma: tuple[float, float] = (2.5, 4.5)
     hand_sigma: float = 2.5
     input_amplitude: float = 7.0
