@@ -173,6 +173,10 @@ class Architecture:
                 raise ArchitectureError(f"{where}: threshold must be in [0, 1), got {el.threshold}")
             if el.readout not in ("post", "pre"):
                 raise ArchitectureError(f"{where}: readout must be 'post' or 'pre', got {el.readout!r}")
+            if not (_finite(el.gate_floor) and 0.0 <= el.gate_floor < 1.0):
+                raise ArchitectureError(f"{where}: gate_floor must be in [0, 1), got {el.gate_floor}")
+            if el.gate_floor and el.gate is None:
+                raise ArchitectureError(f"{where}: gate_floor needs a gate")
 
     def _check_connection(self, conn: Connection) -> None:
         where = f"connection '{conn.source}' -> '{conn.target}'"

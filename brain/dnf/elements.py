@@ -108,6 +108,9 @@ class HebbianCoupling:
     makes Eq. (2)'s "where the product is positive" concrete); elsewhere W is left as it is. The element's output is
     the read-out into ``post``'s space, I(y) = sum_x W(x, y) f(u(x)), or with ``readout="pre"`` the transposed
     read-out into ``pre``'s space. Weights are float32, as in cedar: the 4-D maps are large and memory-bound.
+    ``gate_floor``: while the gate's output is below it, nothing is learned. A gate node at rest still outputs its
+    sigmoid's tail (~0.001); without a floor the map would go on learning, at that rate, whatever gaze and hand
+    happen to be together outside the learning windows (a time constant of tau_learn / 0.001, ~100 s for 0.1 s).
     """
 
     name: str
@@ -118,6 +121,7 @@ class HebbianCoupling:
     gate_gain: float = 1.0
     threshold: float = 0.01
     readout: str = "post"
+    gate_floor: float = 0.0
 
 
 @dataclass(frozen=True)

@@ -322,7 +322,8 @@ class _CouplingRT:
     def gate(self) -> float:
         if self.spec.gate is None:
             return self.spec.gate_gain
-        return self.spec.gate_gain * float(self.gate_out)
+        g = float(self.gate_out)
+        return 0.0 if g < self.spec.gate_floor else self.spec.gate_gain * g
 
     def learn(self) -> None:
         """Eq. (2) on the block where both outputs exceed the threshold."""

@@ -53,6 +53,10 @@ class ReachingParams:
     tau_field: float = 0.05
     tau_learn: float = 0.1           # Eq. (2) [s]
     learn_threshold: float = 0.1     # Eq. (2) runs where both outputs exceed this
+    # ... and while the learning window's output exceeds this: at rest (~0.001) the map would keep learning, slowly,
+    # the gaze and hand of the moment (the initial posture's, the reach's), which pulled read-outs towards them by
+    # up to 8 cm once the hand space reached the initial posture (y = -0.40 m).
+    learn_gate_floor: float = 0.01
     readout_weight: float = 1.5      # map read-out -> hand target (read-outs between learned nodes peak near 2.5)
     goal_amplitude: float = 5.0      # internally generated goal -> hand target
     # Hand target: weak interactions, an input-driven read-out whose centroid averages the mixture (a selective field
@@ -96,7 +100,7 @@ def add_reaching(arch: Architecture, p: ReachingParams | None = None) -> None:
     arch.connect("reach.hand_input", "reach.hand")
 
     arch.add(HebbianCoupling("reach.map", pre="reach.gaze", post="reach.hand", tau_learn=p.tau_learn,
-                             gate="org.learn_window", threshold=p.learn_threshold))
+                             gate="org.learn_window", threshold=p.learn_threshold, gate_floor=p.learn_gate_floor))
 
     # The hand target: no memory either, so a new read-out or a new goal replaces the old peak.
     arch.add(Field("reach.hand_target", Hs, tau=p.tau_field, h=-5.0, sigmoid=sig,

@@ -16,7 +16,7 @@ from brain.dnf import (
 PRE, POST = (9, 8), (7, 6)
 
 
-def coupled(tau_learn=0.5, threshold=0.01, readout="post"):
+def coupled(tau_learn=0.5, threshold=0.01, readout="post", gate_floor=0.0):
     arch = Architecture()
     for name, shape, centre in (("gaze", PRE, (4.0, 3.0)), ("hand", POST, (2.0, 4.0))):
         arch.add(Field(name, shape, h=-5.0, kernel=Kernel.mexican_hat(4.0, 1.0, 1.5, 2.0)))
@@ -24,7 +24,7 @@ def coupled(tau_learn=0.5, threshold=0.01, readout="post"):
         arch.connect(f"{name}_in", name)
     arch.add(ExternalInput("c_learn", ()))
     arch.add(HebbianCoupling("map", "gaze", "hand", tau_learn=tau_learn, gate="c_learn", threshold=threshold,
-                             readout=readout))
+                             readout=readout, gate_floor=gate_floor))
     return Simulator(arch.build(dt=0.01), seed=0)
 
 
@@ -111,3 +111,21 @@ def test_readout_stays_the_weighted_sum_while_learning_moves_the_peaks(readout):
     f_pre, f_post = sim.output("gaze"), sim.output("hand")
     expect = np.einsum("ab,abcd->cd", f_pre, W) if readout == "post" else np.einsum("cd,abcd->ab", f_post, W)
     assert np.allclose(sim.output("map"), expect, rtol=1e-5, atol=1e-5)
+
+
+@pytest.mark.parametrize("floor", [0.0, 0.01])
+def test_a_gate_at_rest_learns_only_without_a_floor(floor):
+    """A gate node at rest outputs ~0.001: with a floor above that nothing is learned, without one W creeps."""
+    sim = coupled(gate_floor=floor)
+    settle(sim)
+    sim.set_input("c_learn", 0.001)
+    before = sim.weights("map").copy()
+    sim.run(500)
+    moved = float(np.abs(sim.weights("map") - before).max())
+    if floor:
+        assert moved == 0.0 and sim.learning_rate("map") == 0.0
+    else:
+        assert moved > 1e-3
+    sim.set_input("c_learn", 1.0)  # above the floor it learns as ever
+    sim.run(50)
+    assert float(np.abs(sim.weights("map") - before).max()) > 0.1

@@ -57,6 +57,17 @@ def test_gate_floor_is_checked(floor, gate, message):
         arch.build(dt=0.01)
 
 
+@pytest.mark.parametrize("floor, gate, message", [(-0.1, "g", "gate_floor must be in"), (0.1, None, "needs a gate")])
+def test_hebbian_gate_floor_is_checked(floor, gate, message):
+    arch = Architecture()
+    arch.add(ExternalInput("g", ()))
+    arch.add(Field("a", (10,)))
+    arch.add(Field("b", (8,)))
+    arch.add(HebbianCoupling("w", "a", "b", gate=gate, gate_floor=floor))
+    with pytest.raises(ArchitectureError, match=rf"'w'.*{message}"):
+        arch.build(dt=0.01)
+
+
 def test_unknown_element_in_a_connection():
     with pytest.raises(ArchitectureError, match=r"connection 'a' -> 'ghost'.*target 'ghost'"):
         build(Field("a", (10,)), connections=[("a", "ghost", 1.0)])
