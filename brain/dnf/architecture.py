@@ -27,6 +27,14 @@ from brain.dnf.sigmoids import validate_sigmoid
 DYNAMIC = (Field, Node)
 
 
+def _check_gate_floor(where: str, floor: float, gate: str | None) -> None:
+    """A gate floor (of a connection or a Hebbian coupling) is in [0, 1) and needs a gate."""
+    if not (_finite(floor) and 0.0 <= floor < 1.0):
+        raise ArchitectureError(f"{where}: gate_floor must be in [0, 1), got {floor}")
+    if floor and gate is None:
+        raise ArchitectureError(f"{where}: gate_floor needs a gate")
+
+
 class ArchitectureError(ValueError):
     """An architecture that cannot be simulated; the message names the element and the parameter."""
 
@@ -173,10 +181,7 @@ class Architecture:
                 raise ArchitectureError(f"{where}: threshold must be in [0, 1), got {el.threshold}")
             if el.readout not in ("post", "pre"):
                 raise ArchitectureError(f"{where}: readout must be 'post' or 'pre', got {el.readout!r}")
-            if not (_finite(el.gate_floor) and 0.0 <= el.gate_floor < 1.0):
-                raise ArchitectureError(f"{where}: gate_floor must be in [0, 1), got {el.gate_floor}")
-            if el.gate_floor and el.gate is None:
-                raise ArchitectureError(f"{where}: gate_floor needs a gate")
+            _check_gate_floor(where, el.gate_floor, el.gate)
 
     def _check_connection(self, conn: Connection) -> None:
         where = f"connection '{conn.source}' -> '{conn.target}'"
@@ -188,10 +193,7 @@ class Architecture:
             raise ArchitectureError(f"{where}: weight must be finite, got {conn.weight}")
         if conn.gate is not None:
             self._need_scalar(conn.gate, where, "gate")
-        if not (_finite(conn.gate_floor) and 0.0 <= conn.gate_floor < 1.0):
-            raise ArchitectureError(f"{where}: gate_floor must be in [0, 1), got {conn.gate_floor}")
-        if conn.gate_floor and conn.gate is None:
-            raise ArchitectureError(f"{where}: gate_floor needs a gate")
+        _check_gate_floor(where, conn.gate_floor, conn.gate)
         src_shape, tgt_shape = self.shape_of(conn.source), self.shape_of(conn.target)
         if conn.pattern is not None:
             pat = self._need(conn.pattern, where, "pattern")

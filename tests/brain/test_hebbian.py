@@ -28,6 +28,13 @@ def coupled(tau_learn=0.5, threshold=0.01, readout="post", gate_floor=0.0):
     return Simulator(arch.build(dt=0.01), seed=0)
 
 
+def _full_readout(sim, W, readout):
+    """The read-out computed in full from the weights W: sum over the other field's whole output."""
+    if readout == "post":
+        return np.einsum("ab,abcd->cd", sim.output("gaze"), W)
+    return np.einsum("cd,abcd->ab", sim.output("hand"), W)
+
+
 def settle(sim):
     sim.run(100)  # the peaks form with the gate closed
 
@@ -79,13 +86,7 @@ def test_readout_is_the_weighted_sum_of_the_other_fields_output(readout):
     sim.set_weights("map", W)
     settle(sim)
     sim.step()
-    f_pre, f_post = sim.output("gaze"), sim.output("hand")
-    got = sim.output("map")
-    if readout == "post":
-        expect = np.einsum("ab,abcd->cd", f_pre, W)
-    else:
-        expect = np.einsum("cd,abcd->ab", f_post, W)
-    assert np.allclose(got, expect, rtol=1e-5, atol=1e-5)
+    assert np.allclose(sim.output("map"), _full_readout(sim, W, readout), rtol=1e-5, atol=1e-5)
 
 
 @pytest.mark.parametrize("readout", ["post", "pre"])
@@ -101,15 +102,11 @@ def test_readout_stays_the_weighted_sum_while_learning_moves_the_peaks(readout):
         sim.set_gauss("hand_in", center=(centre[1], centre[0] / 2))
         sim.run(60)
         got = sim.output("map").copy()  # computed by the step, before the weights are read back
-        W = sim.weights("map").astype(float)
-        f_pre, f_post = sim.output("gaze"), sim.output("hand")
-        expect = np.einsum("ab,abcd->cd", f_pre, W) if readout == "post" else np.einsum("cd,abcd->ab", f_post, W)
+        expect = _full_readout(sim, sim.weights("map").astype(float), readout)
         assert np.allclose(got, expect, rtol=1e-5, atol=1e-5), np.abs(got - expect).max()
     sim.weights("map")[...] = 0.25  # written through the view
     sim.step()
-    W = sim.weights("map").astype(float)
-    f_pre, f_post = sim.output("gaze"), sim.output("hand")
-    expect = np.einsum("ab,abcd->cd", f_pre, W) if readout == "post" else np.einsum("cd,abcd->ab", f_post, W)
+    expect = _full_readout(sim, sim.weights("map").astype(float), readout)
     assert np.allclose(sim.output("map"), expect, rtol=1e-5, atol=1e-5)
 
 

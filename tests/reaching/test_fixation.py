@@ -60,15 +60,9 @@ def test_in_reaching_the_gaze_is_pulled_onto_the_target_before_the_fixation_ends
     assert end < 0.6, reach_fixations
 
 
-def test_without_the_correction_the_landing_error_stays():
-    fixations = _fixations("reach", centring_rate=0.0)
-    assert fixations, "no saccade ended"
-    landing, end = fixations[0]
-    assert landing > 1.0 and end > 0.8 * landing, fixations
-
-
-def test_free_looking_keeps_its_landings():
-    fixations = _fixations("look")
+@pytest.mark.parametrize("mode, centring_rate", [("reach", 0.0), ("look", None)], ids=["no-correction", "look"])
+def test_without_the_correction_and_in_free_looking_the_landing_error_stays(mode, centring_rate):
+    fixations = _fixations(mode, centring_rate)
     assert fixations, "no saccade ended"
     landing, end = fixations[0]
     assert landing > 1.0 and end > 0.8 * landing, fixations
