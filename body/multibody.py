@@ -20,6 +20,7 @@ updateInitialValues=True)`` per period (checked in the tests) without its set-up
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import exudyn as exu
@@ -129,6 +130,15 @@ class Multibody:
     @property
     def qdot(self) -> np.ndarray:
         return np.asarray(self.mbs.systemData.GetODE2Coordinates_t())
+
+    def stopping_point(self) -> np.ndarray:
+        """Where the servos bring the joints to rest without overshoot: q + qdot / r, r the slow rate of the PD loop,
+        r = omega (zeta - sqrt(zeta^2 - 1)) (omega for the default critically damped servo; zeta omega, the decay of
+        the envelope, when underdamped). A reference frozen at the current q instead is passed and rung back to (for
+        zeta = 1 the velocity changes sign and takes about twice as long to die out)."""
+        w, z = self.servo.bandwidth, self.servo.damping_ratio
+        rate = w * (z - math.sqrt(z * z - 1.0)) if z >= 1.0 else w * z
+        return self.q + self.qdot / rate
 
     def sensor_position(self, name: str) -> np.ndarray:
         return np.asarray(self.mbs.GetSensorValues(self.sensors[name]))

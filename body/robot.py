@@ -14,7 +14,8 @@ One control period (``BodyConfig.dt``) does, in order:
 Commands come either as :class:`lookreach.interfaces.Command` (already validated) or as raw arrays through
 :meth:`Body.step_raw` (what the bus delivers): raw commands with NaN/inf or the wrong length are rejected - the body
 then moves with zero velocity for that period, counts the reason in ``Body.rejected`` and logs it. Out-of-limit values
-are clamped and counted in ``Body.clamped``.
+are clamped and counted in ``Body.clamped``. Without a command (e.g. the brain is gone) :meth:`Body.hold` brings
+head and arm to rest and keeps them there.
 """
 
 from __future__ import annotations
@@ -122,6 +123,7 @@ class Body:
         self.multibody.set_state(self._q0, time=0.0)
         self.time = 0.0
         self.q_ref = self._q0.copy()
+        self._holding = False
         self.kinematics.update(self._q0)
         self.hand_ref = self.kinematics.hand_position()
         self._render()
@@ -191,6 +193,24 @@ class Body:
         hand = self._validated("hand_velocity", hand_velocity, 3)
         return self.step(Command(head, hand), dt, render=render)
 
+    def hold(self, dt: float | None = None, *, render: bool | None = None) -> Observation:
+        """Bring head and arm to rest and keep them there for ``dt`` (what the body does while it has no command).
+
+        On the first period of a hold every joint reference moves to the servos' stopping point
+        (:meth:`Multibody.stopping_point`, within the position limits) and stays there: no IK, so the null-space
+        posture task does not keep the arm moving either. The hand reference becomes the hand at that posture, so a
+        later :meth:`step` carries on from where the body stopped."""
+        kin = self.kinematics
+        for _ in range(self._periods(dt)):
+            if not self._holding:
+                self.q_ref = np.clip(self.multibody.stopping_point(), self._lower, self._upper)
+                self.hand_ref = kin.hand_state(self.q_ref)[0].copy()
+                self._holding = True
+            self.multibody.step(self.q_ref, np.zeros_like(self.q_ref))
+            self.time = self.multibody.time
+        do_render = self.config.render if render is None else render
+        return self.observe(render=do_render)
+
     def _validated(self, name: str, value, size: int) -> np.ndarray:
         try:
             arr = np.asarray(value, dtype=float)
@@ -211,6 +231,7 @@ class Body:
     def _control(self, head_cmd: np.ndarray, hand_cmd: np.ndarray) -> None:
         cfg, kin, dt = self.config, self.kinematics, self.config.dt
         head, arm = kin.head_index, kin.arm_index
+        self._holding = False
         q = self.multibody.q
         qd = np.zeros_like(q)
 

@@ -13,7 +13,8 @@ already sent (deterministic).
 
 Free-running: the body steps every ``dt`` s of wall time with the newest commands; a command older than
 ``command_timeout`` (200 ms) counts as absent, so head and arm come to rest when the brain stops or freezes; when the
-brain's liveliness token disappears (it crashed or quit), its commands are dropped at once.
+brain's liveliness token disappears (it crashed or quit), its commands are dropped at once. With no command at all the
+body holds still (``Body.hold``: no overshoot, and no null-space drift of the arm).
 """
 
 from __future__ import annotations
@@ -170,9 +171,16 @@ class BodyNode(Node):
 
     # ---- main loops --------------------------------------------------------------------------------------------------
 
-    def _advance(self, command: Command) -> Observation:
+    def _advance(self, command: Command | None) -> Observation:
+        """One period with ``command``; None (free-running, no fresh command at all): the body holds still, by its
+        ``hold(dt)`` if it has one (body.Body: servos to their stopping point, no IK), else by a zero command."""
         with self._body_lock:
-            obs = self.body.step(command, dt=self.config.dt)
+            if command is not None:
+                obs = self.body.step(command, dt=self.config.dt)
+            elif hasattr(self.body, "hold"):
+                obs = self.body.hold(dt=self.config.dt)
+            else:
+                obs = self.body.step(Command(np.zeros(2), np.zeros(3)), dt=self.config.dt)
         self._prev, self._obs = self._obs, obs
         self.steps += 1
         return obs
@@ -250,7 +258,9 @@ class BodyNode(Node):
             deadline = time.monotonic()
         return deadline
 
-    def _fresh_command(self, now: float) -> Command:
+    def _fresh_command(self, now: float) -> Command | None:
+        """The newest head and hand commands not older than ``command_timeout`` (a missing one is zero velocity);
+        None when neither is fresh."""
         timeout = self.config.command_timeout
         with self._cond:
             head, twist = self._head, self._twist
@@ -260,6 +270,8 @@ class BodyNode(Node):
             if twist is not None and now - twist.at > timeout:
                 self._twist = twist = None
                 self.stale_stops += 1
+        if head is None and twist is None:
+            return None
         return Command(
             head.value if head is not None else np.zeros(2),
             twist.value if twist is not None else np.zeros(3),

@@ -57,6 +57,56 @@ def test_head_moves_with_the_commanded_velocity(body):
     np.testing.assert_allclose(obs.head_q - np.array(body.config.initial_head), [0.2, -0.1], atol=2e-3)
 
 
+def _moving(body) -> None:
+    body.reset()
+    for _ in range(60):
+        body.step(Command([0.8, -0.5], [0.25, 0.25, 0.0]), render=False)
+
+
+def _speeds(body, period, n: int) -> np.ndarray:
+    """Max |qdot| of head and of arm after each of ``n`` calls of ``period()``."""
+    kin = body.kinematics
+    out = []
+    for _ in range(n):
+        period()
+        qd = body.multibody.qdot
+        out.append((np.abs(qd[kin.head_index]).max(), np.abs(qd[kin.arm_index]).max()))
+    return np.array(out)
+
+
+def _rest_period(speeds: np.ndarray, tol: float = 0.01) -> int:
+    """The first period from which the speed stays below ``tol``."""
+    above = np.flatnonzero(speeds >= tol)
+    return int(above[-1]) + 1 if above.size else 0
+
+
+def test_hold_brings_head_and_arm_to_rest_sooner_than_a_zero_command(body):
+    _moving(body)
+    held = _speeds(body, lambda: body.hold(render=False), 40)
+    _moving(body)
+    zero = _speeds(body, lambda: body.step(Command([0, 0], [0, 0, 0]), render=False), 40)
+    head_hold, arm_hold = _rest_period(held[:, 0]), _rest_period(held[:, 1])
+    # At rest within 200 ms; a zero command rings the head down about twice as long and the IK's null-space task
+    # keeps the arm moving.
+    assert head_hold <= 10 and arm_hold <= 20, (head_hold, arm_hold)
+    assert _rest_period(zero[:, 0]) > head_hold and _rest_period(zero[:, 1]) > arm_hold
+    assert held[-10:].max() < 1e-3
+
+
+def test_a_hold_then_a_step_carries_on_from_the_held_posture(body):
+    _moving(body)
+    for _ in range(30):
+        obs = body.hold(render=False)
+    before = obs.hand_pos
+    for _ in range(20):
+        obs = body.step(Command([0, 0], [0, 0, 0]), render=False)
+    # No jump back to where the hand was going when it stopped (the hand reference follows the hold).
+    assert np.linalg.norm(obs.hand_pos - before) < 2e-3
+    for _ in range(30):
+        obs = body.step(Command([0, 0], [0.1, 0, 0]), render=False)
+    assert obs.hand_pos[0] - before[0] > 0.02
+
+
 @pytest.mark.parametrize("head, hand, reason", [
     ([np.nan, 0.0], [0.0, 0.0, 0.0], "head_velocity:non_finite"),
     ([0.0, 0.0], [0.0, np.inf, 0.0], "hand_velocity:non_finite"),
