@@ -38,6 +38,7 @@ import numpy as np
 from brain.controller import Brain, BrainConfig
 from brain.looking import LookingParams
 from brain.maps import MapsError
+from fmu import exit_guard
 from fmu.variables import LOOKING_PARAMETERS, MODES, Var, build_table, retina_of
 from lookreach.interfaces import Observation
 
@@ -69,6 +70,8 @@ class UnitError(ValueError):
 class BrainUnit:
     def __init__(self, resources: str | os.PathLike | None = None):
         self.resources = Path(resources) if resources else None
+        if self.resources is not None:
+            exit_guard.install(self.resources)  # pythonfmu's binary would corrupt the host's heap at exit
         self.brain = Brain(BrainConfig())
         self.table: tuple[Var, ...] = build_table(self.brain)
         self.vars = {v.name: v for v in self.table}

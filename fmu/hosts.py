@@ -116,6 +116,12 @@ def _brain_origin() -> str:
     return getattr(mod, "__file__", "") or ""
 
 
+def _guarded_binaries() -> list[str]:
+    """The unit binaries whose exit-time fault the unit's fmu.exit_guard defused in this process."""
+    guard = sys.modules.get("fmu.exit_guard")
+    return sorted(getattr(guard, "_guarded", {}))
+
+
 # -- hosts ---------------------------------------------------------------------------------------------------------
 
 
@@ -519,7 +525,7 @@ def main(argv: list[str] | None = None) -> int:
     else:
         rows = HOSTS[args.host](unit, step_sizes)
         record = {"names": list(unit.recorded), "times": np.cumsum(step_sizes).tolist(), "rows": rows}
-    record.update(host=args.host, fmi=unit.fmi, brain_from=_brain_origin())
+    record.update(host=args.host, fmi=unit.fmi, brain_from=_brain_origin(), guarded=_guarded_binaries())
     Path(args.out).write_text(json.dumps(record))
     return 0
 

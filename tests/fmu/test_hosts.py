@@ -52,3 +52,12 @@ def test_the_unit_runs_its_own_copy_of_the_brain(records, host):
     origin = records[host]["brain_from"]
     assert origin.endswith("resources/brain/__init__.py"), origin
     assert not origin.startswith(str(ROOT)), origin
+
+
+@pytest.mark.parametrize("host", ["fmpy", "libcosim", "ecos", "fmpy3"])
+def test_the_unit_defuses_pythonfmus_exit_fault_in_every_host(records, host):
+    # The binary that holds pythonfmu's interpreter state (fmu/exit_guard.py): the FMI 2.0 unit's inner library
+    # behind its front library, the FMI 3.0 unit's only one.
+    guarded = records[host]["guarded"]
+    expected = "_pythonfmu.so" if host != "fmpy3" else "/binaries/x86_64-linux/LookReachBrain.so"
+    assert len(guarded) == 1 and guarded[0].endswith(expected), guarded
