@@ -54,6 +54,16 @@ def _types():
     return typestore().types
 
 
+def warm_up() -> None:
+    """Build rosbags' type store and the (de)serialisers of every topic's type now. rosbags makes both on first use
+    (generated code, ~0.1 s holding the GIL in all); a node calls this before its control loop, so that the first
+    diagnostics (0.5 s after start) or the first odd message does not stall a real-time period."""
+    store = typestore()
+    for topic in keys.TOPICS:
+        store.get_msgdef(topic.msgtype)
+    encode_diagnostics(0, [Status("warm-up", 0, "", "", {})])
+
+
 def serialize(msg: object, typename: str) -> bytearray:
     # rosbags returns a read-only view of a fresh bytearray; handing Zenoh that bytearray avoids a copy that costs
     # ~100 us for a 230 kB image (a fresh allocation of that size page-faults on every frame).

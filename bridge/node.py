@@ -55,6 +55,7 @@ class Node:
         try:
             self._declare_common()
             self._declare()
+            codecs.warm_up()  # here, not in the diagnostics thread's first publish in the middle of the loop
             diag = threading.Thread(target=self._diagnostics_loop, name=f"{self.role}-diagnostics", daemon=True)
             diag.start()
             # Everything imported and built so far lives as long as the process: keep it out of the cyclic garbage

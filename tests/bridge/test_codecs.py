@@ -144,3 +144,11 @@ def test_controller_registry():
         make_controller("nope")
     with pytest.raises(ValueError, match="unknown mode"):
         idle.set_mode("dance")
+
+
+def test_warm_up_builds_every_topics_serialisers_ahead_of_use():
+    # rosbags generates them on first use, ~0.1 s holding the GIL: in a node's control loop that stalled a period.
+    cache = codecs.typestore().cache
+    cache.clear()  # as in a fresh process (other tests have filled it)
+    codecs.warm_up()
+    assert {t.msgtype for t in keys.TOPICS} <= set(cache)
