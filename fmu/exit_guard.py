@@ -49,3 +49,8 @@ def install(resources: str | os.PathLike) -> list[str]:
         _guarded[key] = lib
         done.append(key)
     return done
+
+
+def guarded() -> list[str]:
+    """The binaries guarded in this process so far."""
+    return sorted(_guarded)

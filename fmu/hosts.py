@@ -118,8 +118,8 @@ def _brain_origin() -> str:
 
 def _guarded_binaries() -> list[str]:
     """The unit binaries whose exit-time fault the unit's fmu.exit_guard defused in this process."""
-    guard = sys.modules.get("fmu.exit_guard")
-    return sorted(getattr(guard, "_guarded", {}))
+    guard = sys.modules.get("fmu.exit_guard")  # the unit's copy, imported from its resources (if it was loaded)
+    return guard.guarded() if guard is not None else []
 
 
 # -- hosts ---------------------------------------------------------------------------------------------------------
