@@ -11,6 +11,12 @@ it waits it re-publishes observation k every ``resend_period`` s (the main threa
 restarts, or lost a message picks up where the body is, and the brain answers a repeated stamp with the command it
 already sent (deterministic).
 
+Gated lockstep (``gated``, for experiments that must be reproducible): the body also waits for permission. It
+advances only while its period count is below the limit ``control/body/run`` last set (0 at the start, so observation 0
+is published and answered, and then the body waits); a held body with both answers in hand does not re-publish.
+Scene edits and brain requests sent while it is held at the limit take effect at a known period, whatever the
+machine's timing (``experiments.rig.BusRig`` grants periods ahead of the experiment and edits only at a limit).
+
 Free-running: the body steps every ``dt`` s of wall time with the newest commands; a command older than
 ``command_timeout`` (200 ms) counts as absent, so head and arm come to rest when the brain stops or freezes; when the
 brain's liveliness token disappears (it crashed or quit), its commands are dropped at once. With no command at all the
@@ -64,8 +70,11 @@ class BodyNodeConfig:
     diagnostics_period: float = 0.5
     steps: int | None = None
     duration: float | None = None
+    gated: bool = False  # lockstep: advance only as far as control/body/run allows (none at the start)
 
     def __post_init__(self) -> None:
+        if self.gated and self.mode != "lockstep":
+            raise ValueError("a gated body runs in lockstep only")
         if not (self.dt > 0 and math.isfinite(self.dt)):
             raise ValueError(f"dt must be positive, got {self.dt}")
         if self.command_timeout <= 0 or self.resend_period <= 0:
@@ -97,6 +106,7 @@ class BodyNode(Node):
         self._published_at = 0.0  # monotonic time of the last publish (lockstep resends count from it)
         self._period_start: int | None = None
         self.steps = 0
+        self._until: int | None = 0 if config.gated else None  # gated: the period count the body may advance to
         self.overruns = 0
         self.stale_stops = 0
         self.resends = 0
@@ -120,6 +130,7 @@ class BodyNode(Node):
         self.serve(keys.CONTROL_SCENE_REMOVE, self._ctl_remove)
         self.serve(keys.CONTROL_BODY_STATUS, lambda _req: self._status_doc())
         self.serve(keys.CONTROL_BODY_RESET, self._ctl_reset)
+        self.serve(keys.CONTROL_BODY_RUN, self._ctl_run)
 
     def _on_head(self, payload: bytes, sample) -> None:
         tag = unpack_stamp(sample.attachment)
@@ -221,16 +232,30 @@ class BodyNode(Node):
                     timeout = min(timeout, start + self.config.duration - time.monotonic())
                 if timeout > 0:
                     self._cond.wait(timeout)
+                elif self._held():  # nothing was lost: the answer is here, the limit holds the body
+                    self._cond.wait(self.config.resend_period)
                 elif not self._finished(start):
                     self.resends += 1
                     self.publish(self._obs)
             self._period_start = None  # no step after the end
 
-    def _advance_if_answered(self) -> None:
-        """Under ``_cond``, lockstep: step and publish the next observation once both commands answer this one."""
+    def _answered(self) -> bool:
         head, twist, stamp = self._head, self._twist, self._stamp
-        if head is None or twist is None or head.stamp != stamp or twist.stamp != stamp:
+        return head is not None and twist is not None and head.stamp == stamp and twist.stamp == stamp
+
+    def _at_limit(self) -> bool:
+        return self._until is not None and self.steps >= self._until
+
+    def _held(self) -> bool:
+        """Under ``_cond``: gated, at the limit, with both answers to the current observation."""
+        return self._at_limit() and self._answered()
+
+    def _advance_if_answered(self) -> None:
+        """Under ``_cond``, lockstep: step and publish the next observation once both commands answer this one (and,
+        gated, while below the limit)."""
+        if not self._answered() or self._at_limit():
             return
+        head, twist = self._head, self._twist
         if self._period_start is None or self.stopping.is_set():  # not started yet, or over
             return
         if self.config.steps is not None and self.steps >= self.config.steps:
@@ -298,6 +323,7 @@ class BodyNode(Node):
         return {
             "mode": self.mode,
             "steps": self.steps,
+            "until": self._until,
             "time": self._stamp * 1e-9,
             "brain_present": self.peer_present,
             "rejected": self.rejections.counts(),
@@ -328,6 +354,23 @@ class BodyNode(Node):
         hand, head = [float(v) for v in obs.hand_pos], [float(v) for v in obs.head_q]
         self.log.debug("body reset: hand %s, head %s", [round(v, 4) for v in hand], [round(v, 4) for v in head])
         return {**doc, "hand": hand, "head": head}
+
+    def _ctl_run(self, req: dict) -> dict:
+        """Gated lockstep: let the body advance until its period count reaches ``until`` (an int; null: no limit).
+
+        A limit below the current count holds the body where it is. Replies with the status (``until`` included)."""
+        if not self.lockstep:
+            raise ControlError(f"{keys.CONTROL_BODY_RUN} needs a lockstep body (this one runs in {self.mode})")
+        if set(req) - {"until"} or "until" not in req:
+            raise ControlError(f"{keys.CONTROL_BODY_RUN} takes one field 'until', got {sorted(req)}")
+        until = req["until"]
+        if until is not None and (isinstance(until, bool) or not isinstance(until, int) or until < 0):
+            raise ControlError(f"'until' must be a period count >= 0 or null, got {until!r}")
+        with self._cond:
+            self._until = until
+            self._advance_if_answered()  # the answer to the held observation may be here already
+            self._cond.notify_all()
+            return self._status_doc()
 
     def _ctl_list(self, _req: dict) -> dict:
         with self._body_lock:

@@ -57,6 +57,8 @@ def _body_args(p: argparse.ArgumentParser, for_run: bool = False) -> None:
     )
     if not for_run:
         p.add_argument("--command-timeout", type=float, default=0.2, help="free-running: stop on older commands [s]")
+        p.add_argument("--gated", action="store_true",
+                       help="lockstep: advance only as far as control/body/run allows (reproducible experiments)")
 
 
 def _brain_args(p: argparse.ArgumentParser, for_run: bool = False) -> None:
@@ -129,7 +131,7 @@ def make_body(scene: str, seed: int, factory: str | None):
 
 
 def _run_body(args) -> int:
-    from bridge.body_node import BodyNode, BodyNodeConfig
+    from bridge.body_node import BodyNode
     from bridge.session import DEFAULT_BODY_ENDPOINT
     from lookreach.cli import CliError
 
@@ -139,16 +141,26 @@ def _run_body(args) -> int:
     except (FileNotFoundError, KeyError, ValueError) as err:
         raise CliError(f"cannot build the body: {err}") from None
     dt = float(getattr(getattr(body, "config", None), "dt", 0.01))
-    config = BodyNodeConfig(
+    try:
+        config = _body_config(args, dt)
+    except ValueError as err:
+        raise CliError(f"bad body options: {err}") from None
+    session = _session(args, (DEFAULT_BODY_ENDPOINT,), ())
+    return _run_node(BodyNode(body, config, session))
+
+
+def _body_config(args, dt: float):
+    from bridge.body_node import BodyNodeConfig
+
+    return BodyNodeConfig(
         ns=args.ns,
         mode=args.mode,
         dt=dt,
         command_timeout=args.command_timeout,
         steps=args.steps,
         duration=args.duration,
+        gated=args.gated,
     )
-    session = _session(args, (DEFAULT_BODY_ENDPOINT,), ())
-    return _run_node(BodyNode(body, config, session))
 
 
 def _run_brain(args) -> int:

@@ -72,6 +72,7 @@ CONTROL_SCENE_MOVE = "control/scene/move"
 CONTROL_SCENE_REMOVE = "control/scene/remove"
 CONTROL_BODY_STATUS = "control/body/status"
 CONTROL_BODY_RESET = "control/body/reset"  # simulation only: arm, hand and head back to the initial posture
+CONTROL_BODY_RUN = "control/body/run"  # gated lockstep: how many periods the body may run (reproducible experiments)
 CONTROL_BRAIN_MODE = "control/brain/mode"
 CONTROL_BRAIN_SAVE = "control/brain/maps/save"
 CONTROL_BRAIN_LOAD = "control/brain/maps/load"
@@ -80,7 +81,7 @@ CONTROL_BRAIN_OBSTACLES = "control/brain/obstacles"
 CONTROL_BRAIN_RESET = "control/brain/reset"  # the controller's fields back to rest (learned maps and mode kept)
 
 BODY_CONTROLS = (CONTROL_SCENE_LIST, CONTROL_SCENE_ADD, CONTROL_SCENE_MOVE, CONTROL_SCENE_REMOVE, CONTROL_BODY_STATUS,
-                 CONTROL_BODY_RESET)
+                 CONTROL_BODY_RESET, CONTROL_BODY_RUN)
 BRAIN_CONTROLS = (CONTROL_BRAIN_MODE, CONTROL_BRAIN_SAVE, CONTROL_BRAIN_LOAD, CONTROL_BRAIN_STATUS,
                   CONTROL_BRAIN_OBSTACLES, CONTROL_BRAIN_RESET)
 
