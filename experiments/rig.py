@@ -13,6 +13,7 @@ import queue
 import subprocess
 import sys
 import time
+from collections import deque
 from pathlib import Path
 
 from body import Body, BodyConfig, Scene, SceneObject
@@ -75,16 +76,27 @@ class BusRig:
 
     The rig's own session subscribes to the brain's telemetry (one message per period, in order) and sends the
     experiment's control requests (scene edits, brain mode, maps).
+
+    Reproducible: the body runs gated (``lookreach body --gated``): the rig lets it run ``lead`` periods ahead of the
+    telemetry the experiment has read (``control/body/run``, granted again each time half the lead is used), and
+    every edit (scene, mode, obstacles, maps, reset) waits until the body is held at its limit, so it takes effect at
+    a period fixed by what the experiment read, not by the machine's timing. The price: an edit lands up to
+    ``lead`` + 1 periods after the step at which the experiment asked for it, where :class:`InProcessRig` applies it
+    at the next period; a smaller lead brings the two closer at the cost of more grants.
     """
 
     def __init__(self, *, ns: str = "caren", seed: int = 0, brain_options: dict | None = None,
-                 startup_timeout: float = 60.0, step_timeout: float = 20.0):
+                 startup_timeout: float = 60.0, step_timeout: float = 20.0, lead: int = 10):
         from bridge.keys import Keys
         from bridge.launcher import ENTRY
         from bridge.session import SessionConfig, free_port, open_session
 
+        if isinstance(lead, bool) or not isinstance(lead, int) or lead < 1:
+            raise ValueError(f"lead must be a whole number of periods >= 1, got {lead!r}")
         self.keys = Keys(ns)
         self.step_timeout = step_timeout
+        self.lead = lead
+        self._dt = BodyConfig().dt  # the period of the body process the rig starts (its default configuration)
         body_port, brain_port = free_port(), free_port()
         body_ep, brain_ep = f"tcp/127.0.0.1:{body_port}", f"tcp/127.0.0.1:{brain_port}"
         options = []
@@ -93,13 +105,17 @@ class BusRig:
         py = sys.executable
         self.procs: dict[str, subprocess.Popen] = {}
         self.procs["body"] = subprocess.Popen(
-            [py, *ENTRY, "body", "--ns", ns, "--mode", "lockstep", "--listen", body_ep, "--scene", "empty"],
+            [py, *ENTRY, "body", "--ns", ns, "--mode", "lockstep", "--gated", "--listen", body_ep, "--scene", "empty"],
             stdin=subprocess.DEVNULL)
         self.procs["brain"] = subprocess.Popen(
             [py, *ENTRY, "brain", "--ns", ns, "--mode", "lockstep", "--listen", brain_ep, "--connect", body_ep,
              "--controller", "dnf", "--seed", str(seed), *options], stdin=subprocess.DEVNULL)
         self.session = open_session(SessionConfig(connect=(body_ep, brain_ep)))
         self._telemetry: queue.Queue = queue.Queue()
+        self._pending: deque[dict] = deque()  # telemetry received (of the current reset) and not yet returned
+        self._received = -1  # body period of the last telemetry received (-1: none since the last reset)
+        self._granted = 0  # the body may advance to this period count (control/body/run)
+        self._reset_at = 0  # the body's period count at its last reset: its observation k then is period reset_at + k
         self._skip_through = -1  # telemetry of brain steps up to this one is from before the last reset()
         self._sub = self.session.declare_subscriber(self.keys.telemetry, self._on_telemetry)
         self.kinematics = Kinematics(default_intrinsics())
@@ -115,6 +131,10 @@ class BusRig:
                         self.close()
                         raise RigError(f"the {node} did not answer within {startup_timeout} s") from None
                     time.sleep(0.2)
+        # The brain's step on observation 0 may have come before this session's subscriber was known to it (the
+        # brain publishes telemetry only while someone subscribes): start from a reset, answered for this session.
+        self._restart()
+        self._grant(self.lead)
 
     def _on_telemetry(self, sample) -> None:
         from bridge.codecs import decode_telemetry
@@ -130,7 +150,8 @@ class BusRig:
                 raise RigError(f"the {name} process exited with status {proc.returncode}")
 
     def control(self, what: str, payload: dict | None = None, timeout: float = 10.0, attempts: int = 3) -> dict:
-        """A control request; a request that got no reply (a busy machine) is sent again, an error reply is not."""
+        """A control request, sent at once (reads; the rig's edit methods first wait for the held body); a request
+        that got no reply (a busy machine) is sent again, an error reply is not."""
         from bridge.control import ControlError, request
 
         for attempt in range(attempts):
@@ -142,15 +163,14 @@ class BusRig:
                 self._check_alive()
         raise AssertionError("unreachable")
 
-    def reset(self) -> None:
-        """``control/body/reset`` (initial posture, scene kept), then ``control/brain/reset`` (fields to rest, maps and
-        mode kept). The telemetry of every brain step up to the brain's reset is dropped, also what is still on its
-        way, so the next :meth:`step` returns the first step of the reset brain."""
-        self.control("body/reset")
-        reply = self.control("brain/reset")
-        self._skip_through = int(reply["steps"])
+    # ---- gating ------------------------------------------------------------------------------------------------------
 
-    def step(self) -> Telemetry:
+    def _grant(self, until: int) -> None:
+        self.control("body/run", {"until": until})
+        self._granted = until
+
+    def _receive(self) -> dict:
+        """The next telemetry of the current reset from the bus (older telemetry is dropped)."""
         while True:
             try:
                 doc = self._telemetry.get(timeout=self.step_timeout)
@@ -158,7 +178,41 @@ class BusRig:
                 self._check_alive()
                 raise RigError(f"no telemetry for {self.step_timeout} s") from None
             if int(doc.get("step", self._skip_through + 1)) > self._skip_through:
-                break
+                self._received = self._reset_at + round(float(doc["time"]) / self._dt)
+                return doc
+
+    def _wait_held(self) -> None:
+        """Until the telemetry of the body's last granted period has come: the body is held there and the brain has
+        answered it, so nothing moves until the next grant."""
+        while self._received < self._granted:
+            self._pending.append(self._receive())
+
+    def _edit(self, what: str, payload: dict | None = None) -> dict:
+        self._wait_held()
+        return self.control(what, payload)
+
+    # ---- the rig's surface -------------------------------------------------------------------------------------------
+
+    def reset(self) -> None:
+        """At the held body: ``control/brain/reset`` (fields to rest, maps and mode kept), then ``control/body/reset``
+        (initial posture, scene kept). The telemetry from before is dropped, also what is still on its way, so the
+        next :meth:`step` returns the reset brain's step on the reset body's first observation."""
+        self._wait_held()
+        self._restart()
+
+    def _restart(self) -> None:
+        reply = self.control("brain/reset")
+        self._skip_through = int(reply["steps"])
+        body = self.control("body/reset")
+        self._reset_at = int(body["steps"])
+        self._pending.clear()
+        self._received = -1
+
+    def step(self) -> Telemetry:
+        doc = self._pending.popleft() if self._pending else self._receive()
+        period = self._reset_at + round(float(doc["time"]) / self._dt)
+        if period + self.lead // 2 >= self._granted:
+            self._grant(period + self.lead)
         nan = float("nan")
         return Telemetry(
             time=float(doc["time"]),
@@ -169,26 +223,26 @@ class BusRig:
         )
 
     def add(self, obj: SceneObject) -> None:
-        self.control("scene/add", {"object": obj.to_dict()})
+        self._edit("scene/add", {"object": obj.to_dict()})
 
     def remove(self, name: str) -> None:
         from bridge.control import ControlError
 
         try:
-            self.control("scene/remove", {"name": name})
+            self._edit("scene/remove", {"name": name})
         except ControlError as err:
             if "no object" not in str(err):  # removing what is not there is fine
                 raise
 
     def set_mode(self, mode: str, cue_hue: float | None = None) -> None:
-        self.control("brain/mode", {"mode": mode, "cue_hue": cue_hue})
+        self._edit("brain/mode", {"mode": mode, "cue_hue": cue_hue})
 
     def set_obstacles(self, obstacles) -> None:
         """Declare obstacles [[x, y, r], ...] [m] to the brain's arm (``control/brain/obstacles``)."""
-        self.control("brain/obstacles", {"obstacles": [[float(v) for v in o] for o in obstacles]})
+        self._edit("brain/obstacles", {"obstacles": [[float(v) for v in o] for o in obstacles]})
 
     def save_maps(self, path: Path) -> None:
-        self.control("brain/maps/save", {"path": str(Path(path).resolve())})
+        self._edit("brain/maps/save", {"path": str(Path(path).resolve())})
 
     def close(self) -> None:
         try:

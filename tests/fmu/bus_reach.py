@@ -16,7 +16,6 @@ import json
 import signal
 import sys
 import threading
-import time
 from pathlib import Path
 
 import numpy as np
@@ -76,9 +75,8 @@ def main(maps: str, out: str) -> int:
         try:
             # Let the brain run in mode reach on the empty table for a while first, so that the object appears at
             # a period well into the run (the master has to reproduce that schedule).
-            deadline = time.monotonic() + 60.0
-            while rig.control("body/status")["steps"] < WARMUP and time.monotonic() < deadline:
-                time.sleep(0.05)
+            for _ in range(WARMUP):  # the rig lets the body run only as far as the experiment reads
+                rig.step()
             report = run_reach(rig, ReachConfig(targets=(TARGET,), colour=COLOUR))
             first, exact = sight.first(DT_NS)
         finally:
