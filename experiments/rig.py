@@ -80,13 +80,16 @@ class BusRig:
     Reproducible: the body runs gated (``lookreach body --gated``): the rig lets it run ``lead`` periods ahead of the
     telemetry the experiment has read (``control/body/run``, granted again each time half the lead is used), and
     every edit (scene, mode, obstacles, maps, reset) waits until the body is held at its limit, so it takes effect at
-    a period fixed by what the experiment read, not by the machine's timing. The price: an edit lands up to
-    ``lead`` + 1 periods after the step at which the experiment asked for it, where :class:`InProcessRig` applies it
-    at the next period; a smaller lead brings the two closer at the cost of more grants.
+    a period fixed by what the experiment read, not by the machine's timing. An edit lands up to ``lead`` + 1 periods
+    after the step at which the experiment asked for it, where :class:`InProcessRig` applies it at the next period.
+    The default lead of 1 period keeps that to 2 periods: experiments react to events (learn-look moves its object at
+    the end of a fixation), and 10 periods of delay changed what the brain saw (learn-look over the bus ended at
+    1.99 deg). It puts one grant round trip into every period, which cost 2.5 % of the loop's rate (lead 1 against 10,
+    interleaved runs of ``loop.realtime_factor``'s loop).
     """
 
     def __init__(self, *, ns: str = "caren", seed: int = 0, brain_options: dict | None = None,
-                 startup_timeout: float = 60.0, step_timeout: float = 20.0, lead: int = 10):
+                 startup_timeout: float = 60.0, step_timeout: float = 20.0, lead: int = 1):
         from bridge.keys import Keys
         from bridge.launcher import ENTRY
         from bridge.session import SessionConfig, free_port, open_session

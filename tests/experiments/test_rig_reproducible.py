@@ -4,6 +4,7 @@ so scene edits, mode changes and resets land at the same period in every run, wh
 from __future__ import annotations
 
 import numpy as np
+import pytest
 
 from body import SceneObject
 from experiments.rig import BusRig
@@ -41,8 +42,9 @@ def _run(lead: int) -> np.ndarray:
     return np.array(rows, dtype=float)
 
 
-def test_two_bus_runs_with_edits_give_identical_trajectories():
-    a, b = _run(lead=10), _run(lead=10)
+@pytest.mark.parametrize("lead", [1, 10])
+def test_two_bus_runs_with_edits_give_identical_trajectories(lead):
+    a, b = _run(lead), _run(lead)
     assert a.shape == b.shape and a.shape[0] == STEPS
     assert np.array_equal(a, b), f"the runs differ first at step {int(np.argmax(np.any(a != b, axis=1)))}"
     # The run did something: the hand moved (learning, then reaching) and the reset took time back to 0.
