@@ -181,8 +181,12 @@ class BusRig:
                 self._check_alive()
                 raise RigError(f"no telemetry for {self.step_timeout} s") from None
             if int(doc.get("step", self._skip_through + 1)) > self._skip_through:
-                self._received = self._reset_at + round(float(doc["time"]) / self._dt)
+                self._received = self._period(doc)
                 return doc
+
+    def _period(self, doc: dict) -> int:
+        """The body's period count at the observation a telemetry message answered (time restarts at each reset)."""
+        return self._reset_at + round(float(doc["time"]) / self._dt)
 
     def _wait_held(self) -> None:
         """Until the telemetry of the body's last granted period has come: the body is held there and the brain has
@@ -213,7 +217,7 @@ class BusRig:
 
     def step(self) -> Telemetry:
         doc = self._pending.popleft() if self._pending else self._receive()
-        period = self._reset_at + round(float(doc["time"]) / self._dt)
+        period = self._period(doc)
         if period + self.lead // 2 >= self._granted:
             self._grant(period + self.lead)
         nan = float("nan")
