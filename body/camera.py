@@ -16,7 +16,6 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from functools import cached_property
 
 import cv2
 import numpy as np
@@ -53,29 +52,14 @@ class Solid:
     rgb: tuple[int, int, int]
     layer: int = 2
 
-    # World-frame geometry, computed on first use (static solids are drawn every frame without recomputing it).
-    @cached_property
+    @property
     def radius(self) -> float:
         """Radius of a sphere about the origin that holds the solid (for frustum culling)."""
         if self.kind == "box":
-            return 0.5 * float(np.linalg.norm(self.size))
+            return 0.5 * math.hypot(*self.size)
         if self.kind == "cylinder":
             return math.hypot(self.size[0], 0.5 * self.size[1])
         return self.size[0]
-
-    @cached_property
-    def corners(self) -> np.ndarray:
-        """Box: the 8 corners in the world frame."""
-        return (_CORNERS * np.asarray(self.size)) @ self.pose[:3, :3].T + self.pose[:3, 3]
-
-    @cached_property
-    def normals(self) -> np.ndarray:
-        """Box: the 6 outward face normals in the world frame."""
-        return BOX_NORMALS @ self.pose[:3, :3].T
-
-    @cached_property
-    def face_centres(self) -> np.ndarray:
-        return self.corners[BOX_FACES].mean(axis=1)
 
 
 @dataclass(frozen=True)
@@ -100,6 +84,8 @@ class Renderer:
         self._light = light / np.linalg.norm(light)
         a = np.linspace(0.0, 2.0 * math.pi, style.cylinder_sides, endpoint=False)
         self._ring = np.stack([np.cos(a), np.sin(a)], axis=1)
+        K = intrinsics
+        self._Kinv = np.array([[1.0 / K.fx, 0.0, -K.cx / K.fx], [0.0, 1.0 / K.fy, -K.cy / K.fy], [0.0, 0.0, 1.0]])
         self._background = np.empty((intrinsics.height, intrinsics.width, 3), np.uint8)
         self._background[:] = style.background
         # Inward unit normals (x or y, z) of the four side planes of the view frustum, in the optical frame.
@@ -112,15 +98,10 @@ class Renderer:
                             (-1.0 / math.hypot(1, bottom), bottom / math.hypot(1, bottom))]
 
     # ---- helpers -------------------------------------------------------------------------------------------------
-    def _shade(self, rgb, normal_world: np.ndarray) -> tuple[int, int, int]:
-        """Lambert: colour * (ambient + diffuse * max(0, n . l)); hue and saturation are kept."""
-        k = self.style.ambient + self.style.diffuse * max(0.0, float(normal_world @ self._light))
-        return (min(255, int(rgb[0] * k)), min(255, int(rgb[1] * k)), min(255, int(rgb[2] * k)))
-
-    def _shades(self, rgb, normals_world: np.ndarray) -> list[tuple[int, int, int]]:
+    def _shades_of(self, rgb: np.ndarray, normals_world: np.ndarray) -> list[tuple[int, int, int]]:
+        """Lambert, row by row: colour * (ambient + diffuse * max(0, n . l)); hue and saturation are kept."""
         k = self.style.ambient + self.style.diffuse * np.maximum(0.0, normals_world @ self._light)
-        c = np.minimum(255, (np.asarray(rgb, float)[None, :] * k[:, None])).astype(int)
-        return [tuple(row) for row in c.tolist()]
+        return [tuple(row) for row in np.minimum(255, rgb * k[:, None]).astype(int).tolist()]
 
     def _pixels(self, pc: np.ndarray) -> np.ndarray:
         """Fixed-point pixel coordinates (N x 2 int32) of camera-frame points with Z >= near."""
@@ -147,83 +128,114 @@ class Renderer:
         return np.array(out) if out else np.empty((0, 3))
 
     # ---- solids --------------------------------------------------------------------------------------------------
-    def _box(self, img, s: Solid, R: np.ndarray, t: np.ndarray, eye: np.ndarray) -> None:
-        corners_c = (s.corners - t) @ R
-        normals_w = s.normals
-        facing = np.einsum("ij,ij->i", normals_w, eye - s.face_centres) > 0.0
-        all_front = bool(corners_c[:, 2].min() >= self.near)
-        pix = self._pixels(corners_c) if all_front else None
-        shades = self._shades(s.rgb, normals_w)
-        for f in np.flatnonzero(facing):
-            if all_front:
-                pts = pix[BOX_FACES[f]]
-            else:
-                poly = self._clip_near(corners_c[BOX_FACES[f]])
-                if len(poly) < 3:
-                    continue
-                pts = self._pixels(poly)
-            cv2.fillConvexPoly(img, pts, shades[f], cv2.LINE_8, _SHIFT)
+    # Boxes and cylinders are projected and shaded all at once per frame (one array operation for all of them instead
+    # of one per solid: in a frame of CAREN's world most of the time went into per-solid Python overhead); only the
+    # polygon fills run one by one, in the painter's order.
 
-    def _cylinder(self, img, s: Solid, R: np.ndarray, t: np.ndarray, eye: np.ndarray) -> None:
-        pose = s.pose
-        r, length = s.size
-        axis = pose[:3, 2]
-        centre = pose[:3, 3]
+    def _boxes(self, boxes: list[Solid], R: np.ndarray, t: np.ndarray, eye: np.ndarray) -> list:
+        """Per box: the faces to fill, each (fixed-point polygon, shade), near-plane clipped where needed."""
+        if not boxes:
+            return []
+        rot = np.stack([s.pose[:3, :3] for s in boxes])
+        corners = (_CORNERS[None] * np.array([s.size for s in boxes])[:, None, :]) @ rot.transpose(0, 2, 1)
+        corners += np.stack([s.pose[:3, 3] for s in boxes])[:, None, :]
+        normals = BOX_NORMALS[None] @ rot.transpose(0, 2, 1)
+        centres = corners[:, BOX_FACES].mean(axis=2)
+        facing = np.einsum("bij,bij->bi", normals, eye - centres) > 0.0
+        corners_c = (corners - t) @ R
+        all_front = corners_c[:, :, 2].min(axis=1) >= self.near
+        pix = np.ascontiguousarray(self._pixels(corners_c.reshape(-1, 3)).reshape(len(boxes), 8, 2)[:, BOX_FACES])
+        k = self.style.ambient + self.style.diffuse * np.maximum(0.0, normals @ self._light)
+        rgb = np.array([s.rgb for s in boxes], float)
+        shades = np.minimum(255, rgb[:, None, :] * k[:, :, None]).astype(int).tolist()
+        out = []
+        for b, (front, face_on) in enumerate(zip(all_front.tolist(), facing.tolist(), strict=True)):
+            faces = []
+            for f in (f for f in range(6) if face_on[f]):
+                if front:
+                    pts = pix[b, f]
+                else:
+                    poly = self._clip_near(corners_c[b, BOX_FACES[f]])
+                    if len(poly) < 3:
+                        continue
+                    pts = self._pixels(poly)
+                faces.append((pts, tuple(shades[b][f])))
+            out.append(faces)
+        return out
+
+    def _cylinders(self, cylinders: list[Solid], R: np.ndarray, t: np.ndarray, eye: np.ndarray) -> list:
+        """Per cylinder: the convex hull of its rims with the side's shade, and the cap facing the eye (if any)."""
+        if not cylinders:
+            return []
         n = len(self._ring)
-        rim_local = np.empty((2 * n, 3))
-        rim_local[:n, :2] = rim_local[n:, :2] = self._ring * r
-        rim_local[:n, 2] = -0.5 * length
-        rim_local[n:, 2] = 0.5 * length
-        rim_w = rim_local @ pose[:3, :3].T + centre
-        rim_c = (rim_w - t) @ R
-        if np.any(rim_c[:, 2] < self.near):
-            return
-        pix = self._pixels(rim_c)
-        hull = cv2.convexHull(pix)
-        # Side shade: the side's normal most facing the eye, i.e. the view direction without its axial part.
+        size = np.array([s.size for s in cylinders])  # (radius, length)
+        rim_local = np.empty((len(cylinders), 2 * n, 3))
+        rim_local[:, :, :2] = np.concatenate([self._ring, self._ring])[None] * size[:, 0, None, None]
+        rim_local[:, :n, 2] = -0.5 * size[:, 1, None]
+        rim_local[:, n:, 2] = 0.5 * size[:, 1, None]
+        rot = np.stack([s.pose[:3, :3] for s in cylinders])
+        centre = np.stack([s.pose[:3, 3] for s in cylinders])
+        rim_c = (rim_local @ rot.transpose(0, 2, 1) + centre[:, None, :] - t) @ R
+        front = rim_c[:, :, 2].min(axis=1) >= self.near
+        pix = self._pixels(np.where(front[:, None, None], rim_c, 1.0).reshape(-1, 3)).reshape(len(cylinders), 2 * n, 2)
+        axis = rot[:, :, 2]
         view = eye - centre
-        side_n = view - axis * float(view @ axis)
-        nn = np.linalg.norm(side_n)
-        side_n = side_n / nn if nn > 1e-12 else axis
-        cv2.fillConvexPoly(img, hull, self._shade(s.rgb, side_n), cv2.LINE_8, _SHIFT)
-        top = float(view @ axis) - length / 2
-        bottom = -float(view @ axis) - length / 2
-        if top > 0.0:
-            cv2.fillConvexPoly(img, pix[n:], self._shade(s.rgb, axis), cv2.LINE_8, _SHIFT)
-        elif bottom > 0.0:
-            cv2.fillConvexPoly(img, pix[:n], self._shade(s.rgb, -axis), cv2.LINE_8, _SHIFT)
+        along = np.einsum("bi,bi->b", view, axis)
+        # Side shade: the side's normal most facing the eye, i.e. the view direction without its axial part.
+        side = view - axis * along[:, None]
+        norm = np.linalg.norm(side, axis=1)
+        side = np.where(norm[:, None] > 1e-12, side / np.where(norm > 1e-12, norm, 1.0)[:, None], axis)
+        top = along - size[:, 1] / 2
+        bottom = -along - size[:, 1] / 2
+        cap = np.where(top[:, None] > 0.0, axis, -axis)
+        rgb = np.array([s.rgb for s in cylinders], float)
+        shades = self._shades_of(np.concatenate([rgb, rgb]), np.concatenate([side, cap]))
+        out = []
+        for c in range(len(cylinders)):
+            if not front[c]:
+                out.append(None)
+                continue
+            fills = [(cv2.convexHull(pix[c]), shades[c])]
+            if top[c] > 0.0:
+                fills.append((np.ascontiguousarray(pix[c, n:]), shades[len(cylinders) + c]))
+            elif bottom[c] > 0.0:
+                fills.append((np.ascontiguousarray(pix[c, :n]), shades[len(cylinders) + c]))
+            out.append(fills)
+        return out
 
-    def _sphere(self, img, s: Solid, R: np.ndarray, t: np.ndarray, eye: np.ndarray) -> None:
-        """The exact silhouette: rays m with (c.m)^2 >= (|c|^2 - r^2)|m|^2 (the tangent cone), an ellipse in pixels."""
-        r = s.size[0]
-        c = (s.pose[:3, 3] - t) @ R
-        if c[2] - r < self.near:
-            return
-        K = self.intrinsics
+    def _spheres(self, spheres: list[Solid], R: np.ndarray, t: np.ndarray) -> list:
+        """Per sphere: its exact silhouette, the ellipse of rays m with (c.m)^2 >= (|c|^2 - r^2)|m|^2 (the tangent
+        cone) in pixels, as cv2.ellipse's (centre, axes, angle) in fixed point, or None if it is not drawn."""
+        if not spheres:
+            return []
+        r = np.array([s.size[0] for s in spheres])
+        c = (np.stack([s.pose[:3, 3] for s in spheres]) - t) @ R
         # Ray of pixel (u, v): m = ((u - cx)/fx, (v - cy)/fy, 1). Write the cone as a conic in (u, v).
-        cc = float(c @ c) - r * r
-        Q = np.outer(c, c) - cc * np.eye(3)  # m^T Q m >= 0 inside
-        Kinv = np.array([[1.0 / K.fx, 0.0, -K.cx / K.fx], [0.0, 1.0 / K.fy, -K.cy / K.fy], [0.0, 0.0, 1.0]])
-        C = Kinv.T @ Q @ Kinv
-        A2 = C[:2, :2]
-        b = C[:2, 2]
-        try:
-            centre = -np.linalg.solve(A2, b)
-        except np.linalg.LinAlgError:
-            return
-        f0 = float(centre @ A2 @ centre + 2 * b @ centre + C[2, 2])  # value of the conic at the centre (> 0)
+        cc = np.einsum("si,si->s", c, c) - r * r
+        Q = c[:, :, None] * c[:, None, :] - cc[:, None, None] * np.eye(3)  # m^T Q m >= 0 inside
+        C = self._Kinv.T @ Q @ self._Kinv
+        A2, b = C[:, :2, :2], C[:, :2, 2]
+        # Drawn: in front of the near plane, with a bounded inside (A2 negative definite: the conic is an ellipse).
+        drawn = (c[:, 2] - r >= self.near) & (A2[:, 0, 0] < 0.0) & (np.linalg.det(A2) > 0.0)
+        out: list = [None] * len(spheres)
+        if not drawn.any():
+            return out
+        A2, b, C = A2[drawn], b[drawn], C[drawn]
+        centre = -np.linalg.solve(A2, b[:, :, None])[:, :, 0]
+        # The conic's value at the centre (> 0 inside).
+        f0 = np.einsum("si,sij,sj->s", centre, A2, centre) + 2.0 * np.einsum("si,si->s", b, centre) + C[:, 2, 2]
         w, V = np.linalg.eigh(A2)
-        if f0 <= 0.0 or np.any(w >= 0.0):  # inside must be a bounded region: A2 negative definite
-            return
-        axes = np.sqrt(f0 / -w)
-        angle = math.degrees(math.atan2(V[1, 0], V[0, 0]))
-        if np.any(np.abs(centre) > _LIMIT / _SCALE) or np.any(axes > _LIMIT / _SCALE):
-            return
-        # Flat, at the colour of a face lit head-on: a sphere's hue and saturation then read exactly as specified.
-        colour = tuple(int(c) for c in s.rgb)
-        cv2.ellipse(img, (int(round(centre[0] * _SCALE)), int(round(centre[1] * _SCALE))),
-                    (int(round(axes[0] * _SCALE)), int(round(axes[1] * _SCALE))), angle, 0.0, 360.0, colour, -1,
-                    cv2.LINE_8, _SHIFT)
+        with np.errstate(invalid="ignore", divide="ignore"):
+            axes = np.sqrt(f0[:, None] / -w)
+        angle = np.degrees(np.arctan2(V[:, 1, 0], V[:, 0, 0]))
+        ok = (f0 > 0.0) & np.all(w < 0.0, axis=1)
+        ok &= np.all(np.abs(centre) <= _LIMIT / _SCALE, axis=1) & np.all(axes <= _LIMIT / _SCALE, axis=1)
+        fixed_c, fixed_a = np.rint(centre * _SCALE), np.rint(np.where(ok[:, None], axes, 0.0) * _SCALE)
+        for k, i in enumerate(np.flatnonzero(drawn).tolist()):
+            if ok[k]:
+                out[i] = ((int(fixed_c[k, 0]), int(fixed_c[k, 1])), (int(fixed_a[k, 0]), int(fixed_a[k, 1])),
+                          float(angle[k]))
+        return out
 
     # ---- frame ---------------------------------------------------------------------------------------------------
     def render(self, world_T_camera: np.ndarray, solids: list[Solid], out: np.ndarray | None = None) -> np.ndarray:
@@ -243,8 +255,21 @@ class Renderer:
         for ny, nz in self._top_planes:
             visible &= pc[:, 1] * ny + pc[:, 2] * nz >= -radii
         order = sorted(np.flatnonzero(visible), key=lambda i: (solids[i].layer, -pc[i, 2]))
-        draw = {"box": self._box, "cylinder": self._cylinder, "sphere": self._sphere}
+        # Geometry of all boxes and cylinders at once (the eye is the camera's origin), then the fills in order.
+        fills = {}
+        for kind, batch in (("box", self._boxes), ("cylinder", self._cylinders)):
+            mine = [i for i in order if solids[i].kind == kind]
+            fills.update(zip(mine, batch([solids[i] for i in mine], R, t, t), strict=True))
+        balls = [i for i in order if solids[i].kind == "sphere"]
+        ellipses = dict(zip(balls, self._spheres([solids[i] for i in balls], R, t), strict=True))
         for i in order:
-            s = solids[i]
-            draw[s.kind](img, s, R, t, t)
+            if i in ellipses:
+                if ellipses[i] is not None:
+                    # Flat, at the colour of a face lit head-on: a sphere's hue and saturation read as specified.
+                    centre, axes, angle = ellipses[i]
+                    cv2.ellipse(img, centre, axes, angle, 0.0, 360.0, tuple(int(v) for v in solids[i].rgb), -1,
+                                cv2.LINE_8, _SHIFT)
+                continue
+            for pts, shade in fills[i] or ():
+                cv2.fillConvexPoly(img, pts, shade, cv2.LINE_8, _SHIFT)
         return img
