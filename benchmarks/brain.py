@@ -11,7 +11,7 @@ from benchmarks.timing import Figure, figure_ms
 from brain.controller import Brain, BrainConfig
 from brain.dnf import Architecture, Field, Simulator
 from brain.looking import LookingParams, LookingSystem, add_looking
-from lookreach.runtime import limit_blas_threads
+from lookreach.runtime import limit_threads
 
 
 def _observation():
@@ -46,7 +46,7 @@ def _looking_step(obs, convolution: str | None = None):
 def run(quick: bool = False) -> dict[str, Figure]:
     n = 100 if quick else 1000
     obs = _observation()
-    limit_blas_threads()  # as the Brain runs: libraries loaded since start-up included
+    limit_threads()  # as the Brain runs: libraries loaded since start-up included
     figures = {
         "brain.looking.step": figure_ms(
             _looking_step(obs), n, target=1.5,

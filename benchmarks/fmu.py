@@ -28,7 +28,7 @@ def _image(shape: tuple[int, int, int]) -> np.ndarray:
 
 
 def run(quick: bool = False) -> dict[str, Figure]:
-    # One BLAS thread, as the brain intends (lookreach.runtime.limit_blas_threads). Applied here again because that
+    # One BLAS thread, as the brain intends (lookreach.runtime.limit_threads). Applied here again because that
     # helper acts once, on the libraries loaded at the time: called at CLI start it leaves the OpenBLAS copies of
     # scipy and opencv (loaded later) at their default threads, and both sides of this figure ~10x slower on a busy
     # two-core machine.

@@ -27,7 +27,7 @@ from brain.reaching import (
 )
 from brain.reaching.sequencing import SequencingParams, add_sequencing, at_home, homing_velocity
 from lookreach.interfaces import Command, Observation, Telemetry
-from lookreach.runtime import limit_blas_threads
+from lookreach.runtime import limit_threads
 
 #: The looking modes.
 MODES = ("idle", "look")
@@ -58,7 +58,7 @@ class Brain:
         if not (math.isfinite(config.dt) and config.dt > 0):
             raise ValueError(f"BrainConfig.dt must be positive, got {config.dt}")
         self.config = config
-        limit_blas_threads()
+        limit_threads()
         arch = Architecture()
         add_looking(arch, config.looking)
         add_organisation(arch, config.organisation)

@@ -42,32 +42,43 @@ def hue_bin(hue_deg: float, bins: int) -> float:
 
 
 class Retina:
-    """Preprocesses camera images into a (width, height, hue_bins) array, reusing its buffers."""
+    """Preprocesses camera images into a (width, height, hue_bins) array, reusing its buffers.
+
+    Per cell, the colour strength and the two hue bins with their weights are looked up by the cell's 8-bit
+    saturation, value and hue (tables made once from the same expressions), and only cells with colour are written:
+    a camera image is mostly grey table, and the output is cleared only where the last image wrote.
+    """
 
     def __init__(self, params: RetinaParams = RetinaParams()):
         self.params = params
         self.out = np.zeros(params.shape)
         self._flat = self.out.reshape(-1)
-        cells = params.width * params.height
         # Flat index of cell (x, y) in the (x, y, hue) array, in the row-major (y, x) order of the image.
         ys, xs = np.mgrid[0 : params.height, 0 : params.width]
         self._base = ((xs * params.height + ys) * params.hue_bins).reshape(-1)
-        self._cells = cells
+        level = np.arange(256) / 255.0
+        self._strength = level  # saturation as strength
+        self._sat_ok = level >= params.min_saturation
+        self._val_ok = level >= params.min_value
+        pos = np.arange(180) / 180.0 * params.hue_bins  # OpenCV hue is 0..179 for 0..358 deg
+        self._lo = np.floor(pos).astype(int) % params.hue_bins
+        self._hi = (self._lo + 1) % params.hue_bins
+        self._frac = pos - np.floor(pos)
+        self._written = np.empty(0, dtype=int)
 
     def __call__(self, image: np.ndarray) -> np.ndarray:
         p = self.params
         if image.ndim != 3 or image.shape[2] != 3 or image.dtype != np.uint8:
             raise ValueError(f"retina: expected an HxWx3 uint8 RGB image, got {image.shape} {image.dtype}")
         small = cv2.resize(image, (p.width, p.height), interpolation=cv2.INTER_AREA)
-        hsv = cv2.cvtColor(small, cv2.COLOR_RGB2HSV).reshape(-1, 3).astype(float)
-        sat, val = hsv[:, 1] / 255.0, hsv[:, 2] / 255.0
-        strength = np.where((sat >= p.min_saturation) & (val >= p.min_value), sat, 0.0)
-        pos = hsv[:, 0] / 180.0 * p.hue_bins  # OpenCV hue is 0..179 for 0..358 deg
-        lo = np.floor(pos).astype(int) % p.hue_bins
-        frac = pos - np.floor(pos)
-        hi = (lo + 1) % p.hue_bins
+        hsv = cv2.cvtColor(small, cv2.COLOR_RGB2HSV).reshape(-1, 3)
+        cells = np.flatnonzero(self._sat_ok[hsv[:, 1]] & self._val_ok[hsv[:, 2]])
+        hue = hsv[cells, 0]
+        strength, frac, base = self._strength[hsv[cells, 1]], self._frac[hue], self._base[cells]
+        self._flat[self._written] = 0.0
         # Each cell's two hue bins are distinct, so plain fancy-index assignment adds nothing twice.
-        self.out.fill(0.0)
-        self._flat[self._base + lo] = strength * (1.0 - frac)
-        self._flat[self._base + hi] += strength * frac
+        lo, hi = base + self._lo[hue], base + self._hi[hue]
+        self._flat[lo] = strength * (1.0 - frac)
+        self._flat[hi] += strength * frac
+        self._written = np.concatenate([lo, hi])
         return self.out

@@ -38,9 +38,9 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: list[str] | None = None) -> int:
-    from lookreach.runtime import limit_blas_threads
+    from lookreach.runtime import limit_threads
 
-    limit_blas_threads()
+    limit_threads()
     parser = build_parser()
     args = parser.parse_args(argv)
     if not getattr(args, "func", None):
