@@ -82,14 +82,16 @@ class BusRig:
     every edit (scene, mode, obstacles, maps, reset) waits until the body is held at its limit, so it takes effect at
     a period fixed by what the experiment read, not by the machine's timing. An edit lands up to ``lead`` + 1 periods
     after the step at which the experiment asked for it, where :class:`InProcessRig` applies it at the next period.
-    The default lead of 1 period keeps that to 2 periods: experiments react to events (learn-look moves its object at
+    The default lead of 2 periods keeps that to 3 periods: experiments react to events (learn-look moves its object at
     the end of a fixation), and 10 periods of delay changed what the brain saw (learn-look over the bus ended at
-    1.99 deg). It puts one grant round trip into every period, which cost 2.5 % of the loop's rate (lead 1 against 10,
-    interleaved runs of ``loop.realtime_factor``'s loop).
+    1.99 deg). A lead of 1 would put the grant's round trip (telemetry to this process, its request back to the
+    body) into every period: the body could not start a period before the rig had read the last one; with 2 the
+    grant for the next period is on its way while the body steps. Measured with ``loop.realtime_factor``'s loop,
+    interleaved runs: 1.18-1.28 sim s / wall s with a lead of 1, 1.34-1.46 with 2.
     """
 
     def __init__(self, *, ns: str = "caren", seed: int = 0, brain_options: dict | None = None,
-                 startup_timeout: float = 60.0, step_timeout: float = 20.0, lead: int = 1):
+                 startup_timeout: float = 60.0, step_timeout: float = 20.0, lead: int = 2):
         from bridge.keys import Keys
         from bridge.launcher import ENTRY
         from bridge.session import SessionConfig, free_port, open_session
