@@ -25,3 +25,20 @@ def test_a_saturated_square_lands_in_its_cells_and_hue_bins_and_grey_gives_nothi
 def test_bad_image_is_rejected():
     with pytest.raises(ValueError, match="HxWx3 uint8"):
         Retina()(np.zeros((240, 320), np.uint8))
+
+
+def test_each_image_replaces_the_last_one_everywhere():
+    """The retina clears only what the last image wrote: an object that moves or goes leaves nothing behind."""
+    retina = Retina(RetinaParams())
+    grey = np.full((240, 320, 3), 128, np.uint8)
+    first = grey.copy()
+    cv2.rectangle(first, (20, 20), (59, 59), (220, 40, 40), -1)
+    cv2.rectangle(first, (200, 150), (239, 189), (40, 200, 60), -1)
+    moved = grey.copy()
+    cv2.rectangle(moved, (100, 100), (139, 139), (220, 40, 40), -1)
+    a = retina(first).copy()
+    b = retina(moved).copy()
+    assert a[6, 6].sum() > 0.5 and a[43, 33].sum() > 0.5
+    assert b[6, 6].sum() == 0.0 and b[43, 33].sum() == 0.0 and b[23, 23].sum() > 0.5
+    np.testing.assert_array_equal(b, Retina(RetinaParams())(moved))  # as a fresh retina sees it
+    assert not retina(grey).any()
