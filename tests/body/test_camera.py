@@ -126,6 +126,34 @@ def test_table_is_low_saturation_and_fills_the_view(body):
     assert img.shape == (K.height, K.width, 3) and img.dtype == np.uint8
 
 
+def test_solids_that_reach_behind_the_camera():
+    """A box reaching behind the camera is clipped at the near plane and drawn (as the ray caster sees it); a
+    cylinder or a sphere crossing the near plane is left out, as documented, and nothing else is disturbed."""
+    from body.reference_render import raycast
+
+    intr = intrinsics_for(160, 120, 60.0)
+    r = Renderer(intr)
+    cam = np.eye(4)  # optical frame = world: z forward, y down
+    slab = np.eye(4)
+    slab[:3, 3] = (0.0, 0.3, 0.5)  # a floor 0.25 m below the eye, from 0.5 m behind it to 1.5 m ahead
+    ball, post, crossing = np.eye(4), np.eye(4), np.eye(4)
+    ball[:3, 3] = (0.3, -0.1, 1.2)
+    post[:3, 3] = (-0.3, -0.1, 1.2)
+    crossing[:3, 3] = (0.0, -0.2, 0.0)
+    green, red, blue, yellow = (40, 200, 60), (220, 30, 30), (30, 60, 220), (230, 200, 30)
+    solids = [Solid("box", slab, (2.0, 0.1, 2.0), green), Solid("sphere", ball, (0.08,), red),
+              Solid("cylinder", post, (0.06, 0.3), blue), Solid("cylinder", crossing, (0.05, 0.6), yellow),
+              Solid("sphere", crossing, (0.1,), yellow)]
+    img = r.render(cam, solids)
+    ref = raycast(intr, cam, solids[:3])
+    for rgb in (green, red, blue):
+        a, b = hue_mask(img, hue_of(rgb)), hue_mask(ref, hue_of(rgb))
+        assert b.sum() > 50
+        assert (a & b).sum() / (a | b).sum() > 0.9, rgb
+    assert hue_mask(img, hue_of(yellow)).sum() == 0
+    assert hue_mask(img, hue_of(green))[-1].all()  # the floor runs under the eye to the image's lower edge
+
+
 @pytest.mark.parametrize("scene_name, head", [("three", (0.0, 0.9)), ("arc", (0.2, 0.8)), ("three", (-0.4, 1.0))])
 def test_painter_matches_a_z_buffer_ray_caster(scene_name, head):
     """Same silhouettes and occlusions as the per-pixel reference renderer, colour by colour."""
