@@ -128,9 +128,9 @@ class Renderer:
         return np.array(out) if out else np.empty((0, 3))
 
     # ---- solids --------------------------------------------------------------------------------------------------
-    # Boxes and cylinders are projected and shaded all at once per frame (one array operation for all of them instead
-    # of one per solid: in a frame of CAREN's world most of the time went into per-solid Python overhead); only the
-    # polygon fills run one by one, in the painter's order.
+    # Boxes, cylinders and spheres are projected and shaded kind by kind, all at once per frame (array operations
+    # over all of them instead of one set per solid: in a frame of CAREN's world most of the time went into per-solid
+    # Python overhead); only the fills run one by one, in the painter's order.
 
     def _boxes(self, boxes: list[Solid], R: np.ndarray, t: np.ndarray, eye: np.ndarray) -> list:
         """Per box: the faces to fill, each (fixed-point polygon, shade), near-plane clipped where needed."""
@@ -255,7 +255,8 @@ class Renderer:
         for ny, nz in self._top_planes:
             visible &= pc[:, 1] * ny + pc[:, 2] * nz >= -radii
         order = sorted(np.flatnonzero(visible), key=lambda i: (solids[i].layer, -pc[i, 2]))
-        # Geometry of all boxes and cylinders at once (the eye is the camera's origin), then the fills in order.
+        # Geometry of all boxes and cylinders at once (the eye is the camera's origin), then of all spheres, then the
+        # fills in the painter's order.
         fills = {}
         for kind, batch in (("box", self._boxes), ("cylinder", self._cylinders)):
             mine = [i for i in order if solids[i].kind == kind]
