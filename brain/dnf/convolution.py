@@ -64,16 +64,16 @@ class DirectConvolver:
 
     method = "direct"
 
-    def __init__(self, shape: tuple[int, ...], kernel: Kernel, borders: Sequence[str]):
+    def __init__(self, shape: tuple[int, ...], kernel: Kernel, borders: Sequence[str], dtype=np.float64):
         self.shape = shape
         self._mats: list[list[tuple[np.ndarray, np.ndarray]]] = []
         for amplitude, taps in component_taps(kernel, shape, borders):
             mats = [toeplitz(t, n, b) for t, n, b in zip(taps, shape, borders, strict=True)]
             mats[0] = mats[0] * amplitude
-            self._mats.append([(T, np.ascontiguousarray(T.T)) for T in mats])
-        self._a = np.empty(shape)
-        self._b = np.empty(shape)
-        self._c = np.empty(shape)
+            self._mats.append([(T.astype(dtype), np.ascontiguousarray(T.T, dtype=dtype)) for T in mats])
+        self._a = np.empty(shape, dtype)
+        self._b = np.empty(shape, dtype)
+        self._c = np.empty(shape, dtype)
 
     def __call__(self, src: np.ndarray, out: np.ndarray) -> np.ndarray:
         ndim = len(self.shape)
@@ -94,8 +94,9 @@ class FftConvolver:
 
     method = "fft"
 
-    def __init__(self, shape: tuple[int, ...], kernel: Kernel, borders: Sequence[str]):
+    def __init__(self, shape: tuple[int, ...], kernel: Kernel, borders: Sequence[str], dtype=np.float64):
         self.shape = shape
+        real, cplx = (np.float32, np.complex64) if np.dtype(dtype) == np.float32 else (np.float64, np.complex128)
         comps = component_taps(kernel, shape, borders)
         rmax = [max((len(taps[k]) - 1) // 2 for _, taps in comps) for k in range(len(shape))]
         self.padded = tuple(
@@ -115,10 +116,10 @@ class FftConvolver:
             spectrum += factor
         # FFTW's inverse is unnormalised; fold 1/N into the spectrum. The kernel is even, so its spectrum is real:
         # multiply the interleaved (re, im) pairs by one real factor each.
-        self._spectrum = np.ascontiguousarray((spectrum.real / math.prod(self.padded))[..., None])
-        self._in = pyfftw.zeros_aligned(self.padded, dtype=float)
-        self._spec = pyfftw.empty_aligned(spec_shape, dtype=complex)
-        self._out = pyfftw.empty_aligned(self.padded, dtype=float)
+        self._spectrum = np.ascontiguousarray((spectrum.real / math.prod(self.padded))[..., None], dtype=real)
+        self._in = pyfftw.zeros_aligned(self.padded, dtype=real)
+        self._spec = pyfftw.empty_aligned(spec_shape, dtype=cplx)
+        self._out = pyfftw.empty_aligned(self.padded, dtype=real)
         axes = tuple(range(len(shape)))
         # FFTW_ESTIMATE: the same plan in every process, hence bit-identical results for a seed.
         self._fwd = pyfftw.FFTW(self._in, self._spec, axes=axes, flags=("FFTW_ESTIMATE",), threads=1)
@@ -126,7 +127,7 @@ class FftConvolver:
             self._spec, self._out, axes=axes, direction="FFTW_BACKWARD",
             flags=("FFTW_ESTIMATE", "FFTW_DESTROY_INPUT"), threads=1,
         )
-        self._spec_pairs = self._spec.view(float).reshape(spec_shape + (2,))
+        self._spec_pairs = self._spec.view(real).reshape(spec_shape + (2,))
         window = tuple(slice(0, n) for n in shape)
         # A field may write its output straight into in_view and read the result from out_view (no copies).
         self.in_view = self._in[window]
@@ -158,8 +159,10 @@ def estimated_cost(method: str, shape: tuple[int, ...], kernel: Kernel, borders:
     return n_pad * math.log2(max(n_pad, 2)) * per + _FFT_PER_CALL
 
 
-def make_convolver(shape: tuple[int, ...], kernel: Kernel, borders: Sequence[str], method: str = "auto"):
-    """A callable ``conv(src, out)``; ``method`` is "direct", "fft" or "auto" (the cheaper by the cost model)."""
+def make_convolver(shape: tuple[int, ...], kernel: Kernel, borders: Sequence[str], method: str = "auto",
+                   dtype=np.float64):
+    """A callable ``conv(src, out)``; ``method`` is "direct", "fft" or "auto" (the cheaper by the cost model);
+    ``dtype`` float64 or float32 (the field's precision)."""
     if method not in METHODS:
         raise ValueError(f"convolution method must be one of {METHODS}, got {method!r}")
     for b in borders:
@@ -167,7 +170,8 @@ def make_convolver(shape: tuple[int, ...], kernel: Kernel, borders: Sequence[str
             raise ValueError(f"border must be one of {BORDERS}, got {b!r}")
     if method == "auto":
         method = min(("direct", "fft"), key=lambda m: estimated_cost(m, shape, kernel, borders))
-    return DirectConvolver(shape, kernel, borders) if method == "direct" else FftConvolver(shape, kernel, borders)
+    cls = DirectConvolver if method == "direct" else FftConvolver
+    return cls(shape, kernel, borders, dtype)
 
 
 def naive_convolve(src: np.ndarray, kernel: Kernel, borders: Sequence[str]) -> np.ndarray:

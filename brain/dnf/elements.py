@@ -22,7 +22,9 @@ class Field:
 
     ``kernel`` is w (None: no lateral interaction), ``global_inhibition`` is g_glob (<= 0 for inhibition), ``noise``
     is q (Euler-Maruyama: the increment is q sqrt(dt) / tau times a standard normal), ``borders`` is "zero" or
-    "cyclic", per dimension or for all, ``convolution`` is "auto", "direct" or "fft".
+    "cyclic", per dimension or for all, ``convolution`` is "auto", "direct" or "fft". ``precision`` "single" keeps
+    the field's activation, output and convolution in float32 (as cedar's fields are): half the memory traffic and
+    twice the BLAS speed for a large field, about 1e-7 relative rounding per step.
     """
 
     name: str
@@ -35,6 +37,7 @@ class Field:
     noise: float = 0.0
     borders: str | tuple[str, ...] = "zero"
     convolution: str = "auto"
+    precision: str = "double"
 
     def border_list(self) -> tuple[str, ...]:
         return (self.borders,) * len(self.shape) if isinstance(self.borders, str) else tuple(self.borders)
@@ -76,11 +79,13 @@ class GaussInput:
 
 @dataclass(frozen=True)
 class ExternalInput:
-    """Values written from outside each step (camera images, proprioception, task signals, boosts)."""
+    """Values written from outside each step (camera images, proprioception, task signals, boosts); ``precision``
+    "single" stores them as float32 (for an input that feeds a single-precision field)."""
 
     name: str
     shape: Shape = ()
     initial: float = 0.0
+    precision: str = "double"
 
 
 @dataclass(frozen=True)

@@ -71,15 +71,17 @@ class _FieldRT:
 
     def __init__(self, spec: Field, dt: float):
         self.spec = spec
-        self.u = np.full(spec.shape, float(spec.h))
-        self.out = np.empty(spec.shape)
-        self.scratch = np.empty(spec.shape)
-        self.acc = np.empty(spec.shape)
-        self.noise = np.empty(spec.shape) if spec.noise > 0 else None
+        dtype = np.float32 if spec.precision == "single" else np.float64
+        self.u = np.full(spec.shape, spec.h, dtype=dtype)
+        self.out = np.empty(spec.shape, dtype)
+        self.scratch = np.empty(spec.shape, dtype)
+        self.acc = np.empty(spec.shape, dtype)
+        self.noise = np.empty(spec.shape, dtype) if spec.noise > 0 else None
         self.rate = dt / spec.tau
         self.noise_scale = spec.noise * math.sqrt(dt) / spec.tau
         self.conv = (
-            make_convolver(spec.shape, spec.kernel, spec.border_list(), spec.convolution) if spec.kernel else None
+            make_convolver(spec.shape, spec.kernel, spec.border_list(), spec.convolution, dtype) if spec.kernel
+            else None
         )
         if hasattr(self.conv, "in_view"):  # FFT: the output lives in the transform's input, the sum in its output
             self.out, self.acc = self.conv.in_view, self.conv.out_view
@@ -198,7 +200,8 @@ class _ConnectionRT:
             perm, missing = (), ()
         self.scalar = source_out.ndim == 0 or base.ndim == 0
         self.raw_view = self._arrange(base, perm, missing)
-        self.wbuf = None if self.scalar else np.empty(base.shape)
+        # The weighted source in the target's precision: the sum into the target is then of one type.
+        self.wbuf = None if self.scalar else np.empty(base.shape, target_acc.dtype)
         self.view = None if self.scalar else self._arrange(self.wbuf, perm, missing)
         self.conv = None
         if spec.kernel is not None:
@@ -379,7 +382,7 @@ class Simulator:
         self._gauss: dict[str, tuple] = {}
         for n, e in els.items():
             if isinstance(e, ExternalInput):
-                self._inputs[n] = np.full(e.shape, float(e.initial))
+                self._inputs[n] = np.full(e.shape, e.initial, dtype=np.float32 if e.precision == "single" else None)
             elif isinstance(e, GaussInput):
                 self._gauss[n] = (e.amplitude, tuple(e.center), e.sigma)
                 self._inputs[n] = gauss_pattern(e.shape, e.amplitude, e.center, e.sigma, e.border_list())

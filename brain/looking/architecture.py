@@ -76,6 +76,7 @@ class LookingParams:
     fixation_bias: float = 2.0
     tau_field: float = 0.05
     tau_burst: float = 0.02
+    perceptual_precision: str = "single"
 
 
 def add_looking(arch: Architecture, p: LookingParams = LookingParams()) -> None:
@@ -85,7 +86,7 @@ def add_looking(arch: Architecture, p: LookingParams = LookingParams()) -> None:
     centre = ((X - 1) / 2, (Y - 1) / 2)
 
     # -- inputs -----------------------------------------------------------------------------------------------------
-    arch.add(ExternalInput("camera", (X, Y, H)))
+    arch.add(ExternalInput("camera", (X, Y, H), precision=p.perceptual_precision))
     arch.add(ExternalInput("colour_cue", (H,)))
     arch.add(ExternalInput("look_task", ()))  # the intention "move head" / "look" from behavioural organisation
     arch.add(GaussInput("head_position", (P, T), amplitude=6.0, center=(P / 2, T / 2), sigma=1.5))
@@ -104,9 +105,11 @@ def add_looking(arch: Architecture, p: LookingParams = LookingParams()) -> None:
     arch.add(ExternalInput("centre_on", ()))
 
     # -- fields -----------------------------------------------------------------------------------------------------
-    # Detection regime: local excitation only (one separable component keeps this 49k-cell field cheap).
+    # Detection regime: local excitation only (one separable component keeps this 49k-cell field cheap), in single
+    # precision (the brain's largest field by far: its step takes about half the time of double precision).
     arch.add(Field("perceptual", (X, Y, H), tau=p.tau_field, h=-5.0, borders=("zero", "zero", "cyclic"),
-                   kernel=Kernel.gauss(3.0, (1.5, 1.5, 1.0)), global_inhibition=-0.002))
+                   kernel=Kernel.gauss(3.0, (1.5, 1.5, 1.0)), global_inhibition=-0.002,
+                   precision=p.perceptual_precision))
     arch.connect("camera", "perceptual", p.camera_weight)
     arch.connect("colour_cue", "perceptual", p.cue_weight, projection=Projection((2,)))
 

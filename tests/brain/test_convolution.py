@@ -74,3 +74,16 @@ def test_normalized_kernel_integrates_to_its_amplitude():
     src = np.ones(shape)
     out = make_convolver(shape, Kernel.gauss(2.5, 3.0), ["cyclic"] * 2)(src, np.empty(shape))
     assert np.allclose(out, 2.5)
+
+
+@pytest.mark.parametrize("backend", [DirectConvolver, FftConvolver])
+def test_single_precision_backends_compute_in_float32_to_its_rounding(backend):
+    shape, borders = (64, 48, 16), ("zero", "zero", "cyclic")  # the perceptual field's
+    kernel = Kernel.gauss(3.0, (1.5, 1.5, 1.0))
+    src = np.random.default_rng(3).random(shape)
+    ref = naive_convolve(src, kernel, borders)
+    out = np.empty(shape, np.float32)
+    got = backend(shape, kernel, borders, np.float32)(src.astype(np.float32), out)
+    assert got.dtype == np.float32
+    err = np.max(np.abs(got - ref)) / np.max(np.abs(ref))
+    assert 1e-9 < err < 1e-5  # float32 rounding, not float64's (which stays below 1e-12), and nothing worse

@@ -180,3 +180,35 @@ def test_pattern_weights_the_source_cell_by_cell_before_projecting():
     sim.set_input("w", w)
     sim.run(200)
     assert np.allclose(sim.activation("t"), (v * w).sum(axis=(0, 1)))
+
+
+def test_a_single_precision_field_runs_in_float32_and_follows_the_double_one():
+    """The same field in both precisions, fed through a single-precision input: float32 buffers, a peak in both at
+    the stimulus, and activations that differ by float32 rounding only."""
+    def build(precision):
+        arch = Architecture()
+        arch.add(ExternalInput("cam", (30, 20, 8), precision=precision))
+        arch.add(Field("p", (30, 20, 8), tau=0.05, kernel=Kernel.gauss(3.0, (1.5, 1.5, 1.0)), global_inhibition=-0.01,
+                       borders=("zero", "zero", "cyclic"), precision=precision))
+        arch.add(Field("t", (30, 20), kernel=Kernel.gauss(8.0, 1.5)))
+        arch.connect("cam", "p", 5.0)
+        arch.connect("p", "t", 6.0, projection=Projection((0, 1, None)))
+        return Simulator(arch.build(dt=0.01), seed=0)
+
+    cam = np.zeros((30, 20, 8))
+    cam[10:13, 5:8, 3] = 1.2
+    runs = {}
+    for precision in ("double", "single"):
+        sim = build(precision)
+        sim.set_input("cam", cam)
+        for _ in range(60):
+            sim.step()
+        runs[precision] = sim
+    single, double = runs["single"], runs["double"]
+    assert single.activation("p").dtype == np.float32 and single.output("cam").dtype == np.float32
+    assert double.activation("p").dtype == np.float64
+    for sim in (single, double):
+        assert np.unravel_index(np.argmax(sim.output("p")), (30, 20, 8)) == (11, 6, 3)
+        assert sim.output("p").max() > 0.9 and sim.output("t")[11, 6] > 0.9
+    diff = np.max(np.abs(single.activation("p") - double.activation("p")))
+    assert 0.0 < diff < 1e-4

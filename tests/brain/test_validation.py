@@ -116,3 +116,10 @@ def test_pattern_must_be_an_input_of_the_source_shape():
     with pytest.raises(ArchitectureError, match=r"connection 'a' -> 'b'.*pattern 'p'"):
         build(Field("a", (4,)), Field("b", (4,)), ExternalInput("p", (5,)),
               connections=[("a", "b", 1.0, {"pattern": "p"})])
+
+
+def test_precision_is_double_or_single():
+    with pytest.raises(ArchitectureError, match=r"element 'f'.*precision must be double or single, got 'half'"):
+        build(Field("f", (4,), precision="half"))
+    with pytest.raises(ArchitectureError, match=r"element 'x'.*precision must be double or single, got 'float32'"):
+        build(ExternalInput("x", (4,), precision="float32"))
