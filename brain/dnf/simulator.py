@@ -155,12 +155,27 @@ class _Contraction:
         self.src = source_out
         self.axes = axes
         self.fn = np.sum if how == "sum" else np.max
-        self.buf = np.empty([n for i, n in enumerate(source_out.shape) if i not in axes])
+        self.buf = np.empty([n for i, n in enumerate(source_out.shape) if i not in axes], source_out.dtype)
         self.stamp = -1
+        # A sum over the leading or the trailing dimensions of a contiguous output is one BLAS matrix-vector product
+        # with a vector of ones (a field over hue summed to image space: ~10x faster than numpy's reduction over a
+        # short contiguous axis).
+        self._gemv = None
+        nd, shape = source_out.ndim, source_out.shape
+        if how == "sum" and nd > 0 and source_out.flags.c_contiguous:
+            n = math.prod(shape[i] for i in axes)
+            ones = np.ones(n, source_out.dtype)
+            if axes == tuple(range(nd - len(axes), nd)):
+                self._gemv = (source_out.reshape(-1, n), ones)
+            elif axes == tuple(range(len(axes))):
+                self._gemv = (ones, source_out.reshape(n, -1))
 
     def compute(self, stamp: int) -> np.ndarray:
         if stamp != self.stamp:
-            self.fn(self.src, axis=self.axes, out=self.buf)
+            if self._gemv is not None:
+                np.matmul(*self._gemv, out=self.buf.reshape(-1))
+            else:
+                self.fn(self.src, axis=self.axes, out=self.buf)
             self.stamp = stamp
         return self.buf
 
@@ -174,7 +189,7 @@ class _ConnectionRT:
         self.pattern = pattern
         self.raw = source_out
         if pattern is not None:  # the weighted source lives in a buffer of its own, refreshed before each use
-            source_out = np.empty(source_out.shape)
+            source_out = np.empty(source_out.shape, source_out.dtype)
         self.src = source_out
         self.target_acc = target_acc
         self.gate_out = gate_out

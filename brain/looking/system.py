@@ -214,8 +214,10 @@ class LookingSystem:
         return self.command
 
     def _percept(self) -> np.ndarray:
-        """The perceptual field's output summed over hue (where the objects are in the image)."""
-        return self.sim.output("perceptual").sum(axis=2)
+        """The perceptual field's output summed over hue (where the objects are in the image); as a matrix-vector
+        product, which is ~10x faster than numpy's sum over the short hue axis."""
+        out = self.sim.output("perceptual")
+        return (out.reshape(-1, out.shape[2]) @ np.ones(out.shape[2], out.dtype)).reshape(out.shape[:2])
 
     def telemetry(self) -> tuple[dict[str, float], dict[str, tuple[float, ...]], dict[str, int]]:
         nodes = {f"look.{n}": self.sim.node(n) for n in NODES}
