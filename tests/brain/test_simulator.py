@@ -85,6 +85,34 @@ def test_projection_sum_contraction_and_transpose():
     assert np.allclose(got, expect)
 
 
+@pytest.mark.parametrize("dims, tgt_shape, axes", [
+    ((0, 1, None), (3, 4), (2,)),        # trailing dimensions: summed by a matrix-vector product
+    ((None, None, 0), (5,), (0, 1)),     # leading ones
+    ((0, None, 1), (3, 5), (1,)),        # a middle one (numpy's sum)
+])
+def test_projection_sums_over_leading_trailing_and_middle_dimensions(dims, tgt_shape, axes):
+    v = np.random.default_rng(2).random((3, 4, 5))
+    got = projected(Projection(dims, "sum"), (3, 4, 5), tgt_shape, v)
+    kept = [d for d in dims if d is not None]
+    expect = np.transpose(v.sum(axis=axes), np.argsort(np.argsort(kept)))
+    assert np.allclose(got, expect)
+
+
+def test_a_field_summed_into_a_node_also_through_an_fft_field():
+    """Full sums to a node, from a field whose output is contiguous (direct) and one whose output is a window into
+    its transform buffer (FFT): both are the sum of the output."""
+    for method in ("direct", "fft"):
+        arch = Architecture()
+        arch.add(GaussInput("s", (20, 12), amplitude=4.0, center=(6.0, 5.0), sigma=2.0))
+        arch.add(Field("f", (20, 12), tau=0.02, h=-2.0, kernel=Kernel.gauss(2.0, 1.5), convolution=method))
+        arch.add(Node("n", h=0.0, tau=0.02))
+        arch.connect("s", "f")
+        arch.connect("f", "n", 0.1, projection=Projection((None, None)))
+        sim = Simulator(arch.build(dt=0.01))
+        sim.run(300)
+        assert float(sim.activation("n")) == pytest.approx(0.1 * float(sim.output("f").sum()), rel=1e-6), method
+
+
 def test_projection_max_contraction_to_a_node():
     v = np.random.default_rng(1).random((6, 7))
     arch = Architecture()
