@@ -76,7 +76,7 @@ class LookingParams:
     fixation_bias: float = 2.0
     tau_field: float = 0.05
     tau_burst: float = 0.02
-    perceptual_precision: str = "single"
+    perceptual_precision: str = "single"  # the perceptual field and its camera input: "single" (float32) or "double"
 
 
 def add_looking(arch: Architecture, p: LookingParams = LookingParams()) -> None:
