@@ -145,9 +145,8 @@ class Renderer:
         corners_c = (corners - t) @ R
         all_front = corners_c[:, :, 2].min(axis=1) >= self.near
         pix = np.ascontiguousarray(self._pixels(corners_c.reshape(-1, 3)).reshape(len(boxes), 8, 2)[:, BOX_FACES])
-        k = self.style.ambient + self.style.diffuse * np.maximum(0.0, normals @ self._light)
-        rgb = np.array([s.rgb for s in boxes], float)
-        shades = np.minimum(255, rgb[:, None, :] * k[:, :, None]).astype(int).tolist()
+        rgb = np.repeat(np.array([s.rgb for s in boxes], float), 6, axis=0)
+        shades = self._shades_of(rgb, normals.reshape(-1, 3))  # face f of box b at 6 b + f
         out = []
         for b, (front, face_on) in enumerate(zip(all_front.tolist(), facing.tolist(), strict=True)):
             faces = []
@@ -159,7 +158,7 @@ class Renderer:
                     if len(poly) < 3:
                         continue
                     pts = self._pixels(poly)
-                faces.append((pts, tuple(shades[b][f])))
+                faces.append((pts, shades[6 * b + f]))
             out.append(faces)
         return out
 

@@ -10,6 +10,7 @@ import math
 from dataclasses import dataclass
 
 from brain.dnf.elements import (
+    PRECISIONS,
     Connection,
     Element,
     ExternalInput,
@@ -144,14 +145,12 @@ class Architecture:
                 raise ArchitectureError(f"{where}: global_inhibition must be finite, got {el.global_inhibition}")
             if el.convolution not in ("auto", "direct", "fft"):
                 raise ArchitectureError(f"{where}: convolution must be auto, direct or fft, got {el.convolution!r}")
-            if el.precision not in ("double", "single"):
-                raise ArchitectureError(f"{where}: precision must be double or single, got {el.precision!r}")
             if el.kernel is not None:
                 try:
                     el.kernel.validate(el.shape, where)
                 except ValueError as err:
                     raise ArchitectureError(str(err)) from None
-        if isinstance(el, ExternalInput) and el.precision not in ("double", "single"):
+        if isinstance(el, Field | ExternalInput) and el.precision not in PRECISIONS:
             raise ArchitectureError(f"{where}: precision must be double or single, got {el.precision!r}")
         if isinstance(el, GaussInput):
             if len(el.center) != len(el.shape):

@@ -8,10 +8,16 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
+import numpy as np
+
 from brain.dnf.kernels import Kernel
 from brain.dnf.sigmoids import AbsSigmoid, Sigmoid
 
 Shape = tuple[int, ...]
+
+
+#: A field's or an input's ``precision`` and the array type it stores its values in.
+PRECISIONS = {"double": np.float64, "single": np.float32}
 
 
 @dataclass(frozen=True)

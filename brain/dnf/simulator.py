@@ -23,6 +23,7 @@ import numpy as np
 from brain.dnf.architecture import Network
 from brain.dnf.convolution import make_convolver
 from brain.dnf.elements import (
+    PRECISIONS,
     Connection,
     ExternalInput,
     Field,
@@ -71,7 +72,7 @@ class _FieldRT:
 
     def __init__(self, spec: Field, dt: float):
         self.spec = spec
-        dtype = np.float32 if spec.precision == "single" else np.float64
+        dtype = PRECISIONS[spec.precision]
         self.u = np.full(spec.shape, spec.h, dtype=dtype)
         self.out = np.empty(spec.shape, dtype)
         self.scratch = np.empty(spec.shape, dtype)
@@ -397,7 +398,7 @@ class Simulator:
         self._gauss: dict[str, tuple] = {}
         for n, e in els.items():
             if isinstance(e, ExternalInput):
-                self._inputs[n] = np.full(e.shape, e.initial, dtype=np.float32 if e.precision == "single" else None)
+                self._inputs[n] = np.full(e.shape, e.initial, dtype=PRECISIONS[e.precision])
             elif isinstance(e, GaussInput):
                 self._gauss[n] = (e.amplitude, tuple(e.center), e.sigma)
                 self._inputs[n] = gauss_pattern(e.shape, e.amplitude, e.center, e.sigma, e.border_list())
