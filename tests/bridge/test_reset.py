@@ -49,7 +49,8 @@ def test_body_reset_returns_the_hand_and_lockstep_goes_on_from_the_reset_observa
 
     def moved() -> bool:  # and long enough after t = 0 that no message of the start is still on its way
         late = any(isinstance(doc, dict) and doc["time"] > 0.5 for _, doc in list(tele))
-        return late and np.hypot(*(poses[-1][1][1][:2] - hand0)) > 0.03
+        # The probe's pose subscription may reach the body later than the brain's telemetry reaches the probe.
+        return late and bool(poses) and np.hypot(*(poses[-1][1][1][:2] - hand0)) > 0.03
 
     wait_until(moved, 30, "the hand moving away from its initial position", both)
 
