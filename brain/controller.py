@@ -38,10 +38,18 @@ ALL_MODES = MODES + ("learn", "reach")
 
 @dataclass(frozen=True)
 class BrainConfig:
-    """dt: the simulator step [s] (one per control period); seed: the noise seed."""
+    """dt: the simulator step [s] (one per control period); seed: the noise seed.
+
+    latency: motor latency in control periods, 0 or 1. With 1 (the default) the command that answers observation k is
+    the one the fields produced from observation k-1, as in a nervous system (and a real robot's controller) where
+    sensing, computing and acting take time. A host that knows it can send the answer first and integrate the
+    observation while the body moves (``Brain.next_command``; the bus node does): brain and body then run side by
+    side instead of one after the other.
+    """
 
     dt: float = 0.01
     seed: int = 0
+    latency: int = 1
     looking: LookingParams = field(default_factory=LookingParams)
     reaching: ReachingParams = field(default_factory=ReachingParams)
     organisation: OrganisationParams = field(default_factory=OrganisationParams)
@@ -57,6 +65,8 @@ class Brain:
     def __init__(self, config: BrainConfig = BrainConfig()):
         if not (math.isfinite(config.dt) and config.dt > 0):
             raise ValueError(f"BrainConfig.dt must be positive, got {config.dt}")
+        if config.latency not in (0, 1):
+            raise ValueError(f"BrainConfig.latency must be 0 or 1 control periods, got {config.latency!r}")
         self.config = config
         limit_threads()
         arch = Architecture()
@@ -71,6 +81,7 @@ class Brain:
         self.reaching.set_goals(grid_goals(config.learn_grid))
         self.mode = "idle"
         self.cue: float | None = None
+        self._pending = Command.zero()  # latency 1: the answer to the next observation
         self.set_mode("idle")
 
     # -- tasks -----------------------------------------------------------------------------------------------------
@@ -139,12 +150,13 @@ class Brain:
         self.sim.reset()
         self.looking.reset()
         self.reaching.reset()
+        self._pending = Command.zero()
         self.set_mode(self.mode, self.cue)
 
     def snapshot(self) -> dict:
         """A deep copy of the whole mutable state (fields, nodes, noise generator, learned maps, looking read-outs)."""
         return {"sim": self.sim.snapshot(), "looking": self.looking.snapshot(), "reaching": self.reaching.snapshot(),
-                "mode": (self.mode, self.cue)}
+                "mode": (self.mode, self.cue), "pending": self._pending}
 
     def restore(self, state: dict) -> None:
         """Return to a state taken by :meth:`snapshot` (same brain configuration)."""
@@ -152,10 +164,25 @@ class Brain:
         self.sim.restore(state["sim"])
         self.looking.restore(state["looking"])
         self.reaching.restore(state["reaching"])
+        self._pending = state["pending"]  # a Command is immutable: no copy needed
 
     # -- stepping --------------------------------------------------------------------------------------------------
 
+    @property
+    def next_command(self) -> Command | None:
+        """With latency 1: the command the next :meth:`step` returns, whatever its observation (None with latency 0,
+        where the answer depends on the observation)."""
+        return self._pending if self.config.latency else None
+
     def step(self, obs: Observation) -> tuple[Command, Telemetry]:
+        """Integrate ``obs`` over one period; return the answer to it (latency 1: the command of the last period) and
+        the telemetry of the fields after it."""
+        command, telemetry = self._integrate(obs)
+        if self.config.latency:
+            command, self._pending = self._pending, command
+        return command, telemetry
+
+    def _integrate(self, obs: Observation) -> tuple[Command, Telemetry]:
         reaching = self.reaching
         if reaching.task is not None:  # the organisation's "move head" intention drives the looking system
             self.sim.set_input("look_task", reaching.look_drive())
@@ -179,7 +206,8 @@ class Brain:
         peaks["head_q"] = tuple(map(float, obs.head_q))  # what the brain saw: lets an observer pair events and pose
         peaks["hand_pos"] = tuple(map(float, obs.hand_pos))
         gates = {"look.adapt": nodes["look.adapt"], "reach.c_learn": nodes["org.learn_window"]}
-        command = Command(head_velocity=head, hand_velocity=hand.copy())
+        # Copies: with latency the command outlives this step, and the read-outs' buffers do not.
+        command = Command(head_velocity=np.array(head, dtype=float), hand_velocity=hand.copy())
         return command, Telemetry(obs.time, nodes, peaks, gates, counters)
 
     # -- learned maps ----------------------------------------------------------------------------------------------

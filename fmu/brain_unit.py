@@ -224,7 +224,7 @@ class BrainUnit:
     def config(self) -> BrainConfig:
         looking = replace(LookingParams(), **{n: float(self.real[f"looking.{n}"][0]) for n in LOOKING_PARAMETERS})
         return BrainConfig(dt=float(self.real["dt"][0]), seed=int(self.other["seed"]), looking=looking,
-                           learn_grid=float(self.real["learn_grid"][0]))
+                           learn_grid=float(self.real["learn_grid"][0]), latency=int(self.other["latency"]))
 
     def maps_file(self) -> Path | None:
         """The maps to load: ``maps_path`` if set, else the shipped ones if the FMU has some."""

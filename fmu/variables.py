@@ -144,6 +144,9 @@ def build_table(brain: Brain) -> tuple[Var, ...]:
             "many steps as fit into the time elapsed since the start (the remainder carries over)", "s",
             start=cfg.dt, min=1e-4),
         Var("seed", "Integer", "parameter", "fixed", "seed of the field noise", start=cfg.seed, min=0),
+        Var("latency", "Integer", "parameter", "fixed", "motor latency in internal steps, 0 or 1: with 1 the "
+            "commands after a step are those the fields produced one internal step earlier", start=cfg.latency,
+            min=0, max=1),
         Var("camera_hfov", "Real", "parameter", "fixed", "horizontal field of view of the camera whose image the "
             "retina input shows (sets the retina's intrinsics, hence the naive saccade gains)", "rad",
             start=math.pi / 3, min=1e-3, max=3.1),

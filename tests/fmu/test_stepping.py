@@ -93,3 +93,20 @@ def test_internal_dt_is_a_parameter_and_matches_the_brain_stepped_as_often(fmu2)
     ours, theirs = np.array(ours), np.array(theirs)
     assert np.abs(theirs[:, :2]).max() > 0.1  # the comparison covers a saccade
     np.testing.assert_allclose(ours, theirs, rtol=0, atol=1e-12)
+
+
+def test_latency_parameter_delays_the_commands_by_one_internal_step_and_not_the_fields(fmu2):
+    runs = {}
+    for latency in (0, 1):
+        with Unit2(fmu2, latency=latency) as u:
+            rows = []
+            for k in range(60):
+                u.set_inputs(k)
+                u.step(k * DT, DT)
+                rows.append([u.output("head_velocity[1]"), u.output("head_velocity[2]"), u.output("nodes.look.ebn")])
+            runs[latency] = np.array(rows)
+    now, late = runs[0], runs[1]
+    assert np.abs(now[:, :2]).max() > 0.1  # the comparison covers a saccade
+    np.testing.assert_array_equal(late[1:, :2], now[:-1, :2])
+    assert not late[0, :2].any()
+    np.testing.assert_array_equal(late[:, 2], now[:, 2])  # the burst node itself is not delayed
