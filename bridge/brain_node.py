@@ -5,7 +5,10 @@ have arrived; it answers with the head command (Zenoh attachment = the stamp, se
 TwistStamped (header.stamp = the stamp). If the body repeats an observation it already answered, the brain repeats
 the same answer without stepping the controller again, so retransmissions never change the trajectory. The step runs
 on Zenoh's receiving thread, in the handler of the message that completed the observation: nothing else arrives
-until the answer is out, and handing the observation to another thread costs more than the whole bus hop.
+until the answer is out, and handing the observation to another thread costs more than the whole bus hop. A
+controller that knows its answer before it sees the observation (``next_command``: the Brain, whose motor output
+lags one period) has it sent first and then integrates the observation while the body steps: in lockstep the two
+processes then compute side by side, and the run is as deterministic as before (the answer never depends on timing).
 
 Free-running: the brain steps whenever new joint states arrive, with the newest image and hand pose (each at most
 ``stale_after`` s old): a real robot publishes them at different rates and unsynchronised stamps.
@@ -77,6 +80,7 @@ class BrainNode(Node):
         self._answer: tuple[bytearray, bytearray, bytes] | None = None
         self.steps = 0
         self.controller_errors = 0
+        self._failed = False  # the last controller step raised
         self.paused = True
         self._last_data = -math.inf
 
@@ -252,29 +256,41 @@ class BrainNode(Node):
         except InterfaceError as err:  # e.g. a frame from before a camera_info change
             self.rejections.add("observation", "inconsistent", str(err))
             return
-        try:
-            with self._ctrl_lock:
+        with self._ctrl_lock:
+            # A controller with latency knows its answer before it sees the observation: send it, then integrate
+            # the observation while the body steps (brain.controller.BrainConfig.latency). After a failed step the
+            # answer is zero instead: the command it had queued is no safer than its failure.
+            early = None if self._failed else getattr(self.controller, "next_command", None)
+            if early is not None:
+                self._answer_with(stamp, early)
+            try:
                 command, telemetry = self.controller.step(obs)
-            command = Command(command.head_velocity, command.hand_velocity)  # re-validates a custom Command
-        except Exception as err:
-            # A controller bug must not leave the robot running on its last command: answer with zero.
-            self.controller_errors += 1
-            if self.controller_errors == 1:  # the traceback once; then the rate-limited count
-                self.log.exception("controller step failed at t=%.3f", obs.time)
-            self.rejections.add("controller", "error", repr(err))
-            command, telemetry = Command.zero(), None
-        head = codecs.encode_head_command(command.head_velocity)
-        twist = codecs.encode_twist(stamp, command.hand_velocity)
-        tag = pack_stamp(stamp)
-        with self._cond:
-            self._answered, self._answer = stamp, (head, twist, tag)
-        self._send(head, twist, tag)
+                command = Command(command.head_velocity, command.hand_velocity)  # re-validates a custom Command
+                self._failed = False
+            except Exception as err:
+                # A controller bug must not leave the robot running on its last command: answer with zero.
+                self.controller_errors += 1
+                if self.controller_errors == 1:  # the traceback once; then the rate-limited count
+                    self.log.exception("controller step failed at t=%.3f", obs.time)
+                self.rejections.add("controller", "error", repr(err))
+                command, telemetry = Command.zero(), None
+                self._failed = True
+        if early is None:
+            self._answer_with(stamp, command)
         self.steps += 1
         every = self.config.telemetry_every
         # Encoding telemetry costs as much as the rest of a step's messages: skip it while nobody subscribes.
         if telemetry is not None and every and self.steps % every == 0 and self.pub_telemetry.matching_status.matching:
             extra = {"step": self.steps, "mode": self.current_mode(), "controller": self.controller_name}
             self.pub_telemetry.put(codecs.encode_telemetry(telemetry, stamp, extra))
+
+    def _answer_with(self, stamp: int, command: Command) -> None:
+        head = codecs.encode_head_command(command.head_velocity)
+        twist = codecs.encode_twist(stamp, command.hand_velocity)
+        tag = pack_stamp(stamp)
+        with self._cond:
+            self._answered, self._answer = stamp, (head, twist, tag)
+        self._send(head, twist, tag)
 
     def _send(self, head: bytearray, twist: bytearray, tag: bytes) -> None:
         # Head first: the twist completes the answer, and both travel in the same real-time lane, in order.
