@@ -77,6 +77,9 @@ class LookingParams:
     tau_field: float = 0.05
     tau_burst: float = 0.02
     perceptual_precision: str = "single"  # the perceptual field and its camera input: "single" (float32) or "double"
+    # After a saccade the error field looks for the saccade's target colour: hue bins holding at least this fraction
+    # of the target's strongest bin count fully, the others not at all (None: every hue counts).
+    error_hue_floor: float | None = 0.5
 
 
 def add_looking(arch: Architecture, p: LookingParams = LookingParams()) -> None:
@@ -127,7 +130,9 @@ def add_looking(arch: Architecture, p: LookingParams = LookingParams()) -> None:
 
     arch.add(Field("error", (X, Y), tau=p.tau_field, h=-5.0, kernel=Kernel.gauss(12.0, 2.0),
                    global_inhibition=p.error_inhibition))
-    arch.connect("perceptual", "error", 6.0, projection=Projection((0, 1, None)), gate="sbg_done")
+    arch.add(ExternalInput("error_hues", (X, Y, H), initial=1.0, precision=p.perceptual_precision))
+    arch.connect("perceptual", "error", 6.0, projection=Projection((0, 1, None)), gate="sbg_done",
+                 pattern="error_hues" if p.error_hue_floor is not None else None)
     arch.connect("fovea_bias", "error", 2.0, gate="sbg_done")
     arch.connect("fixation_bias", "error", p.fixation_bias, gate="centre_on", gate_floor=0.5)
     arch.connect("eof", "error", -15.0)

@@ -58,6 +58,7 @@ class LookingSystem:
         self.saccades = 0  # completed saccades (rising edges of sbg_done)
         self._done_was_on = False
         self.adapting = True  # the gain map adapts after saccades (the controller turns it off in cue-less reaching)
+        self.hue_weights: np.ndarray | None = None  # the error field's hue weighting (the saccade target's colour)
         self.set_cue(None)
 
     # -- configuration ---------------------------------------------------------------------------------------------
@@ -114,12 +115,13 @@ class LookingSystem:
         for name in ("predicted_gaze", "memory_gaze", "target_offset", "error", "gain_in_use", "gain_at_saccade"):
             getattr(self, name)[:] = np.nan
         self._trigger_was_on = self._eof_was_on = self._done_was_on = False
+        self.hue_weights = None  # sim.reset() restores the input to every hue
 
     def snapshot(self) -> dict:
         state = {k: getattr(self, k).copy() for k in self._STATE}
         flags = (self._trigger_was_on, self._eof_was_on, self._done_was_on, self.fixations, self.saccades)
         state.update(W=self.gain.W.copy(), naive=self.gain.naive, loaded=self.gain_loaded,
-                     intrinsics=self.intrinsics, flags=flags)
+                     intrinsics=self.intrinsics, flags=flags, hue_weights=self.hue_weights)  # never written in place
         return state
 
     def restore(self, state: dict) -> None:
@@ -128,6 +130,7 @@ class LookingSystem:
         self.gain.W[...] = state["W"]
         self.gain.naive, self.gain_loaded, self.intrinsics = state["naive"], state["loaded"], state["intrinsics"]
         (self._trigger_was_on, self._eof_was_on, self._done_was_on, self.fixations, self.saccades) = state["flags"]
+        self.hue_weights = state["hue_weights"]  # the input itself is restored with the simulator's state
 
     # -- per step --------------------------------------------------------------------------------------------------
 
@@ -155,9 +158,11 @@ class LookingSystem:
             if mass <= 0.0:
                 r, _ = centroid(f_target)
             self.target_offset = r - self.centre
+            self._take_target_hues(f_target)
         elif not (trigger_on or sim.node("sbg_done") > 0.5):
             r, _ = centroid(f_target)
             self.target_offset = r - self.centre
+            self._set_hue_weights(None)
         a = block_pool(f_target, p.gain_blocks_retina)
         b = block_pool(sim.output("motor_memory"), p.gain_blocks_gaze)
         mem, _ = centroid(sim.output("motor_memory"))
@@ -181,7 +186,7 @@ class LookingSystem:
         # The error field selects the target after the saccade (biased towards the fovea); the position is read from
         # the unbiased percept inside the selected region.
         if sim.node("sbg_done") > 0.5:  # the error field only has input after a saccade
-            e, _ = centroid(self._percept() * sim.output("error"), threshold=0.05)
+            e, _ = centroid(self._percept(self.hue_weights) * sim.output("error"), threshold=0.05)
             self.error = e - self.centre
         else:
             self.error[:] = np.nan
@@ -213,11 +218,36 @@ class LookingSystem:
         self._eof_was_on = eof_on
         return self.command
 
-    def _percept(self) -> np.ndarray:
-        """The perceptual field's output summed over hue (where the objects are in the image); as a matrix-vector
-        product, which is ~10x faster than numpy's sum over the short hue axis."""
+    def _percept(self, hue_weights: np.ndarray | None = None) -> np.ndarray:
+        """The perceptual field's output summed over hue (where the objects are in the image), each hue weighted
+        if ``hue_weights`` is given; as a matrix-vector product, ~10x faster than numpy's sum over the short axis."""
         out = self.sim.output("perceptual")
-        return (out.reshape(-1, out.shape[2]) @ np.ones(out.shape[2], out.dtype)).reshape(out.shape[:2])
+        w = np.ones(out.shape[2], out.dtype) if hue_weights is None else hue_weights.astype(out.dtype)
+        return (out.reshape(-1, out.shape[2]) @ w).reshape(out.shape[:2])
+
+    def _take_target_hues(self, f_target: np.ndarray) -> None:
+        """At the trigger: the hue profile of the percept inside the target memory's peak becomes the error
+        field's hue weighting for this saccade."""
+        floor = self.p.error_hue_floor
+        if floor is None:
+            return
+        out = self.sim.output("perceptual")
+        profile = f_target.reshape(-1).astype(out.dtype) @ out.reshape(-1, out.shape[2])
+        top = float(profile.max())
+        self._set_hue_weights((profile >= floor * top).astype(float) if top > 0 else None)
+
+    def _set_hue_weights(self, w: np.ndarray | None) -> None:
+        if self.p.error_hue_floor is None:
+            return
+        if w is None:
+            if self.hue_weights is None:
+                return
+            self.hue_weights = None
+            self.sim.set_input("error_hues", 1.0)
+        else:
+            self.hue_weights = w
+            X, Y, H = self.p.retina.shape
+            self.sim.set_input("error_hues", np.broadcast_to(w, (X, Y, H)))
 
     def telemetry(self) -> tuple[dict[str, float], dict[str, tuple[float, ...]], dict[str, int]]:
         nodes = {f"look.{n}": self.sim.node(n) for n in NODES}
