@@ -69,13 +69,6 @@ class LookingParams:
     # (neighbours ~6 cells apart) is not pulled away from.
     centring_rate: float = 8.0                     # [1/s]
     centring_range: float = 2.0                    # [cells]
-    # While the correction is under way (inside its basin, further than centring_tolerance from the fovea), the end of
-    # fixation is held back with this weight, so that a late percept still gets centred before the gaze is used; for
-    # at most centring_hold_max after the correction began (a gaze that cannot move, at a joint limit, must not
-    # stop the fixation from ending).
-    centring_hold: float = 10.0
-    centring_tolerance: float = 0.5                # [cells]
-    centring_hold_max: float = 1.0                 # [s]
     error_inhibition: float = -0.5                 # global inhibition of the error field: it selects one percept
     # With centre_on the error field prefers the percept nearest the fovea among neighbours (objects a few cells
     # apart): a Gaussian bias this wide [cells] and this strong, beside the broad one every saccade has.
@@ -205,5 +198,3 @@ def add_looking(arch: Architecture, p: LookingParams = LookingParams()) -> None:
 
     arch.add(Node("eof", h=-5.0, tau=0.3, self_excitation=2.0))
     arch.connect("sbg_done", "eof", 6.0)
-    arch.add(ExternalInput("centring", ()))  # the correction's basin while it is still moving the gaze (0..1)
-    arch.connect("centring", "eof", -p.centring_hold)

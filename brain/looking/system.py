@@ -59,7 +59,6 @@ class LookingSystem:
         self._done_was_on = False
         self.adapting = True  # the gain map adapts after saccades (the controller turns it off in cue-less reaching)
         self.hue_weights: np.ndarray | None = None  # the error field's hue weighting (the saccade target's colour)
-        self._correcting_since: float | None = None  # sim time the fixation correction of this saccade began
         self.set_cue(None)
 
     # -- configuration ---------------------------------------------------------------------------------------------
@@ -117,14 +116,12 @@ class LookingSystem:
             getattr(self, name)[:] = np.nan
         self._trigger_was_on = self._eof_was_on = self._done_was_on = False
         self.hue_weights = None  # sim.reset() restores the input to every hue
-        self._correcting_since = None
 
     def snapshot(self) -> dict:
         state = {k: getattr(self, k).copy() for k in self._STATE}
         flags = (self._trigger_was_on, self._eof_was_on, self._done_was_on, self.fixations, self.saccades)
         state.update(W=self.gain.W.copy(), naive=self.gain.naive, loaded=self.gain_loaded,
-                     intrinsics=self.intrinsics, flags=flags, hue_weights=self.hue_weights,  # never written in place
-                     correcting_since=self._correcting_since)
+                     intrinsics=self.intrinsics, flags=flags, hue_weights=self.hue_weights)  # never written in place
         return state
 
     def restore(self, state: dict) -> None:
@@ -134,7 +131,6 @@ class LookingSystem:
         self.gain.naive, self.gain_loaded, self.intrinsics = state["naive"], state["loaded"], state["intrinsics"]
         (self._trigger_was_on, self._eof_was_on, self._done_was_on, self.fixations, self.saccades) = state["flags"]
         self.hue_weights = state["hue_weights"]  # the input itself is restored with the simulator's state
-        self._correcting_since = state["correcting_since"]
 
     # -- per step --------------------------------------------------------------------------------------------------
 
@@ -199,19 +195,12 @@ class LookingSystem:
             self.corrected[:] = 0.0
         error_known = np.all(np.isfinite(self.error)) and np.all(np.isfinite(self.gain_at_saccade))
         centre = sim.node("centre")
-        hold = 0.0
         if centre > 0.01 and error_known:  # below that the node rests (centre_on off): no movement at all
             basin = np.exp(-0.5 * float(self.error @ self.error) / p.centring_range**2)
-            if self._correcting_since is None:
-                self._correcting_since = sim.time
-            if float(np.hypot(*self.error)) > p.centring_tolerance and (
-                    sim.time - self._correcting_since < p.centring_hold_max):
-                hold = float(centre * basin)
             v = p.centring_rate * centre * basin * (self.gain_at_saccade @ self.error)
             self.command = self.command + v
             self.integrated += v * dt
             self.corrected += v * dt
-        sim.set_input("centring", hold)
         if self.adapting and np.all(np.isfinite(self.target_offset)) and error_known:
             e = self.error
             if np.any(self.corrected):  # the error the saccade left, before the correction moved the gaze
@@ -220,8 +209,6 @@ class LookingSystem:
             self.gain.adapt(dt, sim.node("adapt"), M_star, a, b)
 
         done_on = sim.node("sbg_done") > 0.5
-        if not done_on:
-            self._correcting_since = None
         if done_on and not self._done_was_on:
             self.saccades += 1
         self._done_was_on = done_on

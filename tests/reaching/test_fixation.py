@@ -22,15 +22,12 @@ from experiments.rig import InProcessRig
 BALL = SceneObject("ball", (230, 40, 40), "sphere", 0.05, (0.6, 0.18), stand=0.129)
 
 
-def _fixations(mode: str, centring_rate: float | None = None, steps: int = 400,
-               centring_hold: float | None = None) -> list[tuple[float, float]]:
+def _fixations(mode: str, centring_rate: float | None = None, steps: int = 400) -> list[tuple[float, float]]:
     """(gaze error at landing, at the end of that fixation) [deg] of every saccade in ``steps`` control periods."""
     config = BrainConfig(seed=5)
     looking = dataclasses.replace(config.looking, naive_gain_factor=0.9)
     if centring_rate is not None:
         looking = dataclasses.replace(looking, centring_rate=centring_rate)
-    if centring_hold is not None:
-        looking = dataclasses.replace(looking, centring_hold=centring_hold)
     brain = Brain(dataclasses.replace(config, looking=looking))
     rig = InProcessRig(brain)
     rig.add(BALL)
@@ -69,17 +66,3 @@ def test_without_the_correction_and_in_free_looking_the_landing_error_stays(mode
     assert fixations, "no saccade ended"
     landing, end = fixations[0]
     assert landing > 1.0 and end > 0.8 * landing, fixations
-
-
-@pytest.mark.parametrize("hold", [None, 0.0], ids=["held", "not-held"])
-def test_a_slow_correction_holds_the_end_of_fixation_until_the_gaze_is_centred(hold):
-    """A quarter of the default correction rate: too slow for the fixation's own duration. With the hold (the
-    default) the fixation lasts until the gaze is on the target; without it, it ends with the landing error left."""
-    fixations = _fixations("reach", centring_rate=2.0, steps=600, centring_hold=hold)
-    assert fixations, "no saccade ended"
-    landing, end = fixations[0]
-    assert landing > 1.0, fixations
-    if hold is None:
-        assert end < 0.6 and end < 0.3 * landing, fixations
-    else:
-        assert end > 0.4 * landing, fixations
