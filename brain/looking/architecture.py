@@ -130,10 +130,9 @@ def add_looking(arch: Architecture, p: LookingParams = LookingParams()) -> None:
 
     arch.add(Field("error", (X, Y), tau=p.tau_field, h=-5.0, kernel=Kernel.gauss(12.0, 2.0),
                    global_inhibition=p.error_inhibition))
-    # The perceptual output summed over hue, each hue weighted by the saccade target's colour (written between steps
-    # from the perceptual field's output: LookingSystem.after_step), as the error field's input.
-    arch.add(ExternalInput("error_percept", (X, Y)))
-    arch.connect("error_percept", "error", 6.0, gate="sbg_done")
+    arch.add(ExternalInput("error_hues", (X, Y, H), initial=1.0, precision=p.perceptual_precision))
+    arch.connect("perceptual", "error", 6.0, projection=Projection((0, 1, None)), gate="sbg_done",
+                 pattern="error_hues" if p.error_hue_floor is not None else None)
     arch.connect("fovea_bias", "error", 2.0, gate="sbg_done")
     arch.connect("fixation_bias", "error", p.fixation_bias, gate="centre_on", gate_floor=0.5)
     arch.connect("eof", "error", -15.0)

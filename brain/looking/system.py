@@ -115,13 +115,13 @@ class LookingSystem:
         for name in ("predicted_gaze", "memory_gaze", "target_offset", "error", "gain_in_use", "gain_at_saccade"):
             getattr(self, name)[:] = np.nan
         self._trigger_was_on = self._eof_was_on = self._done_was_on = False
-        self.hue_weights = None
+        self.hue_weights = None  # sim.reset() restores the input to every hue
 
     def snapshot(self) -> dict:
         state = {k: getattr(self, k).copy() for k in self._STATE}
         flags = (self._trigger_was_on, self._eof_was_on, self._done_was_on, self.fixations, self.saccades)
         state.update(W=self.gain.W.copy(), naive=self.gain.naive, loaded=self.gain_loaded,
-                     intrinsics=self.intrinsics, flags=flags, hue_weights=self.hue_weights)  # replaced, never written
+                     intrinsics=self.intrinsics, flags=flags, hue_weights=self.hue_weights)  # never written in place
         return state
 
     def restore(self, state: dict) -> None:
@@ -130,7 +130,7 @@ class LookingSystem:
         self.gain.W[...] = state["W"]
         self.gain.naive, self.gain_loaded, self.intrinsics = state["naive"], state["loaded"], state["intrinsics"]
         (self._trigger_was_on, self._eof_was_on, self._done_was_on, self.fixations, self.saccades) = state["flags"]
-        self.hue_weights = state["hue_weights"]
+        self.hue_weights = state["hue_weights"]  # the input itself is restored with the simulator's state
 
     # -- per step --------------------------------------------------------------------------------------------------
 
@@ -185,10 +185,8 @@ class LookingSystem:
 
         # The error field selects the target after the saccade (biased towards the fovea); the position is read from
         # the unbiased percept inside the selected region.
-        percept = self._percept(self.hue_weights)
-        sim.set_input("error_percept", percept)  # the error field's input in the next step
         if sim.node("sbg_done") > 0.5:  # the error field only has input after a saccade
-            e, _ = centroid(percept * sim.output("error"), threshold=0.05)
+            e, _ = centroid(self._percept(self.hue_weights) * sim.output("error"), threshold=0.05)
             self.error = e - self.centre
         else:
             self.error[:] = np.nan
@@ -239,8 +237,17 @@ class LookingSystem:
         self._set_hue_weights((profile >= floor * top).astype(float) if top > 0 else None)
 
     def _set_hue_weights(self, w: np.ndarray | None) -> None:
-        if self.p.error_hue_floor is not None:
+        if self.p.error_hue_floor is None:
+            return
+        if w is None:
+            if self.hue_weights is None:
+                return
+            self.hue_weights = None
+            self.sim.set_input("error_hues", 1.0)
+        else:
             self.hue_weights = w
+            X, Y, H = self.p.retina.shape
+            self.sim.set_input("error_hues", np.broadcast_to(w, (X, Y, H)))
 
     def telemetry(self) -> tuple[dict[str, float], dict[str, tuple[float, ...]], dict[str, int]]:
         nodes = {f"look.{n}": self.sim.node(n) for n in NODES}

@@ -18,34 +18,24 @@ def test_the_error_field_takes_the_target_colour_for_one_fixation():
     rig = InProcessRig(brain)
     rig.add(RED)
     rig.add(GREEN)
-    rig.set_mode("reach")  # no cue: the brain chooses one of the two, both are percepts
+    rig.set_mode("reach", hue_of_rgb(RED.colour))
     bins = brain.config.looking.retina.hue_bins
-    colour_bin = {b.name: round(hue_bin(hue_of_rgb(b.colour), bins)) % bins for b in (RED, GREEN)}
+    red_bin = round(hue_bin(hue_of_rgb(RED.colour), bins)) % bins
+    green_bin = round(hue_bin(hue_of_rgb(GREEN.colour), bins)) % bins
     during, after = [], []
     was_done = False
     for _ in range(400):
         tel = rig.step()
         done = tel.nodes["look.sbg_done"] > 0.5
         weights = brain.looking.hue_weights
-        perceptual = brain.sim.output("perceptual")
-        to_error = brain.sim.output("error_percept")
-        # Per ball: the most the error field gets where that ball is seen (its hue bin active), None if unseen.
-        seen = {}
-        for name, b in colour_bin.items():
-            cells = perceptual[:, :, b] > 0.5
-            seen[name] = float(to_error[cells].max()) if cells.any() else None
+        pattern = brain.sim.output("error_hues")
         if done:
-            during.append((None if weights is None else weights.copy(), seen))
+            during.append((None if weights is None else weights.copy(), pattern[:, :, green_bin].max()))
         elif was_done:
-            after.append((weights, seen))
+            after.append((weights, pattern.min()))
         was_done = done
-    assert during and after, "no fixation ended"
-    weights, seen = during[-1]
-    assert weights is not None, "a saccade's target colour was not taken"
-    target = [n for n, b in colour_bin.items() if weights[b] == 1.0]
-    other = [n for n, b in colour_bin.items() if weights[b] == 0.0]
-    assert len(target) == 1 and len(other) == 1, weights
-    assert None not in seen.values(), f"both balls should be in view after the saccade: {seen}"
-    assert seen[target[0]] > 0.5 and seen[other[0]] < 0.05, f"the neighbour's colour must not count: {seen}"
-    weights, seen = after[0]
-    assert weights is None and seen[other[0]] is not None and seen[other[0]] > 0.5, "after it every hue counts"
+    assert during, "no saccade ended"
+    weights, green_in_pattern = during[0]
+    assert weights is not None and weights[red_bin] == 1.0, weights
+    assert weights[green_bin] == 0.0 and green_in_pattern == 0.0, "the neighbour's colour must not count"
+    assert after and after[0][0] is None and after[0][1] == 1.0, "after the fixation every hue counts again"
