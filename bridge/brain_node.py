@@ -81,6 +81,7 @@ class BrainNode(Node):
         self.steps = 0
         self.controller_errors = 0
         self._failed = False  # the last controller step raised
+        self._telemetry_wanted = False  # someone subscribes to the telemetry (a matching listener keeps it)
         self.paused = True
         self._last_data = -math.inf
 
@@ -92,6 +93,11 @@ class BrainNode(Node):
         self.pub_head = self.publisher(keys.HEAD_COMMAND, flush=False)  # in lockstep it rides with the twist
         self.pub_twist = self.publisher(keys.HAND_TWIST)
         self.pub_telemetry = self.publisher(keys.TELEMETRY)
+        # Whether anyone subscribes to the telemetry, kept up to date by Zenoh: asking the publisher every step
+        # (``matching_status``) waits for the session's state and showed up in the lockstep period's profile.
+        self._declared.append(self.pub_telemetry.declare_matching_listener(
+            zenoh.handlers.Callback(self._on_telemetry_matching, indirect=False)))
+        self._telemetry_wanted = self.pub_telemetry.matching_status.matching  # after the listener: nothing missed
         self.subscribe(keys.CAMERA_INFO, self._on_camera_info)
         self.subscribe(keys.JOINT_STATES, self._on_joints)
         self.subscribe(keys.HAND_POSE, self._on_pose)
@@ -110,6 +116,9 @@ class BrainNode(Node):
         self.serve(keys.CONTROL_BRAIN_STATUS, lambda _req: self._status_doc())
         self.serve(keys.CONTROL_BRAIN_OBSTACLES, self._ctl_obstacles)
         self.serve(keys.CONTROL_BRAIN_RESET, self._ctl_reset)
+
+    def _on_telemetry_matching(self, status) -> None:
+        self._telemetry_wanted = bool(status.matching)
 
     def _image_loop(self) -> None:
         # Iteration ends when the subscriber is undeclared at shutdown.
@@ -280,7 +289,7 @@ class BrainNode(Node):
         self.steps += 1
         every = self.config.telemetry_every
         # Encoding telemetry costs as much as the rest of a step's messages: skip it while nobody subscribes.
-        if telemetry is not None and every and self.steps % every == 0 and self.pub_telemetry.matching_status.matching:
+        if telemetry is not None and every and self.steps % every == 0 and self._telemetry_wanted:
             extra = {"step": self.steps, "mode": self.current_mode(), "controller": self.controller_name}
             self.pub_telemetry.put(codecs.encode_telemetry(telemetry, stamp, extra))
 
