@@ -80,6 +80,9 @@ class LookingParams:
     # After a saccade the error field looks for the saccade's target colour: hue bins holding at least this fraction
     # of the target's strongest bin count fully, the others not at all (None: every hue counts).
     error_hue_floor: float | None = 0.5
+    # A gate node at rest still outputs its sigmoid's tail (~0.001); the couplings it gates are skipped while its
+    # output is below this (for the perceptual field's read-outs a full 49k-cell pass every step for next to no input).
+    gate_floor: float = 0.01
 
 
 def add_looking(arch: Architecture, p: LookingParams = LookingParams()) -> None:
@@ -119,7 +122,8 @@ def add_looking(arch: Architecture, p: LookingParams = LookingParams()) -> None:
     # Target selection (selective: strong global inhibition, no memory) feeds the target memory (self-sustained).
     arch.add(Field("target", (X, Y), tau=p.tau_field, h=-5.0, kernel=Kernel.gauss(30.0, 1.5),
                    global_inhibition=-0.5))
-    arch.connect("perceptual", "target", 6.0, projection=Projection((0, 1, None)), gate="select")
+    gated = dict(gate_floor=p.gate_floor)
+    arch.connect("perceptual", "target", 6.0, projection=Projection((0, 1, None)), gate="select", **gated)
     arch.connect("fovea", "target", p.fovea_inhibition, gate="fovea_on")
     arch.connect("eof", "target", -15.0)
 
@@ -132,13 +136,13 @@ def add_looking(arch: Architecture, p: LookingParams = LookingParams()) -> None:
                    global_inhibition=p.error_inhibition))
     arch.add(ExternalInput("error_hues", (X, Y, H), initial=1.0, precision=p.perceptual_precision))
     arch.connect("perceptual", "error", 6.0, projection=Projection((0, 1, None)), gate="sbg_done",
-                 pattern="error_hues" if p.error_hue_floor is not None else None)
-    arch.connect("fovea_bias", "error", 2.0, gate="sbg_done")
+                 pattern="error_hues" if p.error_hue_floor is not None else None, **gated)
+    arch.connect("fovea_bias", "error", 2.0, gate="sbg_done", **gated)
     arch.connect("fixation_bias", "error", p.fixation_bias, gate="centre_on", gate_floor=0.5)
     arch.connect("eof", "error", -15.0)
 
     arch.add(Field("motor_memory", (P, T), tau=p.tau_field, **memory))
-    arch.connect("head_position", "motor_memory", 1.0, gate="select")
+    arch.connect("head_position", "motor_memory", 1.0, gate="select", **gated)
     arch.connect("eof", "motor_memory", -60.0)
 
     arch.add(Field("gaze_prediction", (P, T), tau=p.tau_field, **memory))
@@ -150,7 +154,7 @@ def add_looking(arch: Architecture, p: LookingParams = LookingParams()) -> None:
     # saccade goes to another object instead of back to the most salient one.
     arch.add(Field("foveal_hue", (H,), tau=p.tau_field, h=-5.0, kernel=Kernel.gauss(2.0, 1.0), borders="cyclic"))
     arch.connect("perceptual", "foveal_hue", 4.0, projection=Projection((None, None, 0)), pattern="fovea_weights",
-                 gate="adapt")
+                 gate="adapt", **gated)
     arch.add(MemoryTrace("visited_hue", "foveal_hue", tau_build=0.2, tau_decay=p.ior_decay))
     arch.connect("visited_hue", "perceptual", p.ior_weight, projection=Projection((2,)), gate="ior_on")
 
