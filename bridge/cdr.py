@@ -85,6 +85,15 @@ class Writer:
         self.buf += strings_blob(tuple(texts))  # starts 4-aligned, right after the count
 
 
+def string_message(raw: bytes) -> bytearray:
+    """A message whose only field is a string (std_msgs/msg/String), from its UTF-8 bytes (without a NUL)."""
+    out = Writer()
+    out.u32(len(raw) + 1)
+    out.buf += raw
+    out.buf.append(0)
+    return out.buf
+
+
 @functools.lru_cache(maxsize=8)
 def strings_blob(texts: tuple[str, ...]) -> bytes:
     """The CDR of the strings of a sequence, after its count (its alignment is that of the count: 4)."""

@@ -12,12 +12,12 @@ verdict stands. Telemetry and diagnostics go through rosbags alone.
 
 from __future__ import annotations
 
-import json
 import math
 from dataclasses import dataclass
 from functools import lru_cache
 
 import numpy as np
+import orjson
 
 from bridge import cdr, keys
 from lookreach.interfaces import ARM_JOINTS, HEAD_JOINTS, CameraIntrinsics, InterfaceError, Telemetry
@@ -458,27 +458,22 @@ def telemetry_document(telemetry: Telemetry, stamp_ns: int, extra: dict | None =
 
 
 def encode_telemetry(telemetry: Telemetry, stamp_ns: int, extra: dict | None = None) -> bytearray:
-    # allow_nan=False would raise on a NaN activation; a brain bug must not kill the node, so NaN becomes null.
-    doc = telemetry_document(telemetry, stamp_ns, extra)
-    text = json.dumps(_nan_to_none(doc), separators=(",", ":"))
-    return serialize(_types()["std_msgs/msg/String"](data=text), keys.TELEMETRY.msgtype)
-
-
-def _nan_to_none(obj):
-    if isinstance(obj, float) and not math.isfinite(obj):
-        return None
-    if isinstance(obj, dict):
-        return {k: _nan_to_none(v) for k, v in obj.items()}
-    if isinstance(obj, list):
-        return [_nan_to_none(v) for v in obj]
-    return obj
+    # orjson writes NaN and infinities as null (a brain bug must not make the node send invalid JSON) and every float
+    # in its shortest round-trip form, as json does, at about a tenth of json's cost for this document (it was
+    # ~90 us of every brain step over the bus).
+    return cdr.string_message(orjson.dumps(telemetry_document(telemetry, stamp_ns, extra)))
 
 
 def decode_telemetry(data: bytes) -> dict:
-    msg = deserialize(data, keys.TELEMETRY.msgtype)
     try:
-        doc = json.loads(msg.data)
-    except ValueError as err:
+        r = cdr.Reader(data)
+        text = r.string()
+        r.end()
+    except cdr.NotCanonical:
+        text = deserialize(data, keys.TELEMETRY.msgtype).data
+    try:
+        doc = orjson.loads(text)
+    except orjson.JSONDecodeError as err:
         raise Rejected("decode_error", f"telemetry JSON: {err}") from None
     if not isinstance(doc, dict):
         raise Rejected("decode_error", "telemetry is not a JSON object")

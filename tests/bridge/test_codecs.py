@@ -121,6 +121,21 @@ def test_telemetry_and_diagnostics_documents():
     assert codecs.decode_diagnostics(codecs.encode_diagnostics(3, [status])) == (3, [status])
 
 
+def test_telemetry_is_a_ros_string_with_exact_floats():
+    rng = np.random.default_rng(4)
+    values = [float(v) for v in rng.standard_normal(200) * 10.0 ** rng.integers(-20, 20, 200)]
+    tel = Telemetry(0.01, {f"n{i}": v for i, v in enumerate(values)}, {"p": (math.inf, -math.inf)}, {}, {})
+    data = bytes(codecs.encode_telemetry(tel, 10))
+    text = codecs.deserialize(data, "std_msgs/msg/String").data  # rosbags reads it as a std_msgs/String
+    assert bytes(codecs.serialize(codecs._types()["std_msgs/msg/String"](data=text), "std_msgs/msg/String")) == data
+    doc = codecs.decode_telemetry(data)
+    assert [doc["nodes"][f"n{i}"] for i in range(len(values))] == values  # bit for bit, as in one process
+    assert doc["peaks"]["p"] == [None, None]  # strict JSON: no Infinity token
+    bad = codecs.serialize(codecs._types()["std_msgs/msg/String"](data='{"time": NaN'), "std_msgs/msg/String")
+    with pytest.raises(Rejected, match="decode_error"):
+        codecs.decode_telemetry(bytes(bad))
+
+
 def test_stamp_attachment():
     assert unpack_stamp(None) is None
     import zenoh
