@@ -83,6 +83,7 @@ class LookingParams:
     # A gate node at rest still outputs its sigmoid's tail (~0.001); the couplings it gates are skipped while its
     # output is below this (for the perceptual field's read-outs a full 49k-cell pass every step for next to no input).
     gate_floor: float = 0.01
+    eof_hold: float = 4.0  # the end of fixation's input from the target memory's peak while it is on
 
 
 def add_looking(arch: Architecture, p: LookingParams = LookingParams()) -> None:
@@ -202,3 +203,8 @@ def add_looking(arch: Architecture, p: LookingParams = LookingParams()) -> None:
 
     arch.add(Node("eof", h=-5.0, tau=0.3, self_excitation=2.0))
     arch.connect("sbg_done", "eof", 6.0)
+    # Once on, the end of fixation holds itself while the target memory it resets still has a peak: its pulse is
+    # short (it switches off its own input, sbg_done), and a memory driven harder than usual (a target field that
+    # stayed on through the fixation) outlived it, re-triggered a saccade to the stale offset and taught the gain
+    # map that saccade's error (measured: the tilt gain halved in one such cycle).
+    arch.connect("target_memory", "eof", p.eof_hold, projection=Projection((None, None), "max"), gate="eof", **gated)
