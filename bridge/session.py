@@ -8,7 +8,9 @@ The body listens on ``tcp/127.0.0.1:7447``, the brain listens on ``:7448`` and c
 from __future__ import annotations
 
 import json
+import random
 import socket
+from collections import deque
 from dataclasses import dataclass
 
 from bridge.keys import Lane, Topic
@@ -95,9 +97,42 @@ def publisher_options(topic: Topic, lockstep: bool, flush: bool = True) -> dict:
     return dict(encoding=enc, priority=prio.DATA_LOW, congestion_control=cc.DROP)
 
 
+EPHEMERAL_RANGE_FILE = "/proc/sys/net/ipv4/ip_local_port_range"
+
+
+def _ephemeral_low(default: int = 32768) -> int:
+    """The lowest port the kernel hands out as the local port of an outgoing connection."""
+    try:
+        with open(EPHEMERAL_RANGE_FILE) as fh:
+            return int(fh.read().split()[0])
+    except (OSError, ValueError, IndexError):
+        return default
+
+
+_recent_ports: deque[int] = deque(maxlen=256)
+
+
 def free_port(host: str = "127.0.0.1") -> int:
-    """A TCP port that is free right now (for tests and for launching several robots on one machine)."""
-    with socket.socket(socket.AF_INET, socket.SOCK_STREAM) as s:
+    """A TCP port that is free right now (for tests and for launching several robots on one machine).
+
+    Chosen at random below the kernel's ephemeral range: a port from that range (what binding port 0 gives) can be
+    taken as the local end of an outgoing connection - any Zenoh session retrying a connect makes many - between
+    this call and the listener binding it ("Address already in use" seen once in a test run beside a demo).
+    """
+    top = _ephemeral_low()
+    rng = random.SystemRandom()
+    for _ in range(200):
+        port = rng.randrange(max(1024, top - 16384), top)
+        if port in _recent_ports:  # callers often take two in a row before binding either
+            continue
+        with socket.socket(socket.AF_INET, socket.SOCK_STREAM) as s:
+            try:
+                s.bind((host, port))
+            except OSError:
+                continue
+            _recent_ports.append(port)
+            return port
+    with socket.socket(socket.AF_INET, socket.SOCK_STREAM) as s:  # that range is full: let the kernel choose
         s.bind((host, 0))
         return s.getsockname()[1]
 
