@@ -7,7 +7,8 @@ compare exactly where floats of sim time would not.
 
 The messages of a control period are written and read by bridge/cdr.py (the same bytes as rosbags, several times
 faster); a payload that is not in the canonical little-endian layout is handed to rosbags' deserialiser, whose
-verdict stands. Telemetry and diagnostics go through rosbags alone.
+verdict stands. The telemetry (a JSON document in a std_msgs/String, every step) takes the same path; diagnostics go
+through rosbags alone.
 """
 
 from __future__ import annotations
