@@ -54,7 +54,10 @@ class Writer:
         self.buf += _STAMP.pack(sec, nanosec)
 
     def string(self, text: str) -> None:
-        raw = text.encode()
+        self.utf8(text.encode())
+
+    def utf8(self, raw: bytes) -> None:
+        """A string from its UTF-8 bytes (without the terminating NUL, which this adds)."""
         self.u32(len(raw) + 1)
         self.buf += raw
         self.buf.append(0)
@@ -88,9 +91,7 @@ class Writer:
 def string_message(raw: bytes) -> bytearray:
     """A message whose only field is a string (std_msgs/msg/String), from its UTF-8 bytes (without a NUL)."""
     out = Writer()
-    out.u32(len(raw) + 1)
-    out.buf += raw
-    out.buf.append(0)
+    out.utf8(raw)
     return out.buf
 
 

@@ -123,8 +123,8 @@ def add_looking(arch: Architecture, p: LookingParams = LookingParams()) -> None:
     # Target selection (selective: strong global inhibition, no memory) feeds the target memory (self-sustained).
     arch.add(Field("target", (X, Y), tau=p.tau_field, h=-5.0, kernel=Kernel.gauss(30.0, 1.5),
                    global_inhibition=-0.5))
-    gated = dict(gate_floor=p.gate_floor)
-    arch.connect("perceptual", "target", 6.0, projection=Projection((0, 1, None)), gate="select", **gated)
+    arch.connect("perceptual", "target", 6.0, projection=Projection((0, 1, None)), gate="select",
+                 gate_floor=p.gate_floor)
     arch.connect("fovea", "target", p.fovea_inhibition, gate="fovea_on")
     arch.connect("eof", "target", -15.0)
 
@@ -137,13 +137,13 @@ def add_looking(arch: Architecture, p: LookingParams = LookingParams()) -> None:
                    global_inhibition=p.error_inhibition))
     arch.add(ExternalInput("error_hues", (X, Y, H), initial=1.0, precision=p.perceptual_precision))
     arch.connect("perceptual", "error", 6.0, projection=Projection((0, 1, None)), gate="sbg_done",
-                 pattern="error_hues" if p.error_hue_floor is not None else None, **gated)
-    arch.connect("fovea_bias", "error", 2.0, gate="sbg_done", **gated)
+                 pattern="error_hues" if p.error_hue_floor is not None else None, gate_floor=p.gate_floor)
+    arch.connect("fovea_bias", "error", 2.0, gate="sbg_done", gate_floor=p.gate_floor)
     arch.connect("fixation_bias", "error", p.fixation_bias, gate="centre_on", gate_floor=0.5)
     arch.connect("eof", "error", -15.0)
 
     arch.add(Field("motor_memory", (P, T), tau=p.tau_field, **memory))
-    arch.connect("head_position", "motor_memory", 1.0, gate="select", **gated)
+    arch.connect("head_position", "motor_memory", 1.0, gate="select", gate_floor=p.gate_floor)
     arch.connect("eof", "motor_memory", -60.0)
 
     arch.add(Field("gaze_prediction", (P, T), tau=p.tau_field, **memory))
@@ -155,7 +155,7 @@ def add_looking(arch: Architecture, p: LookingParams = LookingParams()) -> None:
     # saccade goes to another object instead of back to the most salient one.
     arch.add(Field("foveal_hue", (H,), tau=p.tau_field, h=-5.0, kernel=Kernel.gauss(2.0, 1.0), borders="cyclic"))
     arch.connect("perceptual", "foveal_hue", 4.0, projection=Projection((None, None, 0)), pattern="fovea_weights",
-                 gate="adapt", **gated)
+                 gate="adapt", gate_floor=p.gate_floor)
     arch.add(MemoryTrace("visited_hue", "foveal_hue", tau_build=0.2, tau_decay=p.ior_decay))
     arch.connect("visited_hue", "perceptual", p.ior_weight, projection=Projection((2,)), gate="ior_on")
 
@@ -207,4 +207,5 @@ def add_looking(arch: Architecture, p: LookingParams = LookingParams()) -> None:
     # short (it switches off its own input, sbg_done), and a memory driven harder than usual (a target field that
     # stayed on through the fixation) outlived it, re-triggered a saccade to the stale offset and taught the gain
     # map that saccade's error (measured: the tilt gain halved in one such cycle).
-    arch.connect("target_memory", "eof", p.eof_hold, projection=Projection((None, None), "max"), gate="eof", **gated)
+    arch.connect("target_memory", "eof", p.eof_hold, projection=Projection((None, None), "max"), gate="eof",
+                 gate_floor=p.gate_floor)

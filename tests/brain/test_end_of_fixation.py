@@ -10,8 +10,6 @@ from __future__ import annotations
 
 import dataclasses
 
-import numpy as np
-
 from brain.dnf import Architecture, ExternalInput, GaussInput, Simulator
 from brain.looking import LookingParams, add_looking
 
@@ -61,4 +59,4 @@ def test_without_the_hold_a_driven_memory_outlives_the_pulse():
     # The failure the hold prevents, reproduced: the pulse ends while the target field still feeds the memory.
     eof, memory, _ = _after_end_of_fixation(0.0)
     off = next(i for i, f in enumerate(eof) if f < 0.5)
-    assert np.max(memory[off:]) > 0.0
+    assert max(memory[off:]) > 0.0
