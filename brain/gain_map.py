@@ -79,6 +79,10 @@ class AdaptiveGainMap:
             return
         if self._region(a, b) <= 1e-9:
             return
-        S = np.einsum("ia,jb,kc,ld,abcd->ijkl", *self._smooth, self._P, optimize=True)
-        S *= (dt / self.tau) * c_adapt / S.max()
+        # The region is the outer product a (x) b, so its smoothing is the outer product of a's and b's smoothings
+        # (the four-index contraction, factored; both are non-negative, so the maximum factors too).
+        G0, G1, G2, G3 = self._smooth
+        sa, sb = G0 @ a @ G1.T, G2 @ b @ G3.T
+        scale = (dt / self.tau) * c_adapt / (sa.max() * sb.max())
+        S = np.multiply.outer(sa * scale, sb)
         self.W += (M_star[:, :, None, None, None, None] - self.W) * S
