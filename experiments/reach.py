@@ -132,7 +132,7 @@ def run_reach(rig, cfg: ReachConfig, progress=None) -> dict:
             # under or behind the hand, is never selected. The reach count is read again after the reset.
             rig.reset()
             reaches = None
-        if i:  # the last target's object (removing one that is not there is a refusal the body logs and counts)
+        if i:  # the last target's object
             rig.remove(OBJECT)
         rig.add(SceneObject(OBJECT, cfg.colour, "sphere", cfg.size, (float(x), float(y)), stand=cfg.stand))
         tel = rig.step()

@@ -235,13 +235,11 @@ class BusRig:
         self._edit("scene/add", {"object": obj.to_dict()})
 
     def remove(self, name: str) -> None:
-        from bridge.control import ControlError
-
-        try:
+        """Remove ``name`` if it is on the table (asked first: a removal of what is not there would be a refused
+        request, logged and counted in the body's diagnostics)."""
+        present = {o.get("name") for o in self.control("scene/list").get("objects", [])}
+        if name in present:
             self._edit("scene/remove", {"name": name})
-        except ControlError as err:
-            if "no object" not in str(err):  # removing what is not there is fine
-                raise
 
     def set_mode(self, mode: str, cue_hue: float | None = None) -> None:
         self._edit("brain/mode", {"mode": mode, "cue_hue": cue_hue})

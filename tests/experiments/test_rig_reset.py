@@ -1,5 +1,5 @@
 """``reset()`` of both rigs: the hand back at its initial position, the learned state kept; ``run_reach`` restarts the
-rig before each target after the first."""
+rig before each target after the first and removes only the object it placed."""
 
 from __future__ import annotations
 
@@ -38,6 +38,9 @@ def test_bus_rig_reset_brings_the_hand_back_and_the_lockstep_loop_goes_on():
         times = [rig.step().time for _ in range(20)]
         assert np.allclose(np.diff([first.time, *times]), 0.01, atol=1e-6)
         assert rig.control("brain/mode")["mode"] == "learn", "the mode is kept"
+        rig.remove("not_on_the_table")  # absent: nothing to do, and no refused request at the body
+        rejected = rig.control("body/status")["rejected"]
+        assert not [k for k in rejected if "scene/remove" in k], rejected
 
 
 def test_in_process_rig_reset_brings_the_hand_back():
@@ -52,13 +55,14 @@ def test_in_process_rig_reset_brings_the_hand_back():
 
 
 class _FakeRig:
-    """Reaches at once wherever the object is: counts resets and where they happen."""
+    """Reaches at once wherever the object is: records resets and scene edits in order."""
 
     def __init__(self) -> None:
         self.kinematics = type("K", (), {"gaze_on_table": staticmethod(lambda q: None)})()
         self.calls: list[str] = []
         self.reaches = 0
         self.t = 0.0
+        self.target = None
 
     def reset(self) -> None:
         self.calls.append("reset")
@@ -67,9 +71,12 @@ class _FakeRig:
         pass
 
     def remove(self, name) -> None:
-        pass
+        assert self.target is not None, f"removed {name}, which is not on the table"
+        self.calls.append("remove")
+        self.target = None
 
     def add(self, obj) -> None:
+        assert self.target is None, f"{obj.name} placed with another object still on the table"
         self.calls.append("add")
         self.target = obj.position[:2]
 
@@ -85,5 +92,6 @@ def test_run_reach_resets_the_rig_before_each_target_after_the_first(restart):
     rig = _FakeRig()
     report = run_reach(rig, ReachConfig(targets=((0.6, 0.0), (0.65, 0.05), (0.5, -0.1)), restart=restart))
     assert report["summary"]["reached"] == 3
-    expected = ["add", "reset", "add", "reset", "add"] if restart else ["add"] * 3
+    expected = (["add", "reset", "remove", "add", "reset", "remove", "add"] if restart
+                else ["add", "remove", "add", "remove", "add"])
     assert rig.calls == expected
