@@ -125,15 +125,22 @@ def free_port(host: str = "127.0.0.1") -> int:
         port = rng.randrange(max(1024, top - 16384), top)
         if port in _recent_ports:  # callers often take two in a row before binding either
             continue
-        with socket.socket(socket.AF_INET, socket.SOCK_STREAM) as s:
-            try:
-                s.bind((host, port))
-            except OSError:
-                continue
+        if _bindable(host, port) is not None:
             _recent_ports.append(port)
             return port
-    with socket.socket(socket.AF_INET, socket.SOCK_STREAM) as s:  # that range is full: let the kernel choose
-        s.bind((host, 0))
+    port = _bindable(host, 0)  # that range is full: let the kernel choose
+    if port is None:
+        raise OSError(f"no free TCP port on {host}")
+    return port
+
+
+def _bindable(host: str, port: int) -> int | None:
+    """The port a socket bound to (host, port) got (port 0: the kernel's choice), or None if it cannot bind."""
+    with socket.socket(socket.AF_INET, socket.SOCK_STREAM) as s:
+        try:
+            s.bind((host, port))
+        except OSError:
+            return None
         return s.getsockname()[1]
 
 
