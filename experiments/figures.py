@@ -40,10 +40,13 @@ def gain_map(W: np.ndarray, naive: tuple[float, float], path: Path) -> Path:
     """W[k, j, rx, ry, gp, gt] relative to the naive gains: retina tiles at each gaze cell (as the paper's Fig. 5).
 
     Panels: pan from image x, tilt from image y (the diagonal, naive = 1), tilt from image x (the coupling a
-    pan-tilt head needs; naive = 0)."""
+    pan-tilt head needs; naive = 0) and, in a map with quadratic terms (brain.gain_map), tilt from x^2 / s (the
+    curvature of a pan seen by a camera that looks down; naive = 0)."""
     panels = (("pan from x", 0, 0, naive[0]), ("tilt from y", 1, 1, naive[1]), ("tilt from x", 1, 0, naive[1]))
+    if W.shape[1] > 2:
+        panels += (("tilt from x^2/s", 1, 2, naive[1]),)
     _, _, RX, RY, GP, GT = W.shape
-    fig, axes = plt.subplots(1, len(panels), figsize=(15, 4.2), layout="constrained")
+    fig, axes = plt.subplots(1, len(panels), figsize=(5 * len(panels), 4.2), layout="constrained")
     for ax, (title, k, j, scale) in zip(axes, panels, strict=True):
         tiles = np.full((GT * (RY + 1), GP * (RX + 1)), np.nan)
         for p in range(GP):

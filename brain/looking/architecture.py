@@ -54,7 +54,10 @@ class LookingParams:
     naive_gain_factor: float = 0.5                 # naive gains: this fraction of one image cell's angle per cell
     burst_integral: float = 0.24                   # integral of f(ebn) over one burst of these nodes [s]
     tau_adapt: float = 0.15                        # gain adaptation time constant [s]
-    gain_spread: tuple[float, float] = (1.0, 0.5)  # smoothing of an adaptation along retina / gaze [map cells]
+    gain_spread: tuple[float, float] = (2.0, 1.0)  # smoothing of an adaptation along retina / gaze [map cells]
+    # The gain map's quadratic terms x^2/s, xy/s, y^2/s of the retinal offset (brain.gain_map), s in cells; None: a
+    # linear map. With them a wider smoothing helps (the terms vary slowly over the map); without, it hurt.
+    gain_quadratic_scale: float | None = 16.0
     error_offset: float = 2.0                      # r0: offsets below it say little about the gain [cells]
     camera_weight: float = 5.0
     cue_weight: float = 3.0

@@ -6,14 +6,15 @@ Between two simulator steps (cedar's non-dynamic steps):
   Gaussian input to the motor memory (rate-to-space code);
 - the target's retinal offset r (cells from the image centre, taken when the saccade is triggered from the percept
   inside the target memory's peak, and held by the memory through the saccade) and the gain map's
-  read-out M (a 2 x 2 matrix) at target (x) motor memory scale the burst: v = M r f(ebn) / A (A: the burst's integral);
+  read-out M (2 x 5: linear and quadratic terms z(r) of the offset, see brain.gain_map) at target (x) motor memory
+  scale the burst: v = M z(r) f(ebn) / A (A: the burst's integral);
 - the integral of v since the saccade began, plus the motor memory's peak, is the gaze-prediction field's input;
 - after the saccade, the percept inside the error field's peak, at e (cells from the centre), says which gain the
   saccade should have had (:meth:`AdaptiveGainMap.target_matrix`); the map moves towards it while ``adapt`` is on;
 - while ``centre`` is on (the adaptation window of a task that asks for it), the gaze is pulled onto the target:
-  dq/dt = c M e exp(-|e|^2 / 2 s^2) f(centre) (c, s: ``LookingParams.centring_rate``, ``centring_range``; M: the
-  gain that scaled the burst), an attractor at e = 0 with a basin of a few cells. The movement it made counts as
-  what the saccade missed: the adaptation takes e + M^-1 (q - q_landing).
+  dq/dt = c L e exp(-|e|^2 / 2 s^2) f(centre) (c, s: ``LookingParams.centring_rate``, ``centring_range``; L: the
+  linear part of the gain that scaled the burst), an attractor at e = 0 with a basin of a few cells. The movement it
+  made counts as what the saccade missed: the adaptation takes e + L^-1 (q - q_landing).
 """
 
 from __future__ import annotations
@@ -40,7 +41,8 @@ class LookingSystem:
         br, bg = params.gain_blocks_retina, params.gain_blocks_gaze
         self._retina_cells = (X // br[0], Y // br[1])
         self._gaze_cells = (params.pan.cells // bg[0], params.tilt.cells // bg[1])
-        self.gain = AdaptiveGainMap(self._retina_cells, self._gaze_cells, params.tau_adapt, params.gain_spread)
+        self.gain = AdaptiveGainMap(self._retina_cells, self._gaze_cells, params.tau_adapt, params.gain_spread,
+                                    params.gain_quadratic_scale)
         self.gain_loaded = False  # a learned map was loaded: keep it when the camera's intrinsics arrive
         self.intrinsics: CameraIntrinsics | None = None
         self.integrated = np.zeros(2)
@@ -49,8 +51,8 @@ class LookingSystem:
         self.memory_gaze = np.full(2, np.nan)
         self.target_offset = np.full(2, np.nan)
         self.error = np.full(2, np.nan)
-        self.gain_in_use = np.full((2, 2), np.nan)
-        self.gain_at_saccade = np.full((2, 2), np.nan)
+        self.gain_in_use = np.full((2, self.gain.terms), np.nan)
+        self.gain_at_saccade = np.full((2, self.gain.terms), np.nan)
         self.corrected = np.zeros(2)  # gaze moved by the fixation correction since the saccade ended [rad]
         self._trigger_was_on = False
         self._eof_was_on = False
@@ -175,10 +177,10 @@ class LookingSystem:
         self._trigger_was_on = trigger_on
 
         M = self.gain.readout(a, b) if self.intrinsics is not None else None
-        self.gain_in_use = M if M is not None else np.full((2, 2), np.nan)
+        self.gain_in_use = M if M is not None else np.full((2, self.gain.terms), np.nan)
         ebn = sim.node("ebn")
         if M is not None and np.all(np.isfinite(self.target_offset)):
-            self.command = (M @ self.target_offset) * (ebn / p.burst_integral)
+            self.command = self.gain.amplitude(M, self.target_offset) * (ebn / p.burst_integral)
         else:
             self.command = np.zeros(2)
         self.integrated += self.command * dt
@@ -197,14 +199,14 @@ class LookingSystem:
         centre = sim.node("centre")
         if centre > 0.01 and error_known:  # below that the node rests (centre_on off): no movement at all
             basin = np.exp(-0.5 * float(self.error @ self.error) / p.centring_range**2)
-            v = p.centring_rate * centre * basin * (self.gain_at_saccade @ self.error)
+            v = p.centring_rate * centre * basin * (self.gain_at_saccade[:, :2] @ self.error)
             self.command = self.command + v
             self.integrated += v * dt
             self.corrected += v * dt
         if self.adapting and np.all(np.isfinite(self.target_offset)) and error_known:
             e = self.error
             if np.any(self.corrected):  # the error the saccade left, before the correction moved the gaze
-                e = e + np.linalg.lstsq(self.gain_at_saccade, self.corrected, rcond=None)[0]
+                e = e + np.linalg.lstsq(self.gain_at_saccade[:, :2], self.corrected, rcond=None)[0]
             M_star = self.gain.target_matrix(self.gain_at_saccade, self.target_offset, e, p.error_offset)
             self.gain.adapt(dt, sim.node("adapt"), M_star, a, b)
 

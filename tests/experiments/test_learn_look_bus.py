@@ -24,7 +24,7 @@ def test_learn_look_over_the_bus_writes_report_figures_and_gain_map(tmp_path):
         assert math.isfinite(s["error_deg"]) and s["error_px"] >= 0
         assert 0.40 <= s["target"]["x"] <= 0.80 and -0.30 <= s["target"]["y"] <= 0.30
     maps, meta = load_maps(out / "gains.npz")
-    assert maps["gain_map"].shape[:2] == (2, 2)
+    assert maps["gain_map"].shape[:2] == (2, 5)  # pan, tilt from x, y, x^2, xy, y^2 (brain.gain_map)
     for name in ("saccade_errors.png", "gain_map.png", "saccade_profile.png"):
         assert (out / name).stat().st_size > 10_000
 
