@@ -100,6 +100,12 @@ class Brain:
             # The hand is small in the retina (a weak colour input): its hue is cued more strongly than an object's.
             self.looking.set_cue(self.config.reaching.hand_hue_deg)
             self.sim.set_input("colour_cue", self.config.reaching.hand_cue_gain * self.sim.output("colour_cue"))
+            # The gain map was calibrated on objects (learn-look) and is not taught by saccades to the own hand: in
+            # the adaptation windows of learning acts the hand's measured error grew while the fixation correction
+            # turned the head (e -0.4 -> -1.35 cells with 0.016 rad of correction), so the map learned a wrong gain;
+            # 35 acts took the saccades from the start posture to the nine arc objects from a median error of 0.54
+            # to 3.0 cells (in process, the demo's learn-look map).
+            self.looking.adapting = False
         elif sequence:
             # Reaching for "anything" means anything but the own hand: every hue except the hand's. The memory of
             # reached colours (brain.reaching.sequencing) takes the place of the looking system's inhibition of

@@ -20,8 +20,10 @@ def learned_reach(tmp_path_factory):
     brain = Brain(BrainConfig(seed=3))
     rig = InProcessRig(brain)
     run_learn_look(rig, LearnLookConfig(saccades=60, seed=3))
+    folder = tmp_path_factory.mktemp("reach")
+    rig.save_maps(folder / "gains.npz")  # the gain map learn-look left (test_learning_acts_leave_the_gain_map...)
     brain.set_learning_goals(GOALS)
     report = run_learn(rig)
-    path = tmp_path_factory.mktemp("reach") / "maps.npz"
+    path = folder / "maps.npz"
     rig.save_maps(path)
     return report, path, rig

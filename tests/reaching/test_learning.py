@@ -113,6 +113,16 @@ def test_maps_round_trip_with_the_coupling(learned_reach, tmp_path):
         fresh.load_maps(moved)
 
 
+def test_learning_acts_leave_the_gain_map_as_learn_look_left_it(learned_reach):
+    """Saccades to the own hand do not teach the gain map (brain.controller.Brain.set_mode: its measured error
+    drifted while the fixation correction turned the head)."""
+    report, path, _ = learned_reach
+    learned, _ = load_maps(path)
+    before, _ = load_maps(path.parent / "gains.npz")
+    assert all(act["window_steps"] > 0 for act in report["acts"])  # every act looked at the hand
+    assert np.array_equal(learned["gain_map"], before["gain_map"])
+
+
 def test_reaching_for_any_object_leaves_the_gain_map_as_it_was(learned_reach):
     """Without a colour cue the percept nearest the fovea after a saccade may be another object: the gain map must
     not learn from it (a sequence of cue-less reaches used to halve some of its gains)."""
