@@ -82,16 +82,20 @@ class BusRig:
     every edit (scene, mode, obstacles, maps, reset) waits until the body is held at its limit, so it takes effect at
     a period fixed by what the experiment read, not by the machine's timing. An edit lands up to ``lead`` + 1 periods
     after the step at which the experiment asked for it, where :class:`InProcessRig` applies it at the next period.
-    The default lead of 2 periods keeps that to 3 periods: experiments react to events (learn-look moves its object at
-    the end of a fixation), and 10 periods of delay changed what the brain saw (learn-look over the bus ended at
-    1.99 deg). A lead of 1 would put the grant's round trip (telemetry to this process, its request back to the
-    body) into every period: the body could not start a period before the rig had read the last one; with 2 the
-    grant for the next period is on its way while the body steps. Measured with ``loop.realtime_factor``'s loop,
-    interleaved runs: 1.18-1.28 sim s / wall s with a lead of 1, 1.34-1.46 with 2.
+    The default lead of 3 periods keeps that to 4 periods (40 ms): experiments react to events (learn-look moves its
+    object at the end of a fixation), and 10 periods of delay changed what the brain saw (learn-look over the bus
+    ended at 1.99 deg). A lead of 1 would put the grant's round trip (telemetry to this process, its request back to
+    the body) into every period: the body could not start a period before the rig had read the last one. With 2 the
+    grant for the next period was on its way while the body stepped, but it still came after the brain's answer in
+    about 40 % of the periods (py-spy: 40 % of the body's steps ran in the grant's handler, the body waiting for
+    it); with 3 the body has a period in hand and a grant goes out every second period. Measured with
+    ``loop.realtime_factor``'s loop, interleaved runs: 1.18-1.28 sim s / wall s with a lead of 1, 1.34-1.46 with 2
+    (before the brain's motor latency); later, five rounds of 1500 periods: 2.08-2.30 (median 2.29) with 2,
+    2.29-2.67 (median 2.50) with 3.
     """
 
     def __init__(self, *, ns: str = "caren", seed: int = 0, brain_options: dict | None = None,
-                 startup_timeout: float = 60.0, step_timeout: float = 20.0, lead: int = 2):
+                 startup_timeout: float = 60.0, step_timeout: float = 20.0, lead: int = 3):
         from bridge.keys import Keys
         from bridge.launcher import ENTRY
         from bridge.session import SessionConfig, free_port, open_session

@@ -42,7 +42,7 @@ def _run(lead: int) -> np.ndarray:
     return np.array(rows, dtype=float)
 
 
-@pytest.mark.parametrize("lead", [1, 2, 10])
+@pytest.mark.parametrize("lead", [1, 3, 10])  # 3: the default
 def test_two_bus_runs_with_edits_give_identical_trajectories(lead):
     a, b = _run(lead), _run(lead)
     assert a.shape == b.shape and a.shape[0] == STEPS
