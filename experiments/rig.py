@@ -78,7 +78,7 @@ class BusRig:
     experiment's control requests (scene edits, brain mode, maps).
 
     Reproducible: the body runs gated (``lookreach body --gated``): the rig lets it run ``lead`` periods ahead of the
-    telemetry the experiment has read (``control/body/run``, granted again each time half the lead is used), and
+    telemetry the experiment has read (``control/body/run``, granted again whenever at most half the lead is left), and
     every edit (scene, mode, obstacles, maps, reset) waits until the body is held at its limit, so it takes effect at
     a period fixed by what the experiment read, not by the machine's timing. An edit lands up to ``lead`` + 1 periods
     after the step at which the experiment asked for it, where :class:`InProcessRig` applies it at the next period.
