@@ -100,12 +100,6 @@ class Brain:
             # The hand is small in the retina (a weak colour input): its hue is cued more strongly than an object's.
             self.looking.set_cue(self.config.reaching.hand_hue_deg)
             self.sim.set_input("colour_cue", self.config.reaching.hand_cue_gain * self.sim.output("colour_cue"))
-            # The gain map was calibrated on objects (learn-look) and is not taught by saccades to the own hand: in
-            # the adaptation windows of learning acts the hand's measured error grew while the fixation correction
-            # turned the head (e -0.4 -> -1.35 cells with 0.016 rad of correction), so the map learned a wrong gain;
-            # 35 acts took the saccades from the start posture to the nine arc objects from a median error of 0.54
-            # to 3.0 cells (in process, the demo's learn-look map).
-            self.looking.adapting = False
         elif sequence:
             # Reaching for "anything" means anything but the own hand: every hue except the hand's. The memory of
             # reached colours (brain.reaching.sequencing) takes the place of the looking system's inhibition of
@@ -114,11 +108,15 @@ class Brain:
             self.looking.set_cue(self.config.reaching.hand_hue_deg, width=self.config.reaching.hand_exclusion)
             self.sim.set_input("colour_cue", 1.0 - self.sim.output("colour_cue"))
             self.sim.set_input("ior_on", 0.0)
-            # The error after a saccade is the percept nearest the fovea; reaching from object to object among
-            # several, that may be another one than the target, which would teach the gain map a wrong gain.
-            self.looking.adapting = False
         else:
             self.looking.set_cue(cue_hue)
+        # Which saccades teach the gain map: those to an object of the cue's colour (look, cued reach). Not those to
+        # the own hand (learn): the map was calibrated on objects, and in the learning acts' adaptation windows the
+        # hand's measured error grew while the fixation correction turned the head (e -0.4 -> -1.35 cells with
+        # 0.016 rad of correction), so 35 acts took the saccades from the start posture to the nine arc objects from
+        # a median error of 0.54 to 3.0 cells (in process, the demo's learn-look map). Not those of a sequence: the
+        # error after a saccade is the percept nearest the fovea, which among several objects may be another one.
+        self.looking.adapting = not (mode == "learn" or sequence)
         # The tasks of Fig. 4 read where the gaze rests (the gaze field feeds the map): a fixation correction after
         # each saccade centres the gaze on the target. Free looking (look) goes on to the next saccade instead.
         self.sim.set_input("centre_on", 1.0 if mode in ("learn", "reach") else 0.0)

@@ -59,7 +59,7 @@ class LookingSystem:
         self.fixations = 0  # completed saccade cycles (rising edges of eof)
         self.saccades = 0  # completed saccades (rising edges of sbg_done)
         self._done_was_on = False
-        self.adapting = True  # the gain map adapts after saccades (the controller turns it off in cue-less reaching)
+        self.adapting = True  # the gain map adapts after saccades (Brain.set_mode decides per task)
         self.hue_weights: np.ndarray | None = None  # the error field's hue weighting (the saccade target's colour)
         self.set_cue(None)
 
@@ -92,7 +92,6 @@ class LookingSystem:
         every colour (None)."""
         H = self.p.retina.hue_bins
         self.sim.set_input("ior_on", 1.0 if hue_deg is None else 0.0)
-        self.adapting = True
         self.sim.set_input("fovea_on", 1.0)
         if hue_deg is None:
             cue = np.ones(H)
