@@ -141,11 +141,45 @@ class _NodesRT:
         for sig, ix in self.groups:
             self.out[ix] = sig.apply(self.u[ix], np.empty(len(ix)), np.empty(len(ix)))
 
-    def integrate(self, rng: np.random.Generator) -> None:
-        acc = self.acc
-        np.multiply(self.c_exc, self.out, out=acc)
+    def plan(self) -> None:
+        """Group the incoming connections for :meth:`integrate` (after all of them are appended).
+
+        Most of them carry one node's output to another node, ungated: ~65 per step in the whole architecture,
+        each a few numpy calls on 0-D views. They are applied in layers, layer k holding every target's k-th
+        incoming connection, so that each layer's plain node-to-node connections are one gather, one product and
+        one scattered sum; every target still sums its inputs in its own declaration order, so the result is the
+        same to the last bit as one connection at a time."""
+        rank: dict[int, int] = {}
+        layers: list[tuple[list, list]] = []
         for conn in self.incoming:
-            conn.add_into(conn.target_acc)
+            t = self.index[conn.spec.target]
+            k = rank.get(t, 0)
+            rank[t] = k + 1
+            if k == len(layers):
+                layers.append(([], []))
+            plain = (conn.spec.source in self.index and conn.gate_out is None and conn.pattern is None
+                     and conn.conv is None and conn.contraction is None)
+            if plain:
+                layers[k][0].append((t, self.index[conn.spec.source], conn.weight))
+            else:
+                layers[k][1].append(conn)
+        self._layers = []
+        for plain, other in layers:
+            if plain:
+                t, src, w = (np.array(v) for v in zip(*plain, strict=True))
+                self._layers.append((t, src, w.astype(float), np.empty(len(t)), other))
+            else:
+                self._layers.append((None, None, None, None, other))
+
+    def integrate(self, rng: np.random.Generator) -> None:
+        acc, out = self.acc, self.out
+        np.multiply(self.c_exc, out, out=acc)
+        for t, src, w, buf, other in self._layers:
+            if t is not None:
+                np.multiply(w, out[src], out=buf)
+                acc[t] += buf
+            for conn in other:
+                conn.add_into(conn.target_acc)
         euler_step(self.u, acc, self.h, self.rate, self.noise, self.noise_scale, rng)
 
 
@@ -424,6 +458,7 @@ class Simulator:
             conn = _ConnectionRT(spec, self.output(spec.source), acc, gate, network.shape_of(spec.target),
                                  contractions, self._clock, pattern)
             rt.incoming.append(conn)
+        self._nodes.plan()
         self._field_list = list(self._fields.values())
         self._coupling_list = list(self._couplings.values())
         self._trace_list = list(self._traces.values())

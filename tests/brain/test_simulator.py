@@ -240,3 +240,45 @@ def test_a_single_precision_field_runs_in_float32_and_follows_the_double_one():
         assert sim.output("p").max() > 0.9 and sim.output("t")[11, 6] > 0.9
     diff = np.max(np.abs(single.activation("p") - double.activation("p")))
     assert 0.0 < diff < 1e-4
+
+
+def test_node_inputs_are_summed_one_connection_at_a_time_in_declaration_order():
+    """Many node-to-node connections (gated, floored, from inputs and fields, several per target): every step is bit
+    for bit the Euler step of the inputs summed in the order they were declared."""
+    rng = np.random.default_rng(3)
+    names = [f"n{i}" for i in range(7)]
+    arch = Architecture()
+    for i, n in enumerate(names):
+        arch.add(Node(n, tau=0.05 + 0.01 * i, h=-2.0 + 0.3 * i, self_excitation=float(i % 3)))
+    arch.add(ExternalInput("x", ()))
+    arch.add(GaussInput("g", (8,), amplitude=3.0, center=(4.0,)))
+    arch.add(Field("f", (8,), h=-1.0))
+    arch.connect("g", "f")
+    conns = []
+    for _ in range(40):
+        src = str(rng.choice(names + ["x", "f"]))
+        tgt = str(rng.choice(names))
+        # weights over six decades: the rounding of each sum then depends on the order of its terms
+        w = float(rng.choice([-1.0, 1.0]) * 10.0 ** rng.uniform(-3.0, 3.0))
+        gate = str(rng.choice(names)) if rng.random() < 0.3 else None
+        floor = 0.2 if gate is not None and rng.random() < 0.5 else 0.0
+        proj = Projection((None,), "max") if src == "f" else None  # max: exact, whatever the order
+        arch.connect(src, tgt, w, projection=proj, gate=gate, gate_floor=floor)
+        conns.append((src, tgt, w, gate, floor))
+    sim = Simulator(arch.build(dt=0.01))
+    sim.set_input("x", 0.7)
+    for _ in range(20):
+        out = {n: float(sim.output(n)) for n in names}
+        out["x"], out["f"] = 0.7, float(np.max(sim.output("f")))
+        u = {n: float(sim.activation(n)) for n in names}
+        acc = {n: arch.elements[n].self_excitation * out[n] for n in names}
+        for src, tgt, w, gate, floor in conns:
+            if gate is not None:
+                if out[gate] < floor:
+                    continue
+                w *= out[gate]
+            acc[tgt] += w * out[src]
+        sim.step()
+        for n in names:
+            spec = arch.elements[n]
+            assert float(sim.activation(n)) == u[n] + (acc[n] - u[n] + spec.h) * (0.01 / spec.tau), n
