@@ -6,8 +6,9 @@ Step order (fixed, and independent of declaration order because all inputs read 
    computed from the outputs at t;
 2. integration: u += dt / tau (-u + h + input) + q sqrt(dt) / tau * xi, with xi drawn in declaration order;
 3. learning: memory traces and Hebbian weights move with the outputs at t (and the gates' outputs at t);
-4. time advances to t + dt, and the outputs are refreshed: f(u) of every field and node, then the Hebbian
-   read-outs from those. So between steps, ``output()`` always belongs to the current ``activation()``.
+4. time advances to t + dt, and the outputs are refreshed: f(u) of every field and node. A Hebbian read-out is
+   computed from those when it is first used (by a connection whose gate is open, or by ``output()``), so a read-out
+   nobody uses costs nothing. Between steps, ``output()`` always belongs to the current ``activation()``.
 
 All buffers are allocated when the simulator is made; a step writes into them (only the small index sets of the
 gated Hebbian block are allocated per learning step). Nodes are integrated together as one vector.
@@ -232,6 +233,7 @@ class _ConnectionRT:
         self.weight = float(spec.weight)
         self.clock = clock  # the simulator's step counter, boxed: contractions are cached per step
         self.contraction = None
+        self.coupling: _CouplingRT | None = None  # a Hebbian read-out as source: computed when first used
         base = source_out
         if spec.projection is not None and source_out.ndim > 0:
             dims = spec.projection.dims
@@ -273,6 +275,8 @@ class _ConnectionRT:
             w *= g
             if w == 0.0:
                 return
+        if self.coupling is not None:
+            self.coupling.ensure()
         if self.pattern is not None:
             np.multiply(self.raw, self.pattern, out=self.src)
         base = self.contraction.compute(self.clock[0]) if self.contraction is not None else self.src
@@ -349,10 +353,20 @@ class _CouplingRT:
         self.dst32 = np.empty(self.W.shape[1], dtype=np.float32)
         self.S = np.zeros(self.W.shape[1])  # column sums of W (float64), kept up to date by every write
         self.S_stale = False
+        self.fresh = False  # ``out`` holds the read-out of the current outputs and weights
 
     def weights_changed(self) -> None:
         """W was written from outside (loaded, restored, a view handed out): recompute its sums before the next use."""
         self.S_stale = True
+        self.fresh = False
+
+    def ensure(self) -> np.ndarray:
+        """The read-out of the current outputs and weights, computed on first use after they changed. A read-out
+        whose every use is a gated connection at rest is never computed (the 4-D map: ~0.2 ms a step)."""
+        if not self.fresh:
+            self.readout()
+            self.fresh = True
+        return self.out
 
     def readout(self) -> None:
         """I(y) = sum_x W(x, y) f(u(x)) (or the transpose)."""
@@ -455,8 +469,11 @@ class Simulator:
                 rt = self._nodes
                 acc = self._nodes.view_acc(spec.target)
             pattern = self.output(spec.pattern) if spec.pattern else None
-            conn = _ConnectionRT(spec, self.output(spec.source), acc, gate, network.shape_of(spec.target),
+            coupling = self._couplings.get(spec.source)
+            source = coupling.out if coupling is not None else self.output(spec.source)  # not read out yet
+            conn = _ConnectionRT(spec, source, acc, gate, network.shape_of(spec.target),
                                  contractions, self._clock, pattern)
+            conn.coupling = coupling
             rt.incoming.append(conn)
         self._nodes.plan()
         self._field_list = list(self._fields.values())
@@ -472,7 +489,7 @@ class Simulator:
         if self._nodes.specs:
             self._nodes.outputs()
         for c in self._coupling_list:
-            c.readout()
+            c.fresh = False  # read out when first used (_CouplingRT.ensure)
 
     def step(self) -> None:
         """Advance the network by one dt (the order is the module docstring's)."""
@@ -530,7 +547,7 @@ class Simulator:
         if name in getattr(self, "_traces", {}):
             return self._traces[name].p
         if name in getattr(self, "_couplings", {}):
-            return self._couplings[name].out
+            return self._couplings[name].ensure()
         raise InputError(f"element '{name}' is not built yet")
 
     def node(self, name: str) -> float:
@@ -598,7 +615,6 @@ class Simulator:
         else:
             np.copyto(c.W, arr.reshape(c.pre.size, c.post.size).T)
         c.weights_changed()
-        c.readout()
 
     # -- state ----------------------------------------------------------------------------------------------------
 

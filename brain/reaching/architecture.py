@@ -58,6 +58,9 @@ class ReachingParams:
     # up to 8 cm once the hand space reached the initial posture (y = -0.40 m).
     learn_gate_floor: float = 0.01
     readout_weight: float = 1.5      # map read-out -> hand target (read-outs between learned nodes peak near 2.5)
+    # ... while the reach intention's output exceeds this: at rest (~0.001) it let ~0.4 % of the read-out through,
+    # which no peak needs, and the read-out (a product over ~1000 x 1200 weights) is then not computed at all.
+    readout_gate_floor: float = 0.01
     goal_amplitude: float = 5.0      # internally generated goal -> hand target
     # Hand target: weak interactions, an input-driven read-out whose centroid averages the mixture (a selective field
     # snaps to the nearest learned node instead of interpolating).
@@ -105,6 +108,7 @@ def add_reaching(arch: Architecture, p: ReachingParams | None = None) -> None:
     # The hand target: no memory either, so a new read-out or a new goal replaces the old peak.
     arch.add(Field("reach.hand_target", Hs, tau=p.tau_field, h=-5.0, sigmoid=sig,
                    kernel=Kernel.gauss(p.target_excitation, 2.0), global_inhibition=p.target_inhibition))
-    arch.connect("reach.map", "reach.hand_target", p.readout_weight, gate="org.reach")
+    arch.connect("reach.map", "reach.hand_target", p.readout_weight, gate="org.reach",
+                 gate_floor=p.readout_gate_floor)
     arch.connect("reach.goal", "reach.hand_target", 1.0, gate="org.learn")
     arch.connect("org.move_hand", "reach.hand_target", p.boost)

@@ -126,3 +126,35 @@ def test_a_gate_at_rest_learns_only_without_a_floor(floor):
     sim.set_input("c_learn", 1.0)  # above the floor it learns as ever
     sim.run(50)
     assert float(np.abs(sim.weights("map") - before).max()) > 0.1
+
+
+def test_a_read_out_whose_connection_is_gated_off_is_not_computed(monkeypatch):
+    """The read-out's only use is a connection whose gate rests below its floor: it is never computed and the target
+    gets nothing; with the gate open it is computed once a step and drives the target."""
+    import brain.dnf.simulator as simulator
+
+    calls = []
+    readout = simulator._CouplingRT.readout
+    monkeypatch.setattr(simulator._CouplingRT, "readout", lambda self: (calls.append(1), readout(self))[1])
+    arch = Architecture()
+    for name, shape, centre in (("gaze", PRE, (4.0, 3.0)), ("hand", POST, (2.0, 4.0))):
+        arch.add(Field(name, shape, h=-5.0, kernel=Kernel.mexican_hat(4.0, 1.0, 1.5, 2.0)))
+        arch.add(GaussInput(f"{name}_in", shape, amplitude=7.0, center=centre, sigma=1.5))
+        arch.connect(f"{name}_in", name)
+    arch.add(ExternalInput("c_learn", ()))
+    arch.add(ExternalInput("use", ()))
+    arch.add(HebbianCoupling("map", "gaze", "hand", tau_learn=0.5, gate="c_learn"))
+    arch.add(Field("target", POST, h=0.0, tau=0.02))
+    arch.connect("map", "target", 2.0, gate="use", gate_floor=0.01)
+    sim = Simulator(arch.build(dt=0.01), seed=0)
+    sim.set_weights("map", np.random.default_rng(5).uniform(0.0, 0.5, PRE + POST))
+    sim.set_input("use", 0.005)  # a node's resting tail
+    calls.clear()
+    sim.run(50)
+    assert calls == [] and np.all(sim.activation("target") == 0.0)
+    sim.set_input("use", 1.0)
+    sim.run(100)
+    assert len(calls) == 100
+    expect = 2.0 * _full_readout(sim, sim.weights("map").astype(float), "post")
+    assert np.allclose(sim.activation("target"), expect, rtol=1e-4, atol=1e-4)
+    assert np.abs(expect).max() > 1.0
