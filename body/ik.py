@@ -26,8 +26,6 @@ from dataclasses import dataclass
 
 import numpy as np
 
-_Z_DOWN = np.array([0.0, 0.0, -1.0])
-
 
 @dataclass(frozen=True)
 class IKConfig:
@@ -71,8 +69,8 @@ def joint_velocity_bounds(q_ref: np.ndarray, lower: np.ndarray, upper: np.ndarra
 
 def task_error(p: np.ndarray, R: np.ndarray, p_ref: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """(position error p_ref - p, pointing error z_hand x z_down restricted to the base x/y axes)."""
-    e_o = np.cross(R[:, 2], _Z_DOWN)
-    return p_ref - p, e_o[:2]
+    # z_hand x (0, 0, -1) = (-z_y, z_x, 0), written out: numpy's cross costs more than the rest of the task error.
+    return p_ref - p, np.array([-R[1, 2], R[0, 2]])
 
 
 def solve(J6: np.ndarray, p: np.ndarray, R: np.ndarray, v_cmd: np.ndarray, p_ref: np.ndarray, q: np.ndarray,

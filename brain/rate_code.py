@@ -35,12 +35,14 @@ def centroid(output: np.ndarray, threshold: float = 0.1) -> tuple[np.ndarray, fl
 
     Subtracting the threshold (rather than cutting at it) makes the estimate move continuously as a peak moves
     between cells, and keeps the sigmoid's resting tails from pulling it towards the middle of the field."""
+    # np.add.reduce is what ndarray.sum calls (the same sums), without its Python wrappers: a few of these run on
+    # every field read out every step.
     w = np.maximum(output - threshold, 0.0)
-    mass = float(w.sum())
+    mass = float(np.add.reduce(w, axis=None))
     if mass <= 0.0:
         return np.full(output.ndim, np.nan), 0.0
-    pos = [float((w.sum(axis=tuple(j for j in range(output.ndim) if j != k)) * np.arange(n)).sum()) / mass
-           for k, n in enumerate(output.shape)]
+    pos = [float(np.add.reduce(np.add.reduce(w, axis=tuple(j for j in range(output.ndim) if j != k)) * np.arange(n)))
+           / mass for k, n in enumerate(output.shape)]
     return np.array(pos), mass
 
 

@@ -27,7 +27,7 @@ def _vector(name: str, value, size: int) -> np.ndarray:
     arr = np.asarray(value, dtype=float)
     if arr.shape != (size,):
         raise InterfaceError(f"{name}: expected {size} values, got shape {arr.shape}")
-    if not np.all(np.isfinite(arr)):
+    if not np.isfinite(arr).all():
         raise InterfaceError(f"{name}: contains NaN or inf: {arr.tolist()}")
     return arr
 

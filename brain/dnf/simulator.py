@@ -579,7 +579,7 @@ class Simulator:
         arr = np.asarray(values, dtype=float)
         if arr.shape != buf.shape and arr.shape != ():
             raise InputError(f"input '{name}': expected shape {buf.shape}, got {arr.shape}")
-        if not np.all(np.isfinite(arr)):
+        if not np.isfinite(arr).all():
             raise InputError(f"input '{name}': values contain NaN or inf")
         np.copyto(buf, arr)
 
@@ -608,7 +608,7 @@ class Simulator:
         arr = np.asarray(W, dtype=np.float32)
         if arr.shape != c.pre.shape + c.post.shape:
             raise InputError(f"coupling '{name}': expected weights {c.pre.shape + c.post.shape}, got {arr.shape}")
-        if not np.all(np.isfinite(arr)):
+        if not np.isfinite(arr).all():
             raise InputError(f"coupling '{name}': weights contain NaN or inf")
         if c.spec.readout == "post":
             np.copyto(c.W, arr.reshape(c.W.shape))

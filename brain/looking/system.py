@@ -140,7 +140,7 @@ class LookingSystem:
         self.sim.set_input("camera", self.retina(image))
         p = self.p
         self.sim.set_gauss("head_position", center=(p.pan.to_cell(head_q[0]), p.tilt.to_cell(head_q[1])))
-        if np.all(np.isfinite(self.memory_gaze)):
+        if np.isfinite(self.memory_gaze).all():
             g = self.memory_gaze + self.integrated
             self.sim.set_gauss("prediction_input", amplitude=6.0, center=(p.pan.to_cell(g[0]), p.tilt.to_cell(g[1])))
         else:
@@ -178,7 +178,7 @@ class LookingSystem:
         M = self.gain.readout(a, b) if self.intrinsics is not None else None
         self.gain_in_use = M if M is not None else np.full((2, self.gain.terms), np.nan)
         ebn = sim.node("ebn")
-        if M is not None and np.all(np.isfinite(self.target_offset)):
+        if M is not None and np.isfinite(self.target_offset).all():
             self.command = self.gain.amplitude(M, self.target_offset) * (ebn / p.burst_integral)
         else:
             self.command = np.zeros(2)
@@ -194,7 +194,7 @@ class LookingSystem:
         if sim.node("sbg_done") > 0.5 and not self._done_was_on:
             self.gain_at_saccade = self.gain_in_use.copy()  # what scaled the burst that just ended
             self.corrected[:] = 0.0
-        error_known = np.all(np.isfinite(self.error)) and np.all(np.isfinite(self.gain_at_saccade))
+        error_known = np.isfinite(self.error).all() and np.isfinite(self.gain_at_saccade).all()
         centre = sim.node("centre")
         if centre > 0.01 and error_known:  # below that the node rests (centre_on off): no movement at all
             basin = np.exp(-0.5 * float(self.error @ self.error) / p.centring_range**2)
@@ -202,7 +202,7 @@ class LookingSystem:
             self.command = self.command + v
             self.integrated += v * dt
             self.corrected += v * dt
-        if self.adapting and np.all(np.isfinite(self.target_offset)) and error_known:
+        if self.adapting and np.isfinite(self.target_offset).all() and error_known:
             e = self.error
             if np.any(self.corrected):  # the error the saccade left, before the correction moved the gaze
                 e = e + np.linalg.lstsq(self.gain_at_saccade[:, :2], self.corrected, rcond=None)[0]

@@ -82,7 +82,7 @@ class HeadingDynamics:
         by ``drive`` in [0, 1] (the intention's output)."""
         p = self.p
         hand = np.asarray(hand_xy, float)
-        if target_xy is None or not np.all(np.isfinite(target_xy)):
+        if target_xy is None or not np.isfinite(target_xy).all():
             self.velocity[:] = 0.0
             self.at_target = False
             self.distance = math.nan
