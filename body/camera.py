@@ -85,7 +85,7 @@ class Renderer:
         a = np.linspace(0.0, 2.0 * math.pi, style.cylinder_sides, endpoint=False)
         self._ring = np.stack([np.cos(a), np.sin(a)], axis=1)
         K = intrinsics
-        self._Kinv = np.array([[1.0 / K.fx, 0.0, -K.cx / K.fx], [0.0, 1.0 / K.fy, -K.cy / K.fy], [0.0, 0.0, 1.0]])
+        self._ray = (1.0 / K.fx, -K.cx / K.fx, 1.0 / K.fy, -K.cy / K.fy)  # pixel -> ray: (ax u + bx, ay v + by, 1)
         self._background = np.empty((intrinsics.height, intrinsics.width, 3), np.uint8)
         self._background[:] = style.background
         # Inward unit normals (x or y, z) of the four side planes of the view frustum, in the optical frame.
@@ -204,36 +204,44 @@ class Renderer:
 
     def _spheres(self, spheres: list[Solid], R: np.ndarray, t: np.ndarray) -> list:
         """Per sphere: its exact silhouette, the ellipse of rays m with (c.m)^2 >= (|c|^2 - r^2)|m|^2 (the tangent
-        cone) in pixels, as cv2.ellipse's (centre, axes, angle) in fixed point, or None if it is not drawn."""
+        cone) in pixels, as cv2.ellipse's (centre, axes, angle) in fixed point, or None if it is not drawn.
+
+        With the ray of pixel (u, v) m = (ax u + bx, ay v + by, 1) the cone is the conic
+        a11 u^2 + 2 a12 u v + a22 v^2 + 2 b1 u + 2 b2 v + c33 >= 0; its 2 x 2 algebra is written out in floats (a
+        handful of spheres per frame: numpy's stacked solve and eigh cost more than all of it)."""
         if not spheres:
             return []
-        r = np.array([s.size[0] for s in spheres])
-        c = (np.stack([s.pose[:3, 3] for s in spheres]) - t) @ R
-        # Ray of pixel (u, v): m = ((u - cx)/fx, (v - cy)/fy, 1). Write the cone as a conic in (u, v).
-        cc = np.einsum("si,si->s", c, c) - r * r
-        Q = c[:, :, None] * c[:, None, :] - cc[:, None, None] * np.eye(3)  # m^T Q m >= 0 inside
-        C = self._Kinv.T @ Q @ self._Kinv
-        A2, b = C[:, :2, :2], C[:, :2, 2]
-        # Drawn: in front of the near plane, with a bounded inside (A2 negative definite: the conic is an ellipse).
-        drawn = (c[:, 2] - r >= self.near) & (A2[:, 0, 0] < 0.0) & (np.linalg.det(A2) > 0.0)
-        out: list = [None] * len(spheres)
-        if not drawn.any():
-            return out
-        A2, b, C = A2[drawn], b[drawn], C[drawn]
-        centre = -np.linalg.solve(A2, b[:, :, None])[:, :, 0]
-        # The conic's value at the centre (> 0 inside).
-        f0 = np.einsum("si,sij,sj->s", centre, A2, centre) + 2.0 * np.einsum("si,si->s", b, centre) + C[:, 2, 2]
-        w, V = np.linalg.eigh(A2)
-        with np.errstate(invalid="ignore", divide="ignore"):
-            axes = np.sqrt(f0[:, None] / -w)
-        angle = np.degrees(np.arctan2(V[:, 1, 0], V[:, 0, 0]))
-        ok = (f0 > 0.0) & np.all(w < 0.0, axis=1)
-        ok &= np.all(np.abs(centre) <= _LIMIT / _SCALE, axis=1) & np.all(axes <= _LIMIT / _SCALE, axis=1)
-        fixed_c, fixed_a = np.rint(centre * _SCALE), np.rint(np.where(ok[:, None], axes, 0.0) * _SCALE)
-        for k, i in enumerate(np.flatnonzero(drawn).tolist()):
-            if ok[k]:
-                out[i] = ((int(fixed_c[k, 0]), int(fixed_c[k, 1])), (int(fixed_a[k, 0]), int(fixed_a[k, 1])),
-                          float(angle[k]))
+        ax, bx, ay, by = self._ray
+        lim = _LIMIT / _SCALE
+        out: list = []
+        centres = ((np.array([s.pose[:3, 3] for s in spheres]) - t) @ R).tolist()
+        for s, (X, Y, Z) in zip(spheres, centres, strict=True):
+            r = s.size[0]
+            k = X * X + Y * Y + Z * Z - r * r
+            p, q, w = X * ax, Y * ay, X * bx + Y * by + Z  # c.m = p u + q v + w
+            a11, a22, a12 = p * p - k * ax * ax, q * q - k * ay * ay, p * q
+            b1, b2 = p * w - k * ax * bx, q * w - k * ay * by
+            c33 = w * w - k * (bx * bx + by * by + 1.0)
+            det = a11 * a22 - a12 * a12
+            # Drawn: in front of the near plane, with a bounded inside (negative definite: the conic is an ellipse).
+            if not (Z - r >= self.near and a11 < 0.0 and det > 0.0):
+                out.append(None)
+                continue
+            u0, v0 = (a12 * b2 - a22 * b1) / det, (a12 * b1 - a11 * b2) / det
+            f0 = a11 * u0 * u0 + 2.0 * a12 * u0 * v0 + a22 * v0 * v0 + 2.0 * (b1 * u0 + b2 * v0) + c33  # > 0 inside
+            mean, half = 0.5 * (a11 + a22), math.hypot(0.5 * (a11 - a22), a12)
+            w0, w1 = mean - half, mean + half  # eigenvalues, w0 <= w1 < 0
+            if not (f0 > 0.0 and w1 < 0.0):
+                out.append(None)
+                continue
+            A0, A1 = math.sqrt(f0 / -w0), math.sqrt(f0 / -w1)
+            if max(abs(u0), abs(v0), A0, A1) > lim:
+                out.append(None)
+                continue
+            # The axis of w0 (the shorter one), from the better conditioned row of (A - w0 I) v = 0.
+            vx, vy = (a12, w0 - a11) if a11 - w0 >= a22 - w0 else (w0 - a22, a12)
+            out.append(((round(u0 * _SCALE), round(v0 * _SCALE)), (round(A0 * _SCALE), round(A1 * _SCALE)),
+                        math.degrees(math.atan2(vy, vx))))
         return out
 
     # ---- frame ---------------------------------------------------------------------------------------------------
