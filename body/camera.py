@@ -84,8 +84,11 @@ class Renderer:
         self._light = light / np.linalg.norm(light)
         a = np.linspace(0.0, 2.0 * math.pi, style.cylinder_sides, endpoint=False)
         self._ring = np.stack([np.cos(a), np.sin(a)], axis=1)
+        self._rim_cache: tuple | None = None
+        self._box_cache: tuple | None = None
         K = intrinsics
         self._ray = (1.0 / K.fx, -K.cx / K.fx, 1.0 / K.fy, -K.cy / K.fy)  # pixel -> ray: (ax u + bx, ay v + by, 1)
+        self._focal, self._principal = np.array([K.fx, K.fy]), np.array([K.cx, K.cy])
         self._background = np.empty((intrinsics.height, intrinsics.width, 3), np.uint8)
         self._background[:] = style.background
         # Inward unit normals (x or y, z) of the four side planes of the view frustum, in the optical frame.
@@ -105,12 +108,16 @@ class Renderer:
 
     def _pixels(self, pc: np.ndarray) -> np.ndarray:
         """Fixed-point pixel coordinates (N x 2 int32) of camera-frame points with Z >= near."""
-        K = self.intrinsics
-        z = pc[:, 2]
-        uv = np.empty((pc.shape[0], 2))
-        uv[:, 0] = K.fx * pc[:, 0] / z + K.cx
-        uv[:, 1] = K.fy * pc[:, 1] / z + K.cy
-        return np.clip(np.rint(uv * _SCALE), -_LIMIT, _LIMIT).astype(np.int32)
+        # (f X / Z + c) * 2^shift, rounded and clipped, for both coordinates at once (the same operations in the same
+        # order per value as one coordinate at a time).
+        uv = np.multiply(pc[:, :2], self._focal)
+        uv /= pc[:, 2:3]
+        uv += self._principal
+        uv *= _SCALE
+        np.rint(uv, out=uv)
+        np.maximum(uv, -_LIMIT, out=uv)
+        np.minimum(uv, _LIMIT, out=uv)
+        return uv.astype(np.int32)
 
     def _clip_near(self, poly: np.ndarray) -> np.ndarray:
         """Sutherland-Hodgman clip of a camera-frame polygon (N x 3) against the plane Z = near."""
@@ -132,20 +139,29 @@ class Renderer:
     # over all of them instead of one set per solid: in a frame of CAREN's world most of the time went into per-solid
     # Python overhead); only the fills run one by one, in the painter's order.
 
+    def _box_corners(self, key: tuple) -> tuple[np.ndarray, np.ndarray]:
+        """(corners in the boxes' own frames, the colour of each face) for ((size, rgb), ...), kept for the last key."""
+        if self._box_cache is None or self._box_cache[0] != key:
+            local = _CORNERS[None] * np.array([size for size, _ in key])[:, None, :]
+            rgb = np.repeat(np.array([rgb for _, rgb in key], float), 6, axis=0)
+            self._box_cache = (key, local, rgb)
+        return self._box_cache[1], self._box_cache[2]
+
     def _boxes(self, boxes: list[Solid], R: np.ndarray, t: np.ndarray, eye: np.ndarray) -> list:
         """Per box: the faces to fill, each (fixed-point polygon, shade), near-plane clipped where needed."""
         if not boxes:
             return []
-        rot = np.stack([s.pose[:3, :3] for s in boxes])
-        corners = (_CORNERS[None] * np.array([s.size for s in boxes])[:, None, :]) @ rot.transpose(0, 2, 1)
-        corners += np.stack([s.pose[:3, 3] for s in boxes])[:, None, :]
+        poses = np.array([s.pose for s in boxes])
+        rot = poses[:, :3, :3]
+        local, rgb = self._box_corners(tuple((s.size, s.rgb) for s in boxes))
+        corners = local @ rot.transpose(0, 2, 1)
+        corners += poses[:, None, :3, 3]
         normals = BOX_NORMALS[None] @ rot.transpose(0, 2, 1)
-        centres = corners[:, BOX_FACES].mean(axis=2)
+        centres = np.add.reduce(corners[:, BOX_FACES], axis=2) / 4.0  # the faces' mean corners (what mean computes)
         facing = np.einsum("bij,bij->bi", normals, eye - centres) > 0.0
         corners_c = (corners - t) @ R
         all_front = corners_c[:, :, 2].min(axis=1) >= self.near
         pix = np.ascontiguousarray(self._pixels(corners_c.reshape(-1, 3)).reshape(len(boxes), 8, 2)[:, BOX_FACES])
-        rgb = np.repeat(np.array([s.rgb for s in boxes], float), 6, axis=0)
         shades = self._shades_of(rgb, normals.reshape(-1, 3))  # face f of box b at 6 b + f
         out = []
         for b, (front, face_on) in enumerate(zip(all_front.tolist(), facing.tolist(), strict=True)):
@@ -162,18 +178,28 @@ class Renderer:
             out.append(faces)
         return out
 
+    def _rims(self, sizes: tuple) -> tuple[np.ndarray, np.ndarray]:
+        """(sizes as an array, the cylinders' two rims in their own frames), kept for the last set of sizes (the
+        robot's cylinders are the same from frame to frame)."""
+        if self._rim_cache is None or self._rim_cache[0] != sizes:
+            n = len(self._ring)
+            size = np.array(sizes)
+            rim_local = np.empty((len(sizes), 2 * n, 3))
+            rim_local[:, :, :2] = np.concatenate([self._ring, self._ring])[None] * size[:, 0, None, None]
+            rim_local[:, :n, 2] = -0.5 * size[:, 1, None]
+            rim_local[:, n:, 2] = 0.5 * size[:, 1, None]
+            self._rim_cache = (sizes, size, rim_local)
+        return self._rim_cache[1], self._rim_cache[2]
+
     def _cylinders(self, cylinders: list[Solid], R: np.ndarray, t: np.ndarray, eye: np.ndarray) -> list:
         """Per cylinder: the convex hull of its rims with the side's shade, and the cap facing the eye (if any)."""
         if not cylinders:
             return []
         n = len(self._ring)
-        size = np.array([s.size for s in cylinders])  # (radius, length)
-        rim_local = np.empty((len(cylinders), 2 * n, 3))
-        rim_local[:, :, :2] = np.concatenate([self._ring, self._ring])[None] * size[:, 0, None, None]
-        rim_local[:, :n, 2] = -0.5 * size[:, 1, None]
-        rim_local[:, n:, 2] = 0.5 * size[:, 1, None]
-        rot = np.stack([s.pose[:3, :3] for s in cylinders])
-        centre = np.stack([s.pose[:3, 3] for s in cylinders])
+        sizes = tuple(s.size for s in cylinders)  # (radius, length) each
+        size, rim_local = self._rims(sizes)
+        poses = np.array([s.pose for s in cylinders])
+        rot, centre = poses[:, :3, :3], poses[:, :3, 3]
         rim_c = (rim_local @ rot.transpose(0, 2, 1) + centre[:, None, :] - t) @ R
         front = rim_c[:, :, 2].min(axis=1) >= self.near
         pix = self._pixels(np.where(front[:, None, None], rim_c, 1.0).reshape(-1, 3)).reshape(len(cylinders), 2 * n, 2)
@@ -261,7 +287,8 @@ class Renderer:
             visible &= pc[:, 0] * nx + pc[:, 2] * nz >= -radii
         for ny, nz in self._top_planes:
             visible &= pc[:, 1] * ny + pc[:, 2] * nz >= -radii
-        order = sorted(np.flatnonzero(visible), key=lambda i: (solids[i].layer, -pc[i, 2]))
+        layers, depth = [s.layer for s in solids], (-pc[:, 2]).tolist()
+        order = sorted(np.flatnonzero(visible).tolist(), key=lambda i: (layers[i], depth[i]))
         # Geometry of all boxes and cylinders at once (the eye is the camera's origin), then of all spheres, then the
         # fills in the painter's order.
         fills = {}
