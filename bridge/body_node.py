@@ -131,6 +131,7 @@ class BodyNode(Node):
         self.serve(keys.CONTROL_BODY_STATUS, lambda _req: self._status_doc())
         self.serve(keys.CONTROL_BODY_RESET, self._ctl_reset)
         self.serve(keys.CONTROL_BODY_RUN, self._ctl_run)
+        self.listen(keys.CONTROL_BODY_RUN, self._ctl_run)  # the rig's grants: puts, no round trip
 
     def _on_head(self, payload: bytes, sample) -> None:
         tag = unpack_stamp(sample.attachment)

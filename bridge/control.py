@@ -1,4 +1,4 @@
-"""Experiment control over Zenoh queryables: JSON request in the query payload, JSON reply.
+"""Experiment control over Zenoh queryables: JSON request in the query payload, JSON reply (a few also as puts).
 
 Every queryable lives under ``<ns>/control/...`` (keys in bridge/keys.py, formats in bridge/README.md). A request is
 a JSON object (an empty payload means ``{}``); a successful reply is a JSON object with ``"ok": true`` sent with
@@ -53,6 +53,26 @@ def serve(session, key: str, handler: Handler, rejections: Rejections, source: s
             _reply_err(query, f"{type(err).__name__}: {err}")
 
     return session.declare_queryable(key, on_query)
+
+
+def listen(session, key: str, handler: Handler, rejections: Rejections, source: str):
+    """The requests of :func:`serve`, sent as puts on the same ``key``: no reply, so the sender does not wait a round
+    trip (``control/body/run``, which experiments.rig.BusRig sends every other period). Bad requests are counted as
+    the queryable counts them; the handler runs on Zenoh's receiving thread."""
+    import zenoh
+
+    def on_sample(sample) -> None:
+        if sample.kind != zenoh.SampleKind.PUT:
+            return
+        try:
+            handler(parse_request(sample.payload.to_bytes()))
+        except ControlError as err:
+            rejections.add(source, "bad_request", str(err))
+        except Exception as err:  # as in serve: a failing hook costs the request, not the node
+            log.exception("control %s failed", key)
+            rejections.add(source, "control_error", repr(err))
+
+    return session.declare_subscriber(key, zenoh.handlers.Callback(on_sample, indirect=False))
 
 
 def _reply_err(query, message: str) -> None:

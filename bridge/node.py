@@ -146,6 +146,12 @@ class Node:
 
         self._declared.append(serve(self.session, self.keys.sub(suffix), handler, self.rejections, suffix))
 
+    def listen(self, suffix: str, handler) -> None:
+        """Also take ``serve``'s requests as puts on the same key (no reply)."""
+        from bridge.control import listen
+
+        self._declared.append(listen(self.session, self.keys.sub(suffix), handler, self.rejections, suffix))
+
     # ---- peer presence -----------------------------------------------------------------------------------------------
 
     def _on_liveliness(self, sample) -> None:

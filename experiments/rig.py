@@ -96,7 +96,7 @@ class BusRig:
 
     def __init__(self, *, ns: str = "caren", seed: int = 0, brain_options: dict | None = None,
                  startup_timeout: float = 60.0, step_timeout: float = 20.0, lead: int = 3):
-        from bridge.keys import Keys
+        from bridge.keys import CONTROL_BODY_RUN, Keys
         from bridge.launcher import ENTRY
         from bridge.session import SessionConfig, free_port, open_session
 
@@ -127,6 +127,7 @@ class BusRig:
         self._reset_at = 0  # the body's period count at its last reset: its observation k then is period reset_at + k
         self._skip_through = -1  # telemetry of brain steps up to this one is from before the last reset()
         self._sub = self.session.declare_subscriber(self.keys.telemetry, self._on_telemetry)
+        self._run_pub = self.session.declare_publisher(self.keys.sub(CONTROL_BODY_RUN), express=True)
         self.kinematics = Kinematics(default_intrinsics())
         deadline = time.monotonic() + startup_timeout
         for node in ("body", "brain"):  # both must answer on this session's links before the experiment starts
@@ -175,7 +176,9 @@ class BusRig:
     # ---- gating ------------------------------------------------------------------------------------------------------
 
     def _grant(self, until: int) -> None:
-        self.control("body/run", {"until": until})
+        # A put, not a query: the rig goes on at once (a query's round trip every other period held the rig, and
+        # then the body, up). Nothing depends on when it lands: edits wait until the body is held at ``until``.
+        self._run_pub.put(json.dumps({"until": until}))
         self._granted = until
 
     def _receive(self) -> dict:

@@ -1,17 +1,20 @@
 """Gated lockstep (``BodyNodeConfig.gated``, ``control/body/run``): the body advances only as far as it is allowed,
-holds there without re-publishing, and refuses malformed limits. The handshake itself, without a session."""
+holds there without re-publishing, and refuses malformed limits: the handshake without a session, then limits sent
+as puts to a body process."""
 
 from __future__ import annotations
 
+import json
 import threading
 import time
 
 import numpy as np
 import pytest
+from conftest import free_port, wait_until
 
 from bridge import keys
 from bridge.body_node import BodyNode, BodyNodeConfig, _Received
-from bridge.control import ControlError
+from bridge.control import ControlError, request
 from bridge.session import SessionConfig
 
 
@@ -113,3 +116,31 @@ def test_a_free_running_body_refuses_limits_and_cannot_be_built_gated():
         node._ctl_run({"until": 5})
     with pytest.raises(ValueError, match="gated body runs in lockstep only"):
         BodyNodeConfig(mode="realtime", gated=True)
+
+
+def test_limits_sent_as_puts_move_a_gated_body_process_and_bad_ones_are_counted(procs, probe_factory):
+    """``control/body/run`` also as a put (what BusRig sends): no reply, the same effect, the same refusals."""
+    body_port, brain_port = free_port(), free_port()
+    probe = probe_factory(body_port, brain_port)
+    body = procs.body(body_port, "lockstep", "--gated")
+    brain = procs.brain(brain_port, body_port, "lockstep", controller="idle")
+    ns = keys.Keys("caren")
+
+    def status() -> dict:
+        try:
+            return request(probe.session, ns.sub(keys.CONTROL_BODY_STATUS), None, timeout=2.0)
+        except ControlError:  # not up yet
+            return {}
+
+    wait_until(lambda: status().get("until") == 0, 30, "a held body", [body, brain])
+    run = ns.sub(keys.CONTROL_BODY_RUN)
+    probe.session.put(run, json.dumps({"until": 7}))
+    wait_until(lambda: status().get("steps") == 7, 30, "seven periods", [body, brain])
+    for bad in (b"not json", json.dumps({"until": -1}), json.dumps({"until": 9, "more": 1}), json.dumps([1])):
+        probe.session.put(run, bad)
+    wait_until(lambda: status().get("rejected", {}).get(f"{keys.CONTROL_BODY_RUN}:bad_request") == 4, 10,
+               "four refusals counted", [body, brain])
+    assert status()["steps"] == 7 and status()["until"] == 7, "refused limits change nothing"
+    probe.session.put(run, json.dumps({"until": 9}))
+    wait_until(lambda: status().get("steps") == 9, 30, "two more periods", [body, brain])
+    assert body.alive() and brain.alive()
