@@ -88,6 +88,18 @@ class Writer:
         self.buf += strings_blob(tuple(texts))  # starts 4-aligned, right after the count
 
 
+def stamped(ns: int, *parts: bytes) -> bytearray:
+    """A message that starts with a stamp (every stamped header does): the stamp, then ``parts`` as they are (the
+    constant rest of a layout, made once by a Writer, and the packed values). Several times faster than writing it
+    field by field, for the messages of every control period."""
+    sec, nanosec = divmod(int(ns), 1_000_000_000)
+    buf = bytearray(LITTLE_ENDIAN)
+    buf += _STAMP.pack(sec, nanosec)
+    for part in parts:
+        buf += part
+    return buf
+
+
 def string_message(raw: bytes) -> bytearray:
     """A message whose only field is a string (std_msgs/msg/String), from its UTF-8 bytes (without a NUL)."""
     out = Writer()

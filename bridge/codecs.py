@@ -14,6 +14,7 @@ through rosbags alone.
 from __future__ import annotations
 
 import math
+import struct
 from dataclasses import dataclass
 from functools import lru_cache
 
@@ -148,17 +149,29 @@ def _frame(got: str, expected: str, allow_empty: bool = False) -> None:
 # ---- camera ------------------------------------------------------------------------------------------------------
 
 
-def encode_image(ns: int, image: np.ndarray, frame: str = keys.CAMERA_FRAME) -> bytearray:
-    h, w, _ = image.shape
+# The messages of a control period are a stamp, a constant layout and a few values: each layout after its stamp is
+# written once by cdr.Writer (so the bytes are the Writer's, which tests/bridge/test_cdr.py checks against rosbags) and
+# kept; a message is then the stamp, that layout and its packed values.
+
+
+@lru_cache(maxsize=8)
+def _image_layout(height: int, width: int, frame: str) -> bytes:
+    """An rgb8 Image after its stamp, up to and including the pixel count."""
     out = cdr.Writer()
-    out.header(ns, frame)
-    out.u32(h)
-    out.u32(w)
+    out.header(0, frame)
+    out.u32(height)
+    out.u32(width)
     out.string("rgb8")
     out.u8(0)  # is_bigendian
-    out.u32(3 * w)
-    out.u8_sequence(np.ascontiguousarray(image, dtype=np.uint8).reshape(-1))
-    return out.buf
+    out.u32(3 * width)
+    out.u32(3 * width * height)  # the pixels' sequence length (aligned: the step is a u32 before it)
+    return bytes(out.buf[12:])
+
+
+def encode_image(ns: int, image: np.ndarray, frame: str = keys.CAMERA_FRAME) -> bytearray:
+    h, w, _ = image.shape
+    pixels = memoryview(np.ascontiguousarray(image, dtype=np.uint8)).cast("B")
+    return cdr.stamped(ns, _image_layout(h, w, frame), pixels)
 
 
 def _image_fields(data: bytes):
@@ -199,8 +212,14 @@ _IDENTITY_3 = np.eye(3).reshape(-1)
 
 
 def encode_camera_info(ns: int, intr: CameraIntrinsics, frame: str = keys.CAMERA_FRAME) -> bytearray:
+    return cdr.stamped(ns, _camera_info_layout(intr, frame))
+
+
+@lru_cache(maxsize=8)
+def _camera_info_layout(intr: CameraIntrinsics, frame: str) -> bytes:
+    """A CameraInfo after its stamp (nothing else in it changes from frame to frame)."""
     out = cdr.Writer()
-    out.header(ns, frame)
+    out.header(0, frame)
     out.u32(intr.height)
     out.u32(intr.width)
     out.string("plumb_bob")
@@ -211,7 +230,7 @@ def encode_camera_info(ns: int, intr: CameraIntrinsics, frame: str = keys.CAMERA
     for _ in range(6):  # binning_x, binning_y, roi x_offset, y_offset, height, width
         out.u32(0)
     out.u8(0)  # roi.do_rectify
-    return out.buf
+    return bytes(out.buf[12:])
 
 
 def _camera_info_fields(data: bytes):
@@ -284,13 +303,32 @@ def encode_joint_state(
     head_qd: np.ndarray | None = None,
     arm_qd: np.ndarray | None = None,
 ) -> bytearray:
+    position = np.concatenate([head_q, arm_q]).astype("<f8")
+    if head_qd is None or arm_qd is None:
+        head, middle, tail = _joint_state_layout(position.size, 0)
+        return cdr.stamped(ns, head, position.tobytes(), middle, tail)
+    velocity = np.concatenate([head_qd, arm_qd]).astype("<f8")
+    head, middle, tail = _joint_state_layout(position.size, velocity.size)
+    return cdr.stamped(ns, head, position.tobytes(), middle, velocity.tobytes(), tail)
+
+
+@lru_cache(maxsize=8)
+def _joint_state_layout(n_position: int, n_velocity: int) -> tuple[bytes, bytes, bytes]:
+    """A JointState of our joints after its stamp, cut where the positions and the velocities go."""
     out = cdr.Writer()
-    out.header(ns, "")
+    out.header(0, "")
     out.strings(JOINT_NAMES)
-    out.f64_sequence(np.concatenate([head_q, arm_q]))
-    out.f64_sequence(np.empty(0) if head_qd is None or arm_qd is None else np.concatenate([head_qd, arm_qd]))
+    out.u32(n_position)
+    out.align(8)
+    head, mark = bytes(out.buf[12:]), len(out.buf) + 8 * n_position
+    out.buf += bytes(8 * n_position)
+    out.u32(n_velocity)
+    if n_velocity:
+        out.align(8)
+    middle, mark = bytes(out.buf[mark:]), len(out.buf) + 8 * n_velocity
+    out.buf += bytes(8 * n_velocity)
     out.f64_sequence(np.empty(0))  # effort
-    return out.buf
+    return head, middle, bytes(out.buf[mark:])
 
 
 def _joint_state_fields(data: bytes):
@@ -333,12 +371,22 @@ def decode_joint_state(data: bytes) -> JointReading:
     )
 
 
+@lru_cache(maxsize=8)
+def _header_layout(frame: str) -> bytes:
+    """A header after its stamp, padded for the float64 fields that follow it (PoseStamped, TwistStamped)."""
+    out = cdr.Writer()
+    out.header(0, frame)
+    out.align(8)
+    return bytes(out.buf[12:])
+
+
+_POSE = struct.Struct("<7d")
+_TWIST = struct.Struct("<6d")
+
+
 def encode_pose(ns: int, position: np.ndarray, frame: str = keys.BASE_FRAME) -> bytearray:
     x, y, z = (float(v) for v in position)
-    out = cdr.Writer()
-    out.header(ns, frame)
-    out.f64_array([x, y, z, 0.0, 0.0, 0.0, 1.0])  # position, orientation (identity)
-    return out.buf
+    return cdr.stamped(ns, _header_layout(frame), _POSE.pack(x, y, z, 0.0, 0.0, 0.0, 1.0))  # orientation: identity
 
 
 def _stamped_f64_fields(data: bytes, msgtype: str, n: int, values):
@@ -420,10 +468,7 @@ def decode_head_command(data: bytes) -> np.ndarray:
 
 def encode_twist(ns: int, linear: np.ndarray, frame: str = keys.BASE_FRAME) -> bytearray:
     vx, vy, vz = (float(v) for v in linear)
-    out = cdr.Writer()
-    out.header(ns, frame)
-    out.f64_array([vx, vy, vz, 0.0, 0.0, 0.0])  # linear, angular
-    return out.buf
+    return cdr.stamped(ns, _header_layout(frame), _TWIST.pack(vx, vy, vz, 0.0, 0.0, 0.0))  # linear, angular
 
 
 def _twist_values(msg) -> list[float]:
