@@ -16,13 +16,19 @@ from brain.dnf import (
 PRE, POST = (9, 8), (7, 6)
 
 
-def coupled(tau_learn=0.5, threshold=0.01, readout="post", gate_floor=0.0):
+def two_fields() -> Architecture:
+    """A gaze and a hand field, each holding a peak from its own Gaussian input, and the learning gate c_learn."""
     arch = Architecture()
     for name, shape, centre in (("gaze", PRE, (4.0, 3.0)), ("hand", POST, (2.0, 4.0))):
         arch.add(Field(name, shape, h=-5.0, kernel=Kernel.mexican_hat(4.0, 1.0, 1.5, 2.0)))
         arch.add(GaussInput(f"{name}_in", shape, amplitude=7.0, center=centre, sigma=1.5))
         arch.connect(f"{name}_in", name)
     arch.add(ExternalInput("c_learn", ()))
+    return arch
+
+
+def coupled(tau_learn=0.5, threshold=0.01, readout="post", gate_floor=0.0):
+    arch = two_fields()
     arch.add(HebbianCoupling("map", "gaze", "hand", tau_learn=tau_learn, gate="c_learn", threshold=threshold,
                              readout=readout, gate_floor=gate_floor))
     return Simulator(arch.build(dt=0.01), seed=0)
@@ -136,12 +142,7 @@ def test_a_read_out_whose_connection_is_gated_off_is_not_computed(monkeypatch):
     calls = []
     readout = simulator._CouplingRT.readout
     monkeypatch.setattr(simulator._CouplingRT, "readout", lambda self: (calls.append(1), readout(self))[1])
-    arch = Architecture()
-    for name, shape, centre in (("gaze", PRE, (4.0, 3.0)), ("hand", POST, (2.0, 4.0))):
-        arch.add(Field(name, shape, h=-5.0, kernel=Kernel.mexican_hat(4.0, 1.0, 1.5, 2.0)))
-        arch.add(GaussInput(f"{name}_in", shape, amplitude=7.0, center=centre, sigma=1.5))
-        arch.connect(f"{name}_in", name)
-    arch.add(ExternalInput("c_learn", ()))
+    arch = two_fields()
     arch.add(ExternalInput("use", ()))
     arch.add(HebbianCoupling("map", "gaze", "hand", tau_learn=0.5, gate="c_learn"))
     arch.add(Field("target", POST, h=0.0, tau=0.02))
