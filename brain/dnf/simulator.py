@@ -43,16 +43,17 @@ def gauss_pattern(shape, amplitude, center, sigma, borders) -> np.ndarray:
     """a exp(-1/2 sum_k ((x_k - c_k) / s_k)^2), with the shortest distance on cyclic dimensions (built as the outer
     product of one 1-D Gaussian per dimension: n_1 + ... + n_d exponentials instead of n_1 ... n_d)."""
     sig = (sigma,) * len(shape) if isinstance(sigma, int | float) else tuple(sigma)
-    total = np.full(shape, float(amplitude))
-    if amplitude == 0:
-        return total
-    for k, (n, c, s, b) in enumerate(zip(shape, center, sig, borders, strict=True)):
+    if amplitude == 0 or not shape:
+        return np.full(shape, float(amplitude))
+    total = None
+    for n, c, s, b in zip(shape, center, sig, borders, strict=True):
         d = np.arange(n) - c
         if b == "cyclic":
             d = (d + n / 2) % n - n / 2
-        view = [1] * len(shape)
-        view[k] = n
-        total *= np.exp(-0.5 * (d / s) ** 2).reshape(view)
+        g = np.exp(-0.5 * (d / s) ** 2)
+        # a g_0[i] first, then times g_1[j], ...: the same products, in the same order, as scaling a filled array
+        # dimension by dimension, without its field-sized passes.
+        total = float(amplitude) * g if total is None else np.multiply.outer(total, g)
     return total
 
 
@@ -552,7 +553,9 @@ class Simulator:
 
     def node(self, name: str) -> float:
         """f(u) of a node as a float (after the last step's outputs were refreshed)."""
-        return float(self.output(name))
+        nodes = self._nodes
+        i = nodes.index.get(name)
+        return float(self.output(name)) if i is None else float(nodes.out[i])
 
     def weights(self, name: str) -> np.ndarray:
         """W of a Hebbian coupling, shaped pre.shape + post.shape (a view)."""
@@ -576,7 +579,15 @@ class Simulator:
         if not isinstance(self.network.elements[name], ExternalInput):
             raise InputError(f"element '{name}' is not an ExternalInput")
         buf = self._inputs[name]
-        arr = np.asarray(values, dtype=float)
+        if type(values) is float or type(values) is int or type(values) is bool:
+            # The nodes' task and condition inputs, a dozen a step: the same value as through numpy, fewer calls.
+            value = float(values)
+            if not math.isfinite(value):
+                raise InputError(f"input '{name}': values contain NaN or inf")
+            buf.fill(value)
+            return
+        # A float array as it is (a float32 buffer takes it by the same rounding either way).
+        arr = values if isinstance(values, np.ndarray) and values.dtype.kind == "f" else np.asarray(values, dtype=float)
         if arr.shape != buf.shape and arr.shape != ():
             raise InputError(f"input '{name}': expected shape {buf.shape}, got {arr.shape}")
         if not np.isfinite(arr).all():

@@ -192,7 +192,30 @@ def test_set_input_rejects_bad_values_and_keeps_the_old_ones():
         sim.set_input("x", [1.0, np.nan, 3.0])
     with pytest.raises(InputError, match="unknown element 'y'"):
         sim.set_input("y", 1.0)
+    for bad in (float("nan"), float("-inf")):
+        with pytest.raises(InputError, match="'x'.*NaN"):
+            sim.set_input("x", bad)
     assert np.array_equal(sim.output("x"), [1.0, 2.0, 3.0])
+    sim.set_input("x", 2)  # a plain scalar fills the whole input, as a float
+    sim.set_input("x", True)
+    assert sim.output("x").dtype == float and np.array_equal(sim.output("x"), [1.0, 1.0, 1.0])
+
+
+def test_a_gauss_input_is_the_formula_on_every_cell_with_wrap_on_cyclic_dimensions():
+    shape, centre, sigma = (7, 5, 8), (2.3, 4.1, 0.6), (1.5, 2.0, 1.2)
+    arch = Architecture()
+    arch.add(GaussInput("g", shape, amplitude=3.0, center=centre, sigma=sigma, borders=("zero", "zero", "cyclic")))
+    sim = Simulator(arch.build(dt=0.01))
+    i, j, k = np.meshgrid(*[np.arange(n) for n in shape], indexing="ij")
+    dk = np.minimum(np.abs(k - centre[2]), 8 - np.abs(k - centre[2]))  # the shorter way round the hue circle
+    expect = 3.0 * np.exp(-0.5 * (((i - centre[0]) / sigma[0]) ** 2 + ((j - centre[1]) / sigma[1]) ** 2
+                                  + (dk / sigma[2]) ** 2))
+    assert np.allclose(sim.output("g"), expect, rtol=1e-12, atol=0.0)
+    sim.set_gauss("g", center=(5.0, 0.0, 7.5))  # moved: cell (5, 0, 7) and its wrapped neighbour 0 carry the peak
+    out = sim.output("g")
+    assert out[5, 0, 7] == pytest.approx(3.0 * np.exp(-0.5 * (0.5 / 1.2) ** 2))
+    assert out[5, 0, 0] == pytest.approx(out[5, 0, 7])
+    assert out[5, 0, 3] == pytest.approx(out[5, 0, 4]) and out[5, 0, 3] < 0.2 * out[5, 0, 7]  # 3.5 cells either way
 
 
 def test_pattern_weights_the_source_cell_by_cell_before_projecting():
