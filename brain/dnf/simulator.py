@@ -235,6 +235,7 @@ class _ConnectionRT:
         self.clock = clock  # the simulator's step counter, boxed: contractions are cached per step
         self.contraction = None
         self.coupling: _CouplingRT | None = None  # a Hebbian read-out as source: computed when first used
+        self.gate_coupling: _CouplingRT | None = None  # ... or as gate
         base = source_out
         if spec.projection is not None and source_out.ndim > 0:
             dims = spec.projection.dims
@@ -270,6 +271,8 @@ class _ConnectionRT:
     def add_into(self, acc: np.ndarray) -> None:
         w = self.weight
         if self.gate_out is not None:
+            if self.gate_coupling is not None:
+                self.gate_coupling.ensure()
             g = float(self.gate_out)
             if self.gate_floor and g < self.gate_floor:
                 return
@@ -355,6 +358,8 @@ class _CouplingRT:
         self.S = np.zeros(self.W.shape[1])  # column sums of W (float64), kept up to date by every write
         self.S_stale = False
         self.fresh = False  # ``out`` holds the read-out of the current outputs and weights
+        self.exposed = False  # a writable view of W is out (Simulator.weights) until the next step's end
+        self.gate_coupling: _CouplingRT | None = None  # the gate, when it is another coupling's read-out
 
     def weights_changed(self) -> None:
         """W was written from outside (loaded, restored, a view handed out): recompute its sums before the next use."""
@@ -364,6 +369,9 @@ class _CouplingRT:
     def ensure(self) -> np.ndarray:
         """The read-out of the current outputs and weights, computed on first use after they changed. A read-out
         whose every use is a gated connection at rest is never computed (the 4-D map: ~0.2 ms a step)."""
+        if self.exposed:  # W may have been written through the view since the last read-out: sums and all again
+            self.S_stale = True
+            self.fresh = False
         if not self.fresh:
             self.readout()
             self.fresh = True
@@ -390,6 +398,8 @@ class _CouplingRT:
     def gate(self) -> float:
         if self.spec.gate is None:
             return self.spec.gate_gain
+        if self.gate_coupling is not None:
+            self.gate_coupling.ensure()
         g = float(self.gate_out)
         return 0.0 if g < self.spec.gate_floor else self.spec.gate_gain * g
 
@@ -455,10 +465,15 @@ class Simulator:
             n: _TraceRT(e, self.output(e.source), self.dt) for n, e in els.items() if isinstance(e, MemoryTrace)
         }
         self._couplings: dict[str, _CouplingRT] = {}
+        hebbian = {n for n, e in els.items() if isinstance(e, HebbianCoupling)}
         for n, e in els.items():
             if isinstance(e, HebbianCoupling):
-                gate = self.output(e.gate) if e.gate else None
+                gate = self.output(e.gate) if e.gate and e.gate not in hebbian else None
                 self._couplings[n] = _CouplingRT(e, self.output(e.pre), self.output(e.post), gate, self.dt)
+        for c in self._couplings.values():
+            if c.spec.gate in hebbian:  # gated by another map's (0-D) read-out, whatever the declaration order
+                c.gate_coupling = self._couplings[c.spec.gate]
+                c.gate_out = c.gate_coupling.out
         self._clock = [0]
         contractions: dict = {}
         for spec in network.connections:
@@ -475,6 +490,7 @@ class Simulator:
             conn = _ConnectionRT(spec, source, acc, gate, network.shape_of(spec.target),
                                  contractions, self._clock, pattern)
             conn.coupling = coupling
+            conn.gate_coupling = self._couplings.get(spec.gate) if spec.gate else None
             rt.incoming.append(conn)
         self._nodes.plan()
         self._field_list = list(self._fields.values())
@@ -491,6 +507,9 @@ class Simulator:
             self._nodes.outputs()
         for c in self._coupling_list:
             c.fresh = False  # read out when first used (_CouplingRT.ensure)
+            if c.exposed:  # writes through a view handed out during the step show in the next read-out
+                c.S_stale = True
+                c.exposed = False
 
     def step(self) -> None:
         """Advance the network by one dt (the order is the module docstring's)."""
@@ -562,7 +581,8 @@ class Simulator:
         if name not in self._couplings:
             raise InputError(f"element '{name}' is not a HebbianCoupling")
         c = self._couplings[name]
-        c.weights_changed()  # the caller may write into the view
+        c.weights_changed()  # the caller may write into the view: until the step ends, read-outs take W as it is
+        c.exposed = True
         if c.spec.readout == "post":
             return c.W.reshape(c.pre.shape + c.post.shape)
         return c.W.T.reshape(c.pre.shape + c.post.shape)
@@ -587,7 +607,8 @@ class Simulator:
             buf.fill(value)
             return
         # A float array as it is (a float32 buffer takes it by the same rounding either way).
-        arr = values if isinstance(values, np.ndarray) and values.dtype.kind == "f" else np.asarray(values, dtype=float)
+        plain = type(values) is np.ndarray and (values.dtype == np.float64 or values.dtype == np.float32)
+        arr = values if plain else np.asarray(values, dtype=float)
         if arr.shape != buf.shape and arr.shape != ():
             raise InputError(f"input '{name}': expected shape {buf.shape}, got {arr.shape}")
         if not np.isfinite(arr).all():

@@ -10,6 +10,7 @@ from brain.dnf import (
     GaussInput,
     HebbianCoupling,
     Kernel,
+    Node,
     Simulator,
 )
 
@@ -159,3 +160,41 @@ def test_a_read_out_whose_connection_is_gated_off_is_not_computed(monkeypatch):
     expect = 2.0 * _full_readout(sim, sim.weights("map").astype(float), "post")
     assert np.allclose(sim.activation("target"), expect, rtol=1e-4, atol=1e-4)
     assert np.abs(expect).max() > 1.0
+
+
+def test_a_map_read_out_used_as_a_gate_follows_the_current_outputs():
+    """A map from a field onto a node reads out a scalar, which may gate a connection: the gate must be that read-out
+    of every step, computed when the gate is read, not the value of whenever the read-out was last asked for."""
+    arch = Architecture()
+    arch.add(Field("pre", (10,), h=-3.0))
+    arch.add(GaussInput("pre_in", (10,), amplitude=6.0, center=(3.0,), sigma=1.5))
+    arch.connect("pre_in", "pre")
+    arch.add(ExternalInput("one", ()))
+    arch.add(Node("post", h=-3.0))
+    arch.add(Node("tgt", h=-3.0, tau=0.02))
+    arch.add(HebbianCoupling("m", "pre", "post", tau_learn=0.5, gate="one", gate_floor=0.5))  # learns while one = 1
+    arch.connect("one", "tgt", 1.0, gate="m")
+    sim = Simulator(arch.build(dt=0.01), seed=0)
+    sim.set_weights("m", np.full((10,), 0.5))
+    sim.set_input("one", 1.0)
+    for _ in range(50):  # the map learns (the gate moves) and the target follows it
+        sim.step()
+    gate = float(np.dot(sim.output("pre"), sim.weights("m").astype(float)))
+    assert abs(gate) > 0.05  # a gate that matters
+    # tgt relaxes fast (tau 20 ms) towards h + 1.0 * gate: the gate it saw is the read-out of the last steps
+    assert float(sim.activation("tgt")) == pytest.approx(-3.0 + gate, abs=0.02)
+
+
+def test_writes_through_the_weights_view_show_in_every_later_read_out():
+    """W = sim.weights(...) is writable: a write after the read-out was already asked for this step must still show in
+    it (the read-out keeps the weights' sums, so it has to know)."""
+    sim = coupled()
+    sim.set_weights("map", np.random.default_rng(4).uniform(0.0, 0.5, PRE + POST))
+    settle(sim)
+    W = sim.weights("map")
+    sim.output("map")  # read out before the write
+    W[...] = 0.25
+    expect = _full_readout(sim, W.astype(float), "post")
+    assert np.allclose(sim.output("map"), expect, rtol=1e-5, atol=1e-5)
+    sim.step()
+    assert np.allclose(sim.output("map"), _full_readout(sim, W.astype(float), "post"), rtol=1e-5, atol=1e-5)
