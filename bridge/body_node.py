@@ -128,10 +128,12 @@ class BodyNode(Node):
         self.serve(keys.CONTROL_SCENE_ADD, self._ctl_add)
         self.serve(keys.CONTROL_SCENE_MOVE, self._ctl_move)
         self.serve(keys.CONTROL_SCENE_REMOVE, self._ctl_remove)
+        # The rig's grants: puts, no round trip. Declared before the status queryable, which a rig asks before its
+        # first grant: whoever gets an answer there knows this subscriber already.
+        self.listen(keys.CONTROL_BODY_RUN, self._ctl_run)
         self.serve(keys.CONTROL_BODY_STATUS, lambda _req: self._status_doc())
         self.serve(keys.CONTROL_BODY_RESET, self._ctl_reset)
         self.serve(keys.CONTROL_BODY_RUN, self._ctl_run)
-        self.listen(keys.CONTROL_BODY_RUN, self._ctl_run)  # the rig's grants: puts, no round trip
 
     def _on_head(self, payload: bytes, sample) -> None:
         tag = unpack_stamp(sample.attachment)

@@ -169,6 +169,8 @@ def _image_layout(height: int, width: int, frame: str) -> bytes:
 
 
 def encode_image(ns: int, image: np.ndarray, frame: str = keys.CAMERA_FRAME) -> bytearray:
+    if image.ndim != 3 or image.shape[2] != 3 or image.size == 0:
+        raise ValueError(f"encode_image: expected a non-empty H x W x 3 rgb8 image, got shape {image.shape}")
     h, w, _ = image.shape
     pixels = memoryview(np.ascontiguousarray(image, dtype=np.uint8)).cast("B")
     return cdr.stamped(ns, _image_layout(h, w, frame), pixels)

@@ -71,6 +71,9 @@ class InProcessRig:
         self.close()
 
 
+REGRANT_AFTER = 1.0  # [s] without telemetry, BusRig sends its last grant again
+
+
 class BusRig:
     """``lookreach body`` and ``lookreach brain`` as two processes in lockstep over a Zenoh session on loopback.
 
@@ -127,7 +130,11 @@ class BusRig:
         self._reset_at = 0  # the body's period count at its last reset: its observation k then is period reset_at + k
         self._skip_through = -1  # telemetry of brain steps up to this one is from before the last reset()
         self._sub = self.session.declare_subscriber(self.keys.telemetry, self._on_telemetry)
-        self._run_pub = self.session.declare_publisher(self.keys.sub(CONTROL_BODY_RUN), express=True)
+        import zenoh
+
+        # Blocking, as the lockstep lanes: a grant dropped under congestion would stall the loop.
+        self._run_pub = self.session.declare_publisher(self.keys.sub(CONTROL_BODY_RUN), express=True,
+                                                       congestion_control=zenoh.CongestionControl.BLOCK)
         self.kinematics = Kinematics(default_intrinsics())
         deadline = time.monotonic() + startup_timeout
         for node in ("body", "brain"):  # both must answer on this session's links before the experiment starts
@@ -182,13 +189,22 @@ class BusRig:
         self._granted = until
 
     def _receive(self) -> dict:
-        """The next telemetry of the current reset from the bus (older telemetry is dropped)."""
+        """The next telemetry of the current reset from the bus (older telemetry is dropped). While none comes, the
+        last grant is sent again every ``REGRANT_AFTER`` seconds (a put has no reply: if one was lost, the body
+        would wait for it for ever; a grant repeated changes nothing)."""
+        waited = 0.0
         while True:
+            wait = min(REGRANT_AFTER, self.step_timeout - waited)
             try:
-                doc = self._telemetry.get(timeout=self.step_timeout)
+                doc = self._telemetry.get(timeout=wait)
             except queue.Empty:
                 self._check_alive()
-                raise RigError(f"no telemetry for {self.step_timeout} s") from None
+                waited += wait
+                if waited >= self.step_timeout:
+                    raise RigError(f"no telemetry for {self.step_timeout} s") from None
+                if self._granted:
+                    self._run_pub.put(json.dumps({"until": self._granted}))
+                continue
             if int(doc.get("step", self._skip_through + 1)) > self._skip_through:
                 self._received = self._period(doc)
                 return doc

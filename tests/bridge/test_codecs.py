@@ -72,6 +72,13 @@ def test_joint_states_are_read_by_name_in_any_order():
     assert r.head_qd is None
 
 
+@pytest.mark.parametrize("shape", [(240, 320), (240, 320, 4), (240, 320, 1), (0, 320, 3)])
+def test_only_non_empty_rgb_images_are_encoded(shape):
+    # the Image's step and length say 3 bytes a pixel: anything else would go out as a malformed message
+    with pytest.raises(ValueError, match="H x W x 3"):
+        codecs.encode_image(0, np.zeros(shape, np.uint8))
+
+
 def test_bgr_images_are_converted():
     img = np.zeros((240, 320, 3), np.uint8)
     img[..., 0] = 200  # red in RGB
