@@ -75,6 +75,14 @@ def listen(session, key: str, handler: Handler, rejections: Rejections, source: 
     return session.declare_subscriber(key, zenoh.handlers.Callback(on_sample, indirect=False))
 
 
+def put_publisher(session, key: str):
+    """A publisher for the requests :func:`listen` takes: express, and blocking instead of dropping under congestion
+    (a request has no reply, so a dropped one would be missed silently)."""
+    import zenoh
+
+    return session.declare_publisher(key, express=True, congestion_control=zenoh.CongestionControl.BLOCK)
+
+
 def _reply_err(query, message: str) -> None:
     try:
         query.reply_err(json.dumps({"ok": False, "error": message}), encoding="application/json")

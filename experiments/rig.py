@@ -99,6 +99,7 @@ class BusRig:
 
     def __init__(self, *, ns: str = "caren", seed: int = 0, brain_options: dict | None = None,
                  startup_timeout: float = 60.0, step_timeout: float = 20.0, lead: int = 3):
+        from bridge.control import put_publisher
         from bridge.keys import CONTROL_BODY_RUN, Keys
         from bridge.launcher import ENTRY
         from bridge.session import SessionConfig, free_port, open_session
@@ -130,11 +131,7 @@ class BusRig:
         self._reset_at = 0  # the body's period count at its last reset: its observation k then is period reset_at + k
         self._skip_through = -1  # telemetry of brain steps up to this one is from before the last reset()
         self._sub = self.session.declare_subscriber(self.keys.telemetry, self._on_telemetry)
-        import zenoh
-
-        # Blocking, as the lockstep lanes: a grant dropped under congestion would stall the loop.
-        self._run_pub = self.session.declare_publisher(self.keys.sub(CONTROL_BODY_RUN), express=True,
-                                                       congestion_control=zenoh.CongestionControl.BLOCK)
+        self._run_pub = put_publisher(self.session, self.keys.sub(CONTROL_BODY_RUN))  # a lost grant stalls the loop
         self.kinematics = Kinematics(default_intrinsics())
         deadline = time.monotonic() + startup_timeout
         for node in ("body", "brain"):  # both must answer on this session's links before the experiment starts
@@ -203,7 +200,7 @@ class BusRig:
                 if waited >= self.step_timeout:
                     raise RigError(f"no telemetry for {self.step_timeout} s") from None
                 if self._granted:
-                    self._run_pub.put(json.dumps({"until": self._granted}))
+                    self._grant(self._granted)
                 continue
             if int(doc.get("step", self._skip_through + 1)) > self._skip_through:
                 self._received = self._period(doc)

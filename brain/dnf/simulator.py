@@ -362,9 +362,21 @@ class _CouplingRT:
         self.gate_coupling: _CouplingRT | None = None  # the gate, when it is another coupling's read-out
 
     def weights_changed(self) -> None:
-        """W was written from outside (loaded, restored, a view handed out): recompute its sums before the next use."""
+        """W was written from outside (loaded, restored): recompute its sums before the next use."""
         self.S_stale = True
         self.fresh = False
+
+    def expose(self) -> None:
+        """A writable view of W is handed out: until the step ends, every read-out takes W as it is then."""
+        self.exposed = True
+
+    def outputs_refreshed(self) -> None:
+        """The outputs moved on (a step ended): read out again when first used; a view handed out during the step may
+        have been written, so its sums are recomputed once more."""
+        self.fresh = False
+        if self.exposed:
+            self.S_stale = True
+            self.exposed = False
 
     def ensure(self) -> np.ndarray:
         """The read-out of the current outputs and weights, computed on first use after they changed. A read-out
@@ -506,10 +518,7 @@ class Simulator:
         if self._nodes.specs:
             self._nodes.outputs()
         for c in self._coupling_list:
-            c.fresh = False  # read out when first used (_CouplingRT.ensure)
-            if c.exposed:  # writes through a view handed out during the step show in the next read-out
-                c.S_stale = True
-                c.exposed = False
+            c.outputs_refreshed()  # read out when first used (_CouplingRT.ensure)
 
     def step(self) -> None:
         """Advance the network by one dt (the order is the module docstring's)."""
@@ -581,8 +590,7 @@ class Simulator:
         if name not in self._couplings:
             raise InputError(f"element '{name}' is not a HebbianCoupling")
         c = self._couplings[name]
-        c.weights_changed()  # the caller may write into the view: until the step ends, read-outs take W as it is
-        c.exposed = True
+        c.expose()  # the caller may write into the view
         if c.spec.readout == "post":
             return c.W.reshape(c.pre.shape + c.post.shape)
         return c.W.T.reshape(c.pre.shape + c.post.shape)

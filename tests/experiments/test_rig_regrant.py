@@ -7,6 +7,7 @@ import threading
 
 import pytest
 
+from body import BodyConfig
 from experiments.rig import REGRANT_AFTER, BusRig
 
 
@@ -44,4 +45,4 @@ def test_grants_lost_for_a_while_are_sent_again_and_the_loop_goes_on():
         finally:
             timer.cancel()
         assert pub.dropped >= 1  # grants were lost ...
-        assert tel.time - t0 == pytest.approx(30 * 0.01)  # ... and the body went on, period by period
+        assert tel.time - t0 == pytest.approx(30 * BodyConfig().dt)  # ... and the body went on, period by period
