@@ -197,6 +197,7 @@ def test_set_input_rejects_bad_values_and_keeps_the_old_ones():
             sim.set_input("x", bad)
     assert np.array_equal(sim.output("x"), [1.0, 2.0, 3.0])
     sim.set_input("x", 2)  # a plain scalar fills the whole input, as a float
+    assert sim.output("x").dtype == float and np.array_equal(sim.output("x"), [2.0, 2.0, 2.0])
     sim.set_input("x", True)
     assert sim.output("x").dtype == float and np.array_equal(sim.output("x"), [1.0, 1.0, 1.0])
 
