@@ -20,6 +20,7 @@ LITTLE_ENDIAN = b"\x00\x01\x00\x00"
 _U32 = struct.Struct("<I")
 _I32 = struct.Struct("<i")
 _STAMP = struct.Struct("<iI")
+AFTER_STAMP = len(LITTLE_ENDIAN) + _STAMP.size  # where a stamped message's header goes on after its stamp
 
 
 class NotCanonical(Exception):
