@@ -6,12 +6,12 @@
    when ``OUT/looking/gains.npz`` already holds a readable gain map (it is reused; ``--relearn-look`` forces a run).
 3. Look-and-learn over the paper's 10 cm grid (``lookreach learn --gains``): ``OUT/reaching/maps.npz``,
    ``learn.json``, the intention-node time course (Fig. 7) and the map tiles (Fig. 5).
-4. With the learned maps, in parallel (``--jobs``, default 2: the two cores): reaching on a 5 cm test grid offset by
-   half a cell from the learning nodes (96 targets in the workspace, all between nodes; split into ``--jobs`` parts,
-   each with its own brain and body, each part starting from the initial posture), and the two autonomous sequences
-   (scenes ``three`` and ``arc``, Fig. 9). Reports and figures (error map, Fig. 6; precision scatter, Fig. 8;
-   sequences, Fig. 9) in ``OUT/reaching/``.
-5. The obstacle run (``lookreach obstacle``, experiments/obstacle.py), beside the runs of 4.: a grey post on the
+4. With the learned maps, ``--jobs`` robot runs at a time (default :func:`default_jobs`: one per two cores): reaching
+   on a 5 cm test grid offset by half a cell from the learning nodes (96 targets in the workspace, all between nodes;
+   split into ``--jobs`` parts, each with its own brain and body, each target reached from the initial posture), and
+   the two autonomous sequences (scenes ``three`` and ``arc``, Fig. 9). Reports and figures (error map, Fig. 6;
+   precision scatter, Fig. 8; sequences, Fig. 9) in ``OUT/reaching/``.
+5. The obstacle run (``lookreach obstacle``, experiments/obstacle.py), among the runs of 4.: a grey post on the
    straight path from the hand's start to a red target, declared to the brain, and the same run without the
    declaration as the control (each with its own brain and body, same seed): ``OUT/reaching/obstacle.json`` and the
    top view of both paths, ``OUT/reaching/obstacle_paths.png``.
@@ -69,10 +69,24 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="spacing of the learning goals [m] (default 0.10: the paper's grid; larger for quick runs)")
     p.add_argument("--sequence-reaches", type=int, default=None,
                    help="reaches per sequence (default 9 each: three objects three times, nine arc targets)")
-    p.add_argument("--jobs", type=int, default=2, help="robot runs at a time after learning (default 2: two cores)")
+    p.add_argument("--jobs", type=int, default=None,
+                   help="robot runs at a time after learning (default: one per two cores, at least one)")
     p.add_argument("--in-process", action="store_true", help="brain and body in this process (no bus), one at a time")
     p.add_argument("--fields-only", action="store_true", help="only the field-regime figure (seconds, no robot)")
     p.set_defaults(func=_run)
+
+
+def default_jobs(cpus: int | None = None) -> int:
+    """Robot runs at a time: one per two usable cores, at least one.
+
+    A run over the bus keeps about two cores busy by itself: the brain integrates an observation while the body
+    computes the next one (brain.controller.BrainConfig.latency). Two runs on two cores only take turns, at the cost
+    of switching between four processes: on the 2-core machine the demo (gain map reused) took 149-152 s with one
+    run at a time and 160-161 s with two.
+    """
+    if cpus is None:
+        cpus = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else (os.cpu_count() or 1)
+    return max(1, cpus // 2)
 
 
 def _count_peaks_1d(u: np.ndarray) -> int:
@@ -448,7 +462,9 @@ def _run(args: argparse.Namespace) -> int:
         raise CliError(f"--learn-grid: expected a spacing in [0.05, 0.4] m, got {args.learn_grid}")
     if args.sequence_reaches is not None and args.sequence_reaches < 1:
         raise CliError(f"--sequence-reaches: expected a positive integer, got {args.sequence_reaches}")
-    if args.jobs < 1:
+    if args.jobs is None:
+        args.jobs = default_jobs()
+    elif args.jobs < 1:
         raise CliError(f"--jobs: expected a positive integer, got {args.jobs}")
     t_start, load_start = time.monotonic(), os.getloadavg()
     started, commit = datetime.datetime.now(datetime.UTC), _git_commit()

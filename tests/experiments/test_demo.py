@@ -198,3 +198,11 @@ def test_the_obstacle_runs_become_a_report_a_figure_and_a_check(tmp_path):
     summary, failures = demo._reach_outputs(runs, tmp_path, 0.10, {})
     assert "obstacle" not in summary and failures == {"obstacle_control": "RigError: no telemetry"}
     assert demo._checks(summary)["obstacle: hand keeps clear and reaches"] is None
+
+
+def test_default_jobs_is_one_run_per_two_cores(monkeypatch):
+    from lookreach import demo
+
+    assert [demo.default_jobs(n) for n in (1, 2, 3, 4, 8)] == [1, 1, 1, 2, 4]
+    monkeypatch.setattr(demo.os, "sched_getaffinity", lambda _pid: {0, 1, 2, 3, 4, 5}, raising=False)
+    assert demo.default_jobs() == 3  # the cores this process may use, not the machine's count
