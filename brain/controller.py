@@ -25,7 +25,7 @@ from brain.reaching import (
     add_reaching,
     grid_goals,
 )
-from brain.reaching.sequencing import SequencingParams, add_sequencing, at_home, homing_velocity
+from brain.reaching.sequencing import SequencingParams, add_sequencing, at_home, homing_velocity, store_centre
 from lookreach.interfaces import Command, Observation, Telemetry
 from lookreach.runtime import limit_threads
 
@@ -195,6 +195,7 @@ class Brain:
         sequence = self.in_sequence
         if sequence:
             self.sim.set_input("seq.at_home", 1.0 if at_home(self.config.sequencing, obs.head_q) else 0.0)
+            self.sim.set_gauss("seq.fovea", center=store_centre(self.looking.error, self.looking.centre))
         self.sim.step()
         head = self.looking.after_step()
         if sequence:

@@ -9,11 +9,16 @@ active in cue-less reaching only (input ``seq_on``; every coupling from them int
   remember what the gaze rests on. Later the hand covers the object (at the end of a reach the fovea sees mostly
   the hand), so it is read early.
 - ``seq.reached`` (hue): a self-sustained working-memory field of the colours of reached objects. While ``seq.store``
-  is on it receives the perceptual field's output at the fovea (projected onto hue, weighted by a narrow foveal
-  Gaussian ``seq.fovea`` so that a neighbouring object does not count): the hue bins in which the fixated object is
-  detected. It keeps them as peaks (self-excitation within a bin only, no global inhibition: several at once, and a
-  peak does not spread to the neighbouring bin, which may hold a neighbouring object's colour; an object's hue
-  falls between two bins and is detected in one or both). Its output inhibits the perceptual field at those hues,
+  is on it receives the perceptual field's output at the fovea (projected onto hue, weighted by a narrow Gaussian
+  ``seq.fovea`` so that a neighbouring object does not count): the hue bins in which the fixated object is
+  detected. The Gaussian sits where the error field selected the target after the saccade (:func:`store_centre`),
+  not at the image centre: the store begins as soon as the gaze has landed, and a saccade to one of two objects
+  ~5 retina cells apart (the arc's ends) can land between them, ~2.5 cells from each, where a centred Gaussian
+  stored both hues and the neighbour was never chosen (with the hand target's activation read-out, each of three
+  learned maps); the fixation correction then moves the gaze onto the selected one. The memory keeps the hues as
+  peaks (self-excitation within a bin only, no global inhibition: several at once, and a peak does not spread to
+  the neighbouring bin, which may hold a neighbouring object's colour; an object's hue falls between two bins and
+  is detected in one or both). Its output inhibits the perceptual field at those hues,
   so those objects are no longer candidates for the target field. Unlike the looking system's inhibition of return
   (``visited_hue``, a trace that fades in seconds), it does not fade: every object in the scene is reached once
   before any is reached again. It takes the place of that inhibition of return in a sequence (``ior_on`` is off
@@ -68,6 +73,14 @@ def homing_velocity(p: SequencingParams, head_q: np.ndarray, drive: float) -> np
 def at_home(p: SequencingParams, head_q: np.ndarray) -> bool:
     """The sensor signal of ``seq.at_home``: the head is within ``home_tolerance`` of the survey gaze."""
     return bool(np.max(np.abs(np.asarray(p.home_gaze, float) - np.asarray(head_q, float)[:2])) < p.home_tolerance)
+
+
+def store_centre(error: np.ndarray, centre: np.ndarray) -> tuple[float, float, float]:
+    """Where ``seq.fovea`` is centred [retina cells, hue]: on the object the error field selected after the saccade
+    (``centre + error``), the one the gaze is settling on, or on the image centre while there is none."""
+    if np.isfinite(error).all():
+        return float(centre[0] + error[0]), float(centre[1] + error[1]), 0.0
+    return float(centre[0]), float(centre[1]), 0.0
 
 
 def add_sequencing(arch: Architecture, p: SequencingParams | None = None) -> None:

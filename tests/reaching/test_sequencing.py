@@ -86,3 +86,30 @@ def test_the_search_returns_the_gaze_and_clears_the_memory_once_between_rounds(s
     # and the round after it starts from an empty memory: one colour held at the fourth reach
     fourth = trace["memory_at_reach"][3]
     assert 1 <= np.count_nonzero(fourth > 0.5) <= 2
+
+
+def test_the_colour_memory_reads_where_the_error_field_selected_the_target():
+    """seq.fovea follows the post-saccadic target (centre + error), and returns to the image centre without one."""
+    from brain.reaching.sequencing import store_centre
+    from fmu.variables import retina_of
+    from lookreach.interfaces import Observation
+
+    centre = np.array([31.5, 23.5])
+    assert store_centre(np.array([6.0, -3.0]), centre) == (37.5, 20.5, 0.0)
+    assert store_centre(np.array([np.nan, np.nan]), centre) == (31.5, 23.5, 0.0)
+
+    brain = Brain(BrainConfig(seed=0))
+    brain.set_mode("reach", None)  # no cue: a sequence
+    retina = retina_of(brain.config)
+    obs = Observation(0.0, np.zeros(retina.shape, np.uint8), retina.intrinsics(np.pi / 3), np.array([0.0, 0.9]),
+                      np.zeros(7), np.array([0.55, -0.4, 0.15]))
+
+    def peak_of_store_pattern():
+        pattern = brain.sim.output("seq.fovea")[..., 0]
+        return np.unravel_index(int(np.argmax(pattern)), pattern.shape)
+
+    brain.looking.error = np.array([6.0, -3.0])  # as after a saccade that left its target off the image centre
+    brain.step(obs)
+    assert peak_of_store_pattern() in {(37, 20), (38, 20), (37, 21), (38, 21)}
+    brain.step(obs)  # no saccade in a blank image: no error, the pattern back at the centre
+    assert peak_of_store_pattern() in {(31, 23), (32, 23), (31, 24), (32, 24)}
