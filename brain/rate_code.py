@@ -46,6 +46,16 @@ def centroid(output: np.ndarray, threshold: float = 0.1) -> tuple[np.ndarray, fl
     return np.array(pos), mass
 
 
+def activation_centroid(u: np.ndarray, sigmoid, level: float) -> tuple[np.ndarray, float]:
+    """Centroid [cells] of a field over the region where its output exceeds ``level``, weighted by how far the
+    activation ``u`` rises above that level there (nan and 0 if the output stays below it).
+
+    Where a strong input saturates the output, the output is a flat plateau and its centroid is the middle of the
+    plateau's extent, wherever the input peaks inside it; the activation keeps the input's shape.
+    """
+    return centroid(u, threshold=sigmoid.inverse(level))
+
+
 def block_pool(output: np.ndarray, blocks: tuple[int, ...]) -> np.ndarray:
     """Sum over non-overlapping blocks (each dimension's size must be a multiple of its block)."""
     shape = []

@@ -5,6 +5,7 @@ Both write into a caller-provided buffer, so a simulator step allocates nothing 
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -30,6 +31,12 @@ class AbsSigmoid:
         np.add(out, 0.5, out=out)
         return out
 
+    def inverse(self, y: float) -> float:
+        """The u where f(u) = y, for 0 < y < 1."""
+        _check_level(y)
+        s = 2.0 * y - 1.0
+        return self.threshold + s / (1.0 - abs(s)) / self.beta
+
 
 @dataclass(frozen=True)
 class Logistic:
@@ -47,6 +54,16 @@ class Logistic:
         np.add(scratch, 1.0, out=scratch)
         np.divide(1.0, scratch, out=out)
         return out
+
+    def inverse(self, y: float) -> float:
+        """The u where f(u) = y, for 0 < y < 1."""
+        _check_level(y)
+        return self.threshold - math.log(1.0 / y - 1.0) / self.beta
+
+
+def _check_level(y: float) -> None:
+    if not 0.0 < y < 1.0:
+        raise ValueError(f"a sigmoid's output level must lie in (0, 1), got {y}")
 
 
 Sigmoid = AbsSigmoid | Logistic

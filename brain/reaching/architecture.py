@@ -66,6 +66,13 @@ class ReachingParams:
     # snaps to the nearest learned node instead of interpolating).
     target_excitation: float = 1.0
     target_inhibition: float = -0.01
+    # The hand target is read out (space to rate) where the field's output exceeds this level, weighted by the
+    # activation there (brain.rate_code.activation_centroid). The map's read-out drives the field far into
+    # saturation (activation up to ~30), and the centroid of the saturated output (the middle of a plateau that
+    # spans the neighbouring nodes' hand blobs too) fell short at the workspace's far edge: demo maps, 96 targets of
+    # the 5 cm test grid + 32 on the workspace's border and corners, mean / max error 1.67 / 3.73 and 3.01 / 6.82 cm
+    # with the output's centroid, 1.43 / 3.06 and 2.04 / 4.68 cm with the activation's.
+    target_readout_level: float = 0.3
     boost: float = 3.0               # move hand intention -> hand target (the field's peaks need it)
     saturation: float = 0.03         # Eq. (2) has saturated when max |P (P - W)| is below this
     fovea_half: int = 2              # foveal window of the "fixated" check: 2 * fovea_half retina cells per axis

@@ -10,7 +10,8 @@ Before a step (rate-to-space and sensor signals):
   i.e. max |P (P - W)| = |dW/dt| tau_l / c_learn is below ``ReachingParams.saturation``;
 - the task inputs ``org.reach_task`` / ``org.learn_task``.
 
-After a step (space-to-rate): the hand target is the centroid of ``reach.hand_target`` (in metres); the arm's
+After a step (space-to-rate): the hand target is the centroid of ``reach.hand_target``'s activation over its
+supra-threshold region (``ReachingParams.target_readout_level``; in metres); the arm's
 heading dynamics (:mod:`brain.reaching.arm`) turn it into the hand velocity, scaled by the "move hand" intention; the
 "move head" intention becomes the looking system's ``look_task``. Rising edges of ``org.cos_learn`` count learning
 acts and advance the goal list; rising edges of ``org.cos_reach`` count reaches.
@@ -24,7 +25,7 @@ import numpy as np
 
 from brain.dnf import Simulator
 from brain.looking.architecture import LookingParams
-from brain.rate_code import Axis, centroid
+from brain.rate_code import Axis, activation_centroid, centroid
 from brain.reaching.architecture import ReachingParams, gaze_axes
 from brain.reaching.arm import HeadingDynamics, Obstacle
 from brain.reaching.organisation import NODES, name
@@ -51,6 +52,11 @@ class ReachingSystem:
         f = params.fovea_half
         self._fovea = (slice(cx - f, cx + f), slice(cy - f, cy + f))
         self.arm = HeadingDynamics(params.arm)
+        self._target_sigmoid = sim.network.elements["reach.hand_target"].sigmoid
+        try:
+            self._target_sigmoid.inverse(params.target_readout_level)
+        except ValueError as err:
+            raise ValueError(f"ReachingParams.target_readout_level: {err}") from None
         self.obstacles: list[Obstacle] = []
         self.goals: list[tuple[float, float]] = []
         self.goal_index = 0
@@ -128,7 +134,8 @@ class ReachingSystem:
     def after_step(self, hand_pos: np.ndarray) -> np.ndarray:
         """Returns the hand velocity (vx, vy, 0) [m/s]."""
         sim = self.sim
-        cells, _ = centroid(sim.output("reach.hand_target"), threshold=0.3)
+        cells, _ = activation_centroid(sim.activation("reach.hand_target"), self._target_sigmoid,
+                                       self.p.target_readout_level)
         self.hand_target = _values(self.hand_axes, cells)
         g, _ = centroid(sim.output("reach.gaze"))
         self.gaze = _values(self.gaze_axes, g)
