@@ -128,12 +128,13 @@ class BodyNode(Node):
         self.serve(keys.CONTROL_SCENE_ADD, self._ctl_add)
         self.serve(keys.CONTROL_SCENE_MOVE, self._ctl_move)
         self.serve(keys.CONTROL_SCENE_REMOVE, self._ctl_remove)
-        # The rig's grants: puts, no round trip. Declared before the status queryable, which a rig asks before its
-        # first grant: whoever gets an answer there knows this subscriber already.
+        # The rig's grants: puts, no round trip (or a query, below).
         self.listen(keys.CONTROL_BODY_RUN, self._ctl_run)
-        self.serve(keys.CONTROL_BODY_STATUS, lambda _req: self._status_doc())
         self.serve(keys.CONTROL_BODY_RESET, self._ctl_reset)
         self.serve(keys.CONTROL_BODY_RUN, self._ctl_run)
+        # Last: a rig asks the status before anything else, and whoever gets an answer there knows every other
+        # declaration of this node already (the grant subscriber, the reset queryable).
+        self.serve(keys.CONTROL_BODY_STATUS, lambda _req: self._status_doc())
 
     def _on_head(self, payload: bytes, sample) -> None:
         tag = unpack_stamp(sample.attachment)

@@ -113,9 +113,11 @@ class BrainNode(Node):
         self.serve(keys.CONTROL_BRAIN_MODE, self._ctl_mode)
         self.serve(keys.CONTROL_BRAIN_SAVE, lambda req: self._ctl_maps(req, "save_maps"))
         self.serve(keys.CONTROL_BRAIN_LOAD, lambda req: self._ctl_maps(req, "load_maps"))
-        self.serve(keys.CONTROL_BRAIN_STATUS, lambda _req: self._status_doc())
         self.serve(keys.CONTROL_BRAIN_OBSTACLES, self._ctl_obstacles)
         self.serve(keys.CONTROL_BRAIN_RESET, self._ctl_reset)
+        # Last: a client that got an answer here knows every other declaration of this node (a rig that asked the
+        # status and then control/brain/reset found no queryable for the reset yet and got no reply).
+        self.serve(keys.CONTROL_BRAIN_STATUS, lambda _req: self._status_doc())
 
     def _on_telemetry_matching(self, status) -> None:
         self._telemetry_wanted = bool(status.matching)
