@@ -72,6 +72,7 @@ class InProcessRig:
 
 
 REGRANT_AFTER = 1.0  # [s] without telemetry, BusRig sends its last grant again
+RETRY_AFTER = 0.2  # [s] before a control request without a reply is sent again
 
 
 class BusRig:
@@ -99,10 +100,8 @@ class BusRig:
 
     def __init__(self, *, ns: str = "caren", seed: int = 0, brain_options: dict | None = None,
                  startup_timeout: float = 60.0, step_timeout: float = 20.0, lead: int = 3):
-        from bridge.control import put_publisher
-        from bridge.keys import CONTROL_BODY_RUN, Keys
-        from bridge.launcher import ENTRY
-        from bridge.session import SessionConfig, free_port, open_session
+        from bridge.keys import Keys
+        from bridge.session import free_port
 
         if isinstance(lead, bool) or not isinstance(lead, int) or lead < 1:
             raise ValueError(f"lead must be a whole number of periods >= 1, got {lead!r}")
@@ -117,6 +116,21 @@ class BusRig:
             options += ["--option", f"{k}={json.dumps(v)}"]
         py = sys.executable
         self.procs: dict[str, subprocess.Popen] = {}
+        self.session = None
+        try:
+            self._start(py, ns, seed, body_ep, brain_ep, options, startup_timeout)
+        except BaseException:
+            self.close()  # no process, session or thread of a rig that never started outlives it
+            raise
+
+    def _start(self, py: str, ns: str, seed: int, body_ep: str, brain_ep: str, options: list[str],
+               startup_timeout: float) -> None:
+        """Start both processes and this session's subscriber and grant publisher; wait until both nodes answer."""
+        from bridge.control import put_publisher
+        from bridge.keys import CONTROL_BODY_RUN
+        from bridge.launcher import ENTRY
+        from bridge.session import SessionConfig, open_session
+
         self.procs["body"] = subprocess.Popen(
             [py, *ENTRY, "body", "--ns", ns, "--mode", "lockstep", "--gated", "--listen", body_ep, "--scene", "empty"],
             stdin=subprocess.DEVNULL)
@@ -142,7 +156,6 @@ class BusRig:
                     break
                 except Exception:
                     if time.monotonic() > deadline:
-                        self.close()
                         raise RigError(f"the {node} did not answer within {startup_timeout} s") from None
                     time.sleep(0.2)
         # The brain's step on observation 0 may have come before this session's subscriber was known to it (the
@@ -175,6 +188,7 @@ class BusRig:
                 if not str(err).startswith("no reply") or attempt == attempts - 1:
                     raise
                 self._check_alive()
+                time.sleep(RETRY_AFTER)  # "no reply" also comes at once when no queryable is known (yet) for the key
         raise AssertionError("unreachable")
 
     # ---- gating ------------------------------------------------------------------------------------------------------
@@ -276,7 +290,8 @@ class BusRig:
             self._sub.undeclare()
         except Exception:
             pass
-        self.session.close()
+        if self.session is not None:
+            self.session.close()
         for proc in self.procs.values():
             if proc.poll() is None:
                 proc.terminate()

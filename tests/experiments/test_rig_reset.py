@@ -95,3 +95,29 @@ def test_run_reach_resets_the_rig_before_each_target_after_the_first(restart):
     expected = (["add", "reset", "remove", "add", "reset", "remove", "add"] if restart
                 else ["add", "remove", "add", "remove", "add"])
     assert rig.calls == expected
+
+
+def test_a_bus_rig_that_fails_to_start_ends_its_processes(monkeypatch):
+    """A failure after the processes started (here: the first reset) leaves none of them running, and the error
+    reaches the caller."""
+    import subprocess
+
+    from experiments import rig as rig_module
+
+    started = []
+    real_popen = subprocess.Popen
+
+    def recording_popen(*args, **kwargs):
+        proc = real_popen(*args, **kwargs)
+        started.append(proc)
+        return proc
+
+    def failing_restart(self):
+        raise rig_module.RigError("no reply from control/brain/reset (made up for this test)")
+
+    monkeypatch.setattr(rig_module.subprocess, "Popen", recording_popen)
+    monkeypatch.setattr(BusRig, "_restart", failing_restart)
+    with pytest.raises(rig_module.RigError, match="made up"):
+        BusRig(seed=0)
+    assert len(started) == 2
+    assert all(proc.poll() is not None for proc in started)  # both ended (close() waits for them)
