@@ -26,6 +26,11 @@ class SessionConfig:
     lease_ms: a peer that stops answering is dropped after this long (Zenoh's default is 10 s; a killed process is
     noticed at once through the closed socket, a frozen or unplugged one only after the lease).
     retry_ms / retry_max_ms: how quickly a node reconnects to a configured endpoint that went away (a restarted body).
+    shared_memory: Zenoh's shared-memory transport (its default: messages over 3 kB between processes of one machine
+    go through a 16 MB pool in /dev/shm). Off by default: its segments stay in /dev/shm after the processes end
+    (1.3 MB per process that sent one, and the pools; a `make test` left 69 MB there), and on this machine it took
+    only ~0.2 ms off `bus.image.latency` and ~0.1 ms off `bus.lockstep.period`, the lockstep loop the same (two
+    interleaved rounds).
     """
 
     listen: tuple[str, ...] = ()
@@ -35,6 +40,7 @@ class SessionConfig:
     retry_ms: int = 100
     retry_max_ms: int = 500
     multicast: bool = False
+    shared_memory: bool = False
 
     def zenoh_config(self):
         import zenoh
@@ -51,6 +57,7 @@ class SessionConfig:
         conf.insert_json5("connect/retry", json.dumps(retry))
         conf.insert_json5("transport/link/tx/lease", str(int(self.lease_ms)))
         conf.insert_json5("transport/link/tx/keep_alive", str(int(self.keep_alive)))
+        conf.insert_json5("transport/shared_memory/enabled", json.dumps(bool(self.shared_memory)))
         return conf
 
 

@@ -58,3 +58,26 @@ def test_every_topic_decodes_with_rosbags(procs, probe_factory, rosbags_store):
     tw_stamps = {s for s in tw_stamps if s >= min(js_stamps)}
     assert tw_stamps and tw_stamps <= js_stamps
     assert body.alive() and brain.alive()
+
+
+def test_a_lockstep_run_leaves_no_shared_memory_behind(procs, probe_factory):
+    """Zenoh's shared-memory transport is off (bridge.session.SessionConfig.shared_memory): the images of a lockstep
+    run travel over the loopback link, and no segment of this run stays in /dev/shm after its processes ended."""
+    from pathlib import Path
+
+    from bridge.session import SessionConfig
+
+    assert SessionConfig().zenoh_config().get_json("transport/shared_memory/enabled") == "false"
+    shm = Path("/dev/shm")
+    before = {p.name for p in shm.glob("*.zenoh")} if shm.is_dir() else set()
+    body_port, brain_port = free_port(), free_port()
+    keys = Keys("caren")
+    probe = probe_factory(body_port, brain_port)
+    images = probe.record(keys.of(next(t for t in TOPICS if t.suffix == "camera/image_raw")), lambda raw: len(raw))
+    body = procs.body(body_port, "lockstep")
+    brain = procs.brain(brain_port, body_port, "lockstep")
+    wait_until(lambda: len(images) >= 20, 30, "20 camera images", [body, brain])
+    for proc in (brain, body):
+        proc.stop()
+    after = {p.name for p in shm.glob("*.zenoh")} if shm.is_dir() else set()
+    assert after <= before, f"left in /dev/shm: {sorted(after - before)}"
