@@ -28,9 +28,9 @@ class SessionConfig:
     retry_ms / retry_max_ms: how quickly a node reconnects to a configured endpoint that went away (a restarted body).
     shared_memory: Zenoh's shared-memory transport (its default: messages over 3 kB between processes of one machine
     go through a 16 MB pool in /dev/shm). Off by default: its segments stay in /dev/shm after the processes end
-    (1.3 MB per process that sent one, and the pools; a `make test` left 69 MB there), and on this machine it took
-    only ~0.2 ms off `bus.image.latency` and ~0.1 ms off `bus.lockstep.period`, the lockstep loop the same (two
-    interleaved rounds).
+    (1.3 MB per process that sent one, and the pools; a `make test` left 69 MB there). What it saved on this
+    machine: ~0.2 ms of `bus.image.latency`, ~0.1 ms of `bus.lockstep.period`, and `loop.realtime_factor` 3.28 /
+    3.36 / 3.69 without it against 3.77 / 3.61 / 3.80 with it (three interleaved rounds).
     """
 
     listen: tuple[str, ...] = ()
