@@ -101,7 +101,6 @@ class BusRig:
     def __init__(self, *, ns: str = "caren", seed: int = 0, brain_options: dict | None = None,
                  startup_timeout: float = 60.0, step_timeout: float = 20.0, lead: int = 3):
         from bridge.keys import Keys
-        from bridge.session import free_port
 
         if isinstance(lead, bool) or not isinstance(lead, int) or lead < 1:
             raise ValueError(f"lead must be a whole number of periods >= 1, got {lead!r}")
@@ -109,28 +108,26 @@ class BusRig:
         self.step_timeout = step_timeout
         self.lead = lead
         self._dt = BodyConfig().dt  # the period of the body process the rig starts (its default configuration)
-        body_port, brain_port = free_port(), free_port()
-        body_ep, brain_ep = f"tcp/127.0.0.1:{body_port}", f"tcp/127.0.0.1:{brain_port}"
-        options = []
-        for k, v in (brain_options or {}).items():
-            options += ["--option", f"{k}={json.dumps(v)}"]
-        py = sys.executable
         self.procs: dict[str, subprocess.Popen] = {}
         self.session = None
         try:
-            self._start(py, ns, seed, body_ep, brain_ep, options, startup_timeout)
+            self._start(ns, seed, brain_options or {}, startup_timeout)
         except BaseException:
             self.close()  # no process, session or thread of a rig that never started outlives it
             raise
 
-    def _start(self, py: str, ns: str, seed: int, body_ep: str, brain_ep: str, options: list[str],
-               startup_timeout: float) -> None:
+    def _start(self, ns: str, seed: int, brain_options: dict, startup_timeout: float) -> None:
         """Start both processes and this session's subscriber and grant publisher; wait until both nodes answer."""
         from bridge.control import put_publisher
         from bridge.keys import CONTROL_BODY_RUN
         from bridge.launcher import ENTRY
-        from bridge.session import SessionConfig, open_session
+        from bridge.session import SessionConfig, free_port, open_session
 
+        body_ep, brain_ep = f"tcp/127.0.0.1:{free_port()}", f"tcp/127.0.0.1:{free_port()}"
+        options = []
+        for k, v in brain_options.items():
+            options += ["--option", f"{k}={json.dumps(v)}"]
+        py = sys.executable
         self.procs["body"] = subprocess.Popen(
             [py, *ENTRY, "body", "--ns", ns, "--mode", "lockstep", "--gated", "--listen", body_ep, "--scene", "empty"],
             stdin=subprocess.DEVNULL)
