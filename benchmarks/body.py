@@ -30,16 +30,19 @@ def run(quick: bool) -> dict[str, Figure]:
             # A slow circle over the workspace: the IK, the limits and the servos all work every period.
             k[0] += 1
             a = 0.01 * k[0]
-            body.step(Command([0.3 * math.sin(a), 0.2 * math.cos(a)], [0.1 * math.cos(a), 0.1 * math.sin(a), 0.0]),
-                      render=False)
+            body.step(
+                Command([0.3 * math.sin(a), 0.2 * math.cos(a)], [0.1 * math.cos(a), 0.1 * math.sin(a), 0.0]),
+                render=False,
+            )
 
         return step
 
     fast = Body(BodyConfig(render=False), scene=load_scene("three"))
     naive = Body(BodyConfig(render=False), scene=load_scene("three"))
     naive.multibody.step = naive.multibody.step_reference
-    figures["body.step"] = figure_ms(stepper(fast), n, target=0.5,
-                                     baseline=("mbs.SolveDynamic per chunk", stepper(naive), max(50, n // 10)))
+    figures["body.step"] = figure_ms(
+        stepper(fast), n, target=0.5, baseline=("mbs.SolveDynamic per chunk", stepper(naive), max(50, n // 10))
+    )
 
     body = Body(BodyConfig(), scene=load_scene("three"))
     kin = body.kinematics
@@ -47,6 +50,9 @@ def run(quick: bool) -> dict[str, Figure]:
     pose = kin.camera_pose()
     solids = body.world.solids()
     figures["body.camera.render"] = figure_ms(
-        lambda: body.renderer.render(pose, solids), n, target=2.0,
-        baseline=("per-pixel numpy ray cast", lambda: raycast(body.intrinsics, pose, solids), 10 if quick else 30))
+        lambda: body.renderer.render(pose, solids),
+        n,
+        target=2.0,
+        baseline=("per-pixel numpy ray cast", lambda: raycast(body.intrinsics, pose, solids), 10 if quick else 30),
+    )
     return figures

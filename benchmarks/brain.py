@@ -49,7 +49,9 @@ def run(quick: bool = False) -> dict[str, Figure]:
     limit_threads()  # as the Brain runs: libraries loaded since start-up included
     figures = {
         "brain.looking.step": figure_ms(
-            _looking_step(obs), n, target=1.5,
+            _looking_step(obs),
+            n,
+            target=1.5,
             baseline=("every field by FFT", _looking_step(obs, "fft"), n // 4),
         )
     }
@@ -62,7 +64,9 @@ def run(quick: bool = False) -> dict[str, Figure]:
     for _ in range(30):
         whole.step(obs)
     figures["brain.step"] = figure_ms(
-        lambda: whole.step(obs), n, target=2.0,
+        lambda: whole.step(obs),
+        n,
+        target=2.0,
         baseline=("look mode (no reaching load)", lambda: brain.step(obs), n // 4),
     )
     return figures

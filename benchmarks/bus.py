@@ -114,8 +114,9 @@ def _express(session, key: str):
     """A publisher for the round-trip figure: real-time priority, express, blocking (nothing dropped)."""
     import zenoh
 
-    return session.declare_publisher(key, priority=zenoh.Priority.REAL_TIME, express=True,
-                                     congestion_control=zenoh.CongestionControl.BLOCK)
+    return session.declare_publisher(
+        key, priority=zenoh.Priority.REAL_TIME, express=True, congestion_control=zenoh.CongestionControl.BLOCK
+    )
 
 
 def _wait_for_token(session, key: str, timeout: float) -> None:
@@ -136,8 +137,9 @@ def image_latency(n: int) -> Figure:
     body = TrivialBody()
     port = free_port()
     endpoint = f"tcp/127.0.0.1:{port}"
-    child = subprocess.Popen([sys.executable, "-c", f"from benchmarks.bus import image_echo; image_echo({endpoint!r})"],
-                             env=_child_env())
+    child = subprocess.Popen(
+        [sys.executable, "-c", f"from benchmarks.bus import image_echo; image_echo({endpoint!r})"], env=_child_env()
+    )
     acks: list[tuple[int, int]] = []
     got = threading.Event()
 
@@ -174,8 +176,15 @@ def image_latency(n: int) -> Figure:
     base = float(np.median(sample(serialise_only, max(200, n // 2), 20)) * 1e3)
     t = np.array(lat)
     assert len(data) > WIDTH * HEIGHT * 3
-    return Figure(median=float(np.median(t)), unit="ms", n=len(t), p99=float(np.percentile(t, 99)), target=1.0,
-                  baseline="CDR encode + decode alone, no bus", baseline_median=base)
+    return Figure(
+        median=float(np.median(t)),
+        unit="ms",
+        n=len(t),
+        p99=float(np.percentile(t, 99)),
+        target=1.0,
+        baseline="CDR encode + decode alone, no bus",
+        baseline_median=base,
+    )
 
 
 # ---- round-trip floor ----------------------------------------------------------------------------------------------
@@ -189,8 +198,9 @@ def pong(connect: str) -> None:
 
     with open_session(SessionConfig(connect=(connect,))) as session:
         pub = _express(session, "bench/bus/pong")
-        session.declare_subscriber("bench/bus/ping", zenoh.handlers.Callback(
-            lambda smp: pub.put(smp.payload.to_bytes()[:8]), indirect=False))
+        session.declare_subscriber(
+            "bench/bus/ping", zenoh.handlers.Callback(lambda smp: pub.put(smp.payload.to_bytes()[:8]), indirect=False)
+        )
         stop = session.declare_subscriber("bench/bus/stop", zenoh.handlers.RingChannel(1))
         token = session.liveliness().declare_token("bench/bus/pong")
         stop.recv()
@@ -205,8 +215,9 @@ def round_trips(n: int) -> dict[str, Figure]:
     from bridge.session import SessionConfig, free_port, open_session
 
     endpoint = f"tcp/127.0.0.1:{free_port()}"
-    child = subprocess.Popen([sys.executable, "-c", f"from benchmarks.bus import pong; pong({endpoint!r})"],
-                             env=_child_env())
+    child = subprocess.Popen(
+        [sys.executable, "-c", f"from benchmarks.bus import pong; pong({endpoint!r})"], env=_child_env()
+    )
     got = threading.Event()
     out: dict[str, Figure] = {}
     try:
@@ -225,8 +236,9 @@ def round_trips(n: int) -> dict[str, Figure]:
                     if got.wait(2.0) and i >= 20:
                         t.append((time.perf_counter_ns() - t0) * 1e-6)
                 arr = np.array(t)
-                out[name] = Figure(median=float(np.median(arr)), unit="ms", n=len(arr),
-                                   p99=float(np.percentile(arr, 99)))
+                out[name] = Figure(
+                    median=float(np.median(arr)), unit="ms", n=len(arr), p99=float(np.percentile(arr, 99))
+                )
             session.put("bench/bus/stop", b"")
             time.sleep(0.1)
     finally:
@@ -246,13 +258,27 @@ def lockstep_period(steps: int) -> Figure:
     body_ep, brain_ep = f"tcp/127.0.0.1:{free_port()}", f"tcp/127.0.0.1:{free_port()}"
     warmup = 100
     brain = subprocess.Popen(
-        [sys.executable, *ENTRY, "brain", "--mode", "lockstep", "--controller", "idle", "--listen", brain_ep,
-         "--connect", body_ep, "--log-level", "WARNING"],
+        [
+            sys.executable,
+            *ENTRY,
+            "brain",
+            "--mode",
+            "lockstep",
+            "--controller",
+            "idle",
+            "--listen",
+            brain_ep,
+            "--connect",
+            body_ep,
+            "--log-level",
+            "WARNING",
+        ],
         env=_child_env(),
     )
     try:
-        node = BodyNode(TrivialBody(), BodyNodeConfig(mode="lockstep", steps=steps + warmup),
-                        SessionConfig(listen=(body_ep,)))
+        node = BodyNode(
+            TrivialBody(), BodyNodeConfig(mode="lockstep", steps=steps + warmup), SessionConfig(listen=(body_ep,))
+        )
         node.record_periods = True
         node.log.setLevel("WARNING")
         node.run()
@@ -282,8 +308,15 @@ def lockstep_period(steps: int) -> Figure:
         state["obs"] = body.step(Command(head, hand), 0.01)
 
     base = float(np.median(sample(in_process_period, max(200, steps // 2), 20)) * 1e3)
-    return Figure(median=float(np.median(t)), unit="ms", n=len(t), p99=float(np.percentile(t, 99)), target=0.5,
-                  baseline="same loop in one process (CDR encode + decode, no bus)", baseline_median=base)
+    return Figure(
+        median=float(np.median(t)),
+        unit="ms",
+        n=len(t),
+        p99=float(np.percentile(t, 99)),
+        target=0.5,
+        baseline="same loop in one process (CDR encode + decode, no bus)",
+        baseline_median=base,
+    )
 
 
 def run(quick: bool = False) -> dict[str, Figure]:

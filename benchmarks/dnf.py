@@ -22,8 +22,10 @@ def _field_sim(shape, kernel, borders) -> Simulator:
 def _numpy_fft_step(shape, kernel, borders):
     """The same Euler step done the plain way: numpy's (unplanned, allocating) FFT on the padded field."""
     comps = component_taps(kernel, shape, borders)
-    padded = [n if b == "cyclic" else n + (len(comps[0][1][k]) - 1) // 2 + (len(comps[-1][1][k]) - 1) // 2
-              for k, (n, b) in enumerate(zip(shape, borders, strict=True))]
+    padded = [
+        n if b == "cyclic" else n + (len(comps[0][1][k]) - 1) // 2 + (len(comps[-1][1][k]) - 1) // 2
+        for k, (n, b) in enumerate(zip(shape, borders, strict=True))
+    ]
     full = np.zeros(padded)
     for amplitude, taps in comps:
         comp = np.array(amplitude)
@@ -68,7 +70,9 @@ def run(quick: bool = False) -> dict[str, Figure]:
     for label, borders in (("", ("cyclic", "cyclic")), ("_zero", ("zero", "zero"))):
         sim = _field_sim((100, 100), hat, borders)
         out[f"dnf.field2d_100x100{label}.step"] = figure_ms(
-            sim.step, n, target=0.15 if not label else None,
+            sim.step,
+            n,
+            target=0.15 if not label else None,
             baseline=("numpy.fft step", _numpy_fft_step((100, 100), hat, borders), n // 4),
         )
 
@@ -76,7 +80,9 @@ def run(quick: bool = False) -> dict[str, Figure]:
     borders3 = ("zero", "zero", "cyclic")
     sim = _field_sim((64, 48, 16), hat3, borders3)
     out["dnf.field3d_64x48x16.step"] = figure_ms(
-        sim.step, n // 4, target=1.0,
+        sim.step,
+        n // 4,
+        target=1.0,
         baseline=("numpy.fft step", _numpy_fft_step((64, 48, 16), hat3, borders3), n // 20),
     )
 
@@ -85,7 +91,9 @@ def run(quick: bool = False) -> dict[str, Figure]:
     W64 = coupling.W.astype(float).reshape(30, 30, 30, 30)
     f_pre = sim.output("gaze")
     out["dnf.coupling4d_30.readout"] = figure_ms(
-        coupling.readout, n, target=0.1,
+        coupling.readout,
+        n,
+        target=0.1,
         baseline=("float64 einsum", lambda: np.einsum("ab,abcd->cd", f_pre, W64), n // 4),
     )
     f_post = sim.output("hand")

@@ -23,7 +23,7 @@ from lookreach.interfaces import Observation
 def _image(shape: tuple[int, int, int]) -> np.ndarray:
     image = np.full(shape, 128, np.uint8)
     rows, cols, _ = shape
-    image[rows // 3: rows // 3 + 6, 2 * cols // 3: 2 * cols // 3 + 6] = (255, 38, 25)
+    image[rows // 3 : rows // 3 + 6, 2 * cols // 3 : 2 * cols // 3 + 6] = (255, 38, 25)
     return image
 
 
@@ -56,16 +56,23 @@ def _run(quick: bool) -> dict[str, Figure]:
         path = build(tmp, fmi=2).path
         md = read_model_description(str(path))
         vr = {v.name: v.valueReference for v in md.modelVariables}
-        slave = FMU2Slave(guid=md.guid, unzipDirectory=extract(str(path), unzipdir=f"{tmp}/unit"),
-                          modelIdentifier=md.coSimulation.modelIdentifier, instanceName="bench")
+        slave = FMU2Slave(
+            guid=md.guid,
+            unzipDirectory=extract(str(path), unzipdir=f"{tmp}/unit"),
+            modelIdentifier=md.coSimulation.modelIdentifier,
+            instanceName="bench",
+        )
         slave.instantiate()
         slave.setupExperiment(startTime=0.0)
         slave.enterInitializationMode()
         slave.setInteger([vr["mode"]], [1])
         slave.exitInitializationMode()
-        names = ([f"head_q[{i}]" for i in (1, 2)] + [f"arm_q[{i}]" for i in range(1, 8)]
-                 + [f"hand_pos[{i}]" for i in (1, 2, 3)]
-                 + [f"retina[{r + 1},{c + 1},{k + 1}]" for r, c, k in np.ndindex(*retina.shape)])
+        names = (
+            [f"head_q[{i}]" for i in (1, 2)]
+            + [f"arm_q[{i}]" for i in range(1, 8)]
+            + [f"hand_pos[{i}]" for i in (1, 2, 3)]
+            + [f"retina[{r + 1},{c + 1},{k + 1}]" for r, c, k in np.ndindex(*retina.shape)]
+        )
         inputs = BulkReals(slave, [vr[x] for x in names])
         values = np.concatenate([head_q, arm_q, hand, image.ravel() / 255.0])
         outputs = BulkReals(slave, [vr["head_velocity[1]"], vr["head_velocity[2]"]])
@@ -103,18 +110,35 @@ def _run(quick: bool) -> dict[str, Figure]:
     return {
         # A ratio, not a time: FMU do_step / in-process Brain.step for the same work (unit "ratio"). Its baseline is
         # the in-process step itself, i.e. ratio 1.0, so speedup_vs_baseline reads as "fraction of in-process speed".
-        "fmu.step_overhead": Figure(median=float(np.median(ratio)), unit="ratio", n=n,
-                                    p99=float(np.percentile(ratio, 99)), target=1.3,
-                                    baseline="brain.step in-process", baseline_median=1.0),
-        "fmu.do_step": Figure(median=float(np.median(t_fmu)) * ms, unit="ms", n=n,
-                              p99=float(np.percentile(t_fmu, 99)) * ms, baseline="brain.step in-process",
-                              baseline_median=brain_ms),
+        "fmu.step_overhead": Figure(
+            median=float(np.median(ratio)),
+            unit="ratio",
+            n=n,
+            p99=float(np.percentile(ratio, 99)),
+            target=1.3,
+            baseline="brain.step in-process",
+            baseline_median=1.0,
+        ),
+        "fmu.do_step": Figure(
+            median=float(np.median(t_fmu)) * ms,
+            unit="ms",
+            n=n,
+            p99=float(np.percentile(t_fmu, 99)) * ms,
+            baseline="brain.step in-process",
+            baseline_median=brain_ms,
+        ),
         # Setting the 9228 Real inputs (retina included) with one fmi2SetReal from a numpy buffer: what a host adds
         # per control period on top of do_step.
-        "fmu.set_inputs": Figure(median=float(np.median(t_set)) * ms, unit="ms", n=n,
-                                 p99=float(np.percentile(t_set, 99)) * ms),
+        "fmu.set_inputs": Figure(
+            median=float(np.median(t_set)) * ms, unit="ms", n=n, p99=float(np.percentile(t_set, 99)) * ms
+        ),
         # A whole control period as a host sees it: set the inputs, do_step, get the command.
-        "fmu.host_period": Figure(median=float(np.median(t_period)) * ms, unit="ms", n=n,
-                                  p99=float(np.percentile(t_period, 99)) * ms, baseline="brain.step in-process",
-                                  baseline_median=brain_ms),
+        "fmu.host_period": Figure(
+            median=float(np.median(t_period)) * ms,
+            unit="ms",
+            n=n,
+            p99=float(np.percentile(t_period, 99)) * ms,
+            baseline="brain.step in-process",
+            baseline_median=brain_ms,
+        ),
     }

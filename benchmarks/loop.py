@@ -83,8 +83,14 @@ def realtime_factor(chunks: int, baseline_chunks: int) -> RateFigure:
 
     bus = _rig_factors(BusRig(seed=0), chunks)
     local = _rig_factors(InProcessRig(Brain(BrainConfig(seed=0))), baseline_chunks)
-    return RateFigure(median=float(np.median(bus)), unit="sim s / wall s", n=chunks, target=5.0,
-                      baseline="same brain and body in one process, no bus", baseline_median=float(np.median(local)))
+    return RateFigure(
+        median=float(np.median(bus)),
+        unit="sim s / wall s",
+        n=chunks,
+        target=5.0,
+        baseline="same brain and body in one process, no bus",
+        baseline_median=float(np.median(local)),
+    )
 
 
 def demo_wall(path: Path | None = None) -> ReportedFigure | None:

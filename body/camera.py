@@ -95,10 +95,14 @@ class Renderer:
         K = intrinsics
         left, right = (K.cx + 0.5) / K.fx, (K.width - 0.5 - K.cx) / K.fx
         top, bottom = (K.cy + 0.5) / K.fy, (K.height - 0.5 - K.cy) / K.fy
-        self._side_planes = [(1.0 / math.hypot(1, left), left / math.hypot(1, left)),
-                             (-1.0 / math.hypot(1, right), right / math.hypot(1, right))]
-        self._top_planes = [(1.0 / math.hypot(1, top), top / math.hypot(1, top)),
-                            (-1.0 / math.hypot(1, bottom), bottom / math.hypot(1, bottom))]
+        self._side_planes = [
+            (1.0 / math.hypot(1, left), left / math.hypot(1, left)),
+            (-1.0 / math.hypot(1, right), right / math.hypot(1, right)),
+        ]
+        self._top_planes = [
+            (1.0 / math.hypot(1, top), top / math.hypot(1, top)),
+            (-1.0 / math.hypot(1, bottom), bottom / math.hypot(1, bottom)),
+        ]
 
     # ---- helpers -------------------------------------------------------------------------------------------------
     def _shades_of(self, rgb: np.ndarray, normals_world: np.ndarray) -> list[tuple[int, int, int]]:
@@ -266,8 +270,13 @@ class Renderer:
                 continue
             # The axis of w0 (the shorter one), from the better conditioned row of (A - w0 I) v = 0.
             vx, vy = (a12, w0 - a11) if a11 - w0 >= a22 - w0 else (w0 - a22, a12)
-            out.append(((round(u0 * _SCALE), round(v0 * _SCALE)), (round(A0 * _SCALE), round(A1 * _SCALE)),
-                        math.degrees(math.atan2(vy, vx))))
+            out.append(
+                (
+                    (round(u0 * _SCALE), round(v0 * _SCALE)),
+                    (round(A0 * _SCALE), round(A1 * _SCALE)),
+                    math.degrees(math.atan2(vy, vx)),
+                )
+            )
         return out
 
     # ---- frame ---------------------------------------------------------------------------------------------------
@@ -302,8 +311,18 @@ class Renderer:
                 if ellipses[i] is not None:
                     # Flat, at the colour of a face lit head-on: a sphere's hue and saturation read as specified.
                     centre, axes, angle = ellipses[i]
-                    cv2.ellipse(img, centre, axes, angle, 0.0, 360.0, tuple(int(v) for v in solids[i].rgb), -1,
-                                cv2.LINE_8, _SHIFT)
+                    cv2.ellipse(
+                        img,
+                        centre,
+                        axes,
+                        angle,
+                        0.0,
+                        360.0,
+                        tuple(int(v) for v in solids[i].rgb),
+                        -1,
+                        cv2.LINE_8,
+                        _SHIFT,
+                    )
                 continue
             for pts, shade in fills[i] or ():
                 cv2.fillConvexPoly(img, pts, shade, cv2.LINE_8, _SHIFT)

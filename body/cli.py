@@ -13,11 +13,20 @@ def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("scene", help="scenes on CAREN's table (render, list)")
     scene_sub = p.add_subparsers(dest="scene_command", metavar="SUBCOMMAND")
     r = scene_sub.add_parser("render", help="write camera.png (the robot's view) and overview.png (outside view)")
-    r.add_argument("--scene", default="three", metavar="FILE_OR_NAME",
-                   help="a shipped scene name (one, three, arc, grid) or a scene JSON file (default: three)")
+    r.add_argument(
+        "--scene",
+        default="three",
+        metavar="FILE_OR_NAME",
+        help="a shipped scene name (one, three, arc, grid) or a scene JSON file (default: three)",
+    )
     r.add_argument("--out", required=True, type=Path, metavar="DIR", help="output directory (created if missing)")
-    r.add_argument("--look-at", nargs=2, type=float, metavar=("X", "Y"),
-                   help="point the camera at this table point first (default: the initial head posture)")
+    r.add_argument(
+        "--look-at",
+        nargs=2,
+        type=float,
+        metavar=("X", "Y"),
+        help="point the camera at this table point first (default: the initial head posture)",
+    )
     r.add_argument("--hand", nargs=2, type=float, metavar=("X", "Y"), help="initial hand position on the table")
     r.set_defaults(func=_render)
     ls = scene_sub.add_parser("list", help="list the shipped scenes")
@@ -58,8 +67,9 @@ def _render(args: argparse.Namespace) -> int:
         pan, tilt = body.kinematics.look_at((args.look_at[0], args.look_at[1], 0.0), body.head_q)
         lo, hi = body.kinematics.lower[body.kinematics.head_index], body.kinematics.upper[body.kinematics.head_index]
         if not (lo[0] <= pan <= hi[0] and lo[1] <= tilt <= hi[1]):
-            raise CliError(f"--look-at {args.look_at}: needs pan/tilt {pan:.2f}/{tilt:.2f} rad, "
-                           "beyond the head's range")
+            raise CliError(
+                f"--look-at {args.look_at}: needs pan/tilt {pan:.2f}/{tilt:.2f} rad, beyond the head's range"
+            )
         q = body.q.copy()
         q[body.kinematics.head_index] = (pan, tilt)
         body.multibody.set_state(q)

@@ -55,8 +55,9 @@ def dls_and_projector(J: np.ndarray, cfg: IKConfig) -> tuple[np.ndarray, np.ndar
     return J_dls, N
 
 
-def joint_velocity_bounds(q_ref: np.ndarray, lower: np.ndarray, upper: np.ndarray, vmax: np.ndarray, dt: float,
-                          margin: float) -> tuple[np.ndarray, np.ndarray]:
+def joint_velocity_bounds(
+    q_ref: np.ndarray, lower: np.ndarray, upper: np.ndarray, vmax: np.ndarray, dt: float, margin: float
+) -> tuple[np.ndarray, np.ndarray]:
     """Per-joint [lo, hi] velocity bounds for one period dt: |qdot| <= vmax and q_ref + qdot dt in [lower, upper]
     shrunk by ``margin`` (a reference already outside is only allowed to move back)."""
     lo = np.maximum(-vmax, (lower + margin - q_ref) / dt)
@@ -73,9 +74,18 @@ def task_error(p: np.ndarray, R: np.ndarray, p_ref: np.ndarray) -> tuple[np.ndar
     return p_ref - p, np.array([-R[1, 2], R[0, 2]])
 
 
-def solve(J6: np.ndarray, p: np.ndarray, R: np.ndarray, v_cmd: np.ndarray, p_ref: np.ndarray, q: np.ndarray,
-          q_rest: np.ndarray, bounds: tuple[np.ndarray, np.ndarray], cfg: IKConfig,
-          weights: np.ndarray | None = None) -> np.ndarray:
+def solve(
+    J6: np.ndarray,
+    p: np.ndarray,
+    R: np.ndarray,
+    v_cmd: np.ndarray,
+    p_ref: np.ndarray,
+    q: np.ndarray,
+    q_rest: np.ndarray,
+    bounds: tuple[np.ndarray, np.ndarray],
+    cfg: IKConfig,
+    weights: np.ndarray | None = None,
+) -> np.ndarray:
     """Joint velocities for the hand velocity ``v_cmd`` (see the module docstring).
 
     J6: 6 x 7 hand Jacobian (LOCAL_WORLD_ALIGNED); p, R: hand pose; p_ref: hand reference; q: measured arm joints;

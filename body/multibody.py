@@ -61,15 +61,28 @@ def tree_parameters(model: pin.Model) -> dict:
         masses.append(float(inertia.mass))
         coms.append(inertia.lever.copy())
         inertias.append(inertia.inertia.copy())
-    return {"jointTypes": types, "linkParents": parents, "jointHTs": hts, "linkInertiasCOM": inertias,
-            "linkCOMs": coms, "linkMasses": masses}
+    return {
+        "jointTypes": types,
+        "linkParents": parents,
+        "jointHTs": hts,
+        "linkInertiasCOM": inertias,
+        "linkCOMs": coms,
+        "linkMasses": masses,
+    }
 
 
 class Multibody:
     """The Exudyn system of the robot's joints. ``q``/``qdot`` are in Pinocchio's coordinate order."""
 
-    def __init__(self, model: pin.Model, q0: np.ndarray, dt: float, servo: ServoConfig = ServoConfig(),
-                 q_rest: np.ndarray | None = None, sensor_frames: dict[str, str] | None = None) -> None:
+    def __init__(
+        self,
+        model: pin.Model,
+        q0: np.ndarray,
+        dt: float,
+        servo: ServoConfig = ServoConfig(),
+        q_rest: np.ndarray | None = None,
+        sensor_frames: dict[str, str] | None = None,
+    ) -> None:
         self.model = model
         self.data = model.createData()
         self.dt = float(dt)
@@ -83,26 +96,48 @@ class Multibody:
         self.SC = exu.SystemContainer()
         self.mbs = self.SC.AddSystem()
         params = tree_parameters(model)
-        self.node = self.mbs.AddNode(eii.NodeGenericODE2(
-            referenceCoordinates=[0.0] * n, initialCoordinates=list(map(float, q0)),
-            initialCoordinates_t=[0.0] * n, numberOfODE2Coordinates=n))
-        self.tree = self.mbs.AddObject(eii.ObjectKinematicTree(
-            nodeNumber=self.node, jointTypes=params["jointTypes"], linkParents=params["linkParents"],
-            jointHTs=params["jointHTs"], linkInertiasCOM=exu.Matrix3DList(params["linkInertiasCOM"]),
-            linkCOMs=exu.Vector3DList(params["linkCOMs"]), linkMasses=params["linkMasses"],
-            baseOffset=[0.0, 0.0, 0.0], gravity=list(map(float, model.gravity.linear)),
-            jointForceVector=[0.0] * n, jointPositionOffsetVector=list(map(float, q0)),
-            jointVelocityOffsetVector=[0.0] * n, jointPControlVector=self.P.tolist(),
-            jointDControlVector=self.D.tolist(), visualization=eii.VObjectKinematicTree(show=False)))
+        self.node = self.mbs.AddNode(
+            eii.NodeGenericODE2(
+                referenceCoordinates=[0.0] * n,
+                initialCoordinates=list(map(float, q0)),
+                initialCoordinates_t=[0.0] * n,
+                numberOfODE2Coordinates=n,
+            )
+        )
+        self.tree = self.mbs.AddObject(
+            eii.ObjectKinematicTree(
+                nodeNumber=self.node,
+                jointTypes=params["jointTypes"],
+                linkParents=params["linkParents"],
+                jointHTs=params["jointHTs"],
+                linkInertiasCOM=exu.Matrix3DList(params["linkInertiasCOM"]),
+                linkCOMs=exu.Vector3DList(params["linkCOMs"]),
+                linkMasses=params["linkMasses"],
+                baseOffset=[0.0, 0.0, 0.0],
+                gravity=list(map(float, model.gravity.linear)),
+                jointForceVector=[0.0] * n,
+                jointPositionOffsetVector=list(map(float, q0)),
+                jointVelocityOffsetVector=[0.0] * n,
+                jointPControlVector=self.P.tolist(),
+                jointDControlVector=self.D.tolist(),
+                visualization=eii.VObjectKinematicTree(show=False),
+            )
+        )
         # Sensors of frame origins (in the tree's own kinematics), e.g. to compare the hand with Pinocchio's.
         self.sensors: dict[str, int] = {}
         for name, frame in (sensor_frames or {}).items():
             fid = model.getFrameId(frame)
             f = model.frames[fid]
-            self.sensors[name] = self.mbs.AddSensor(eii.SensorKinematicTree(
-                objectNumber=self.tree, linkNumber=int(f.parentJoint) - 1,
-                localPosition=list(map(float, f.placement.translation)), storeInternal=False, writeToFile=False,
-                outputVariableType=exu.OutputVariableType.Position))
+            self.sensors[name] = self.mbs.AddSensor(
+                eii.SensorKinematicTree(
+                    objectNumber=self.tree,
+                    linkNumber=int(f.parentJoint) - 1,
+                    localPosition=list(map(float, f.placement.translation)),
+                    storeInternal=False,
+                    writeToFile=False,
+                    outputVariableType=exu.OutputVariableType.Position,
+                )
+            )
         self.mbs.Assemble()
 
         ss = exu.SimulationSettings()
@@ -148,16 +183,16 @@ class Multibody:
         q = np.asarray(q, float)
         qdot = np.zeros_like(q) if qdot is None else np.asarray(qdot, float)
         sd = self.mbs.systemData
-        for config in (exu.ConfigurationType.Current, exu.ConfigurationType.Initial,
-                       exu.ConfigurationType.StartOfStep):
+        for config in (exu.ConfigurationType.Current, exu.ConfigurationType.Initial, exu.ConfigurationType.StartOfStep):
             sd.SetODE2Coordinates(q.tolist(), configuration=config)
             sd.SetODE2Coordinates_t(qdot.tolist(), configuration=config)
             sd.SetODE2Coordinates_tt([0.0] * len(q), configuration=config)
         self.mbs.SetObjectParameter(self.tree, "jointPositionOffsetVector", q)
         self.mbs.SetObjectParameter(self.tree, "jointVelocityOffsetVector", qdot)
         # Held by the servo with gravity compensated: the initial accelerations the solver computes are then zero.
-        self.mbs.SetObjectParameter(self.tree, "jointForceVector",
-                                    pin.computeGeneralizedGravity(self.model, self.data, q))
+        self.mbs.SetObjectParameter(
+            self.tree, "jointForceVector", pin.computeGeneralizedGravity(self.model, self.data, q)
+        )
         # Restart the integrator from this state (the generalised-alpha algorithmic accelerations are recomputed).
         self.time = float(time)
         self.solver.it.startTime = self.time

@@ -35,8 +35,9 @@ def _on_table(origin: np.ndarray, direction: np.ndarray) -> np.ndarray | None:
     return origin - direction * (origin[2] / direction[2])
 
 
-def render_overview(body, width: int = 640, height: int = 480, hfov_deg: float = 55.0, eye=DEFAULT_EYE,
-                    target=DEFAULT_TARGET) -> np.ndarray:
+def render_overview(
+    body, width: int = 640, height: int = 480, hfov_deg: float = 55.0, eye=DEFAULT_EYE, target=DEFAULT_TARGET
+) -> np.ndarray:
     """RGB image of ``body`` (a :class:`body.robot.Body`) from outside, with its gaze on the table."""
     intr = intrinsics_for(width, height, hfov_deg)
     renderer = Renderer(intr)

@@ -86,8 +86,14 @@ class Body:
         self._lower, self._upper = kin.lower, kin.upper
         self._vmax = kin.velocity_limit
         self._q0 = self._initial_configuration()
-        self.multibody = Multibody(kin.model, self._q0, cfg.dt, cfg.servo, q_rest=kin.full_q(cfg.initial_head,
-                                   self.arm_rest), sensor_frames={"hand": M.HAND_FRAME})
+        self.multibody = Multibody(
+            kin.model,
+            self._q0,
+            cfg.dt,
+            cfg.servo,
+            q_rest=kin.full_q(cfg.initial_head, self.arm_rest),
+            sensor_frames={"hand": M.HAND_FRAME},
+        )
         self.renderer = Renderer(self.intrinsics)
         self.world = World(kin, self.scene)
         self.rejected: Counter[str] = Counter()
@@ -110,12 +116,15 @@ class Body:
                 break
             n = float(np.linalg.norm(err))
             ref = p + err * min(1.0, cfg.max_reference_lead / max(n, 1e-300))
-            bounds = ik.joint_velocity_bounds(q[arm], self._lower[arm], self._upper[arm], self._vmax[arm], dt,
-                                              cfg.ik.limit_margin)
+            bounds = ik.joint_velocity_bounds(
+                q[arm], self._lower[arm], self._upper[arm], self._vmax[arm], dt, cfg.ik.limit_margin
+            )
             q[arm] += ik.solve(J, p, R, np.zeros(3), ref, q[arm], self.arm_rest, bounds, cfg.ik) * dt
         else:
-            raise ValueError(f"BodyConfig.initial_hand: {cfg.initial_hand} cannot be reached at height "
-                             f"{cfg.hand_height} m with the hand pointing down")
+            raise ValueError(
+                f"BodyConfig.initial_hand: {cfg.initial_hand} cannot be reached at height "
+                f"{cfg.hand_height} m with the hand pointing down"
+            )
         return q
 
     def reset(self) -> Observation:
@@ -163,8 +172,14 @@ class Body:
         if render:
             self._render()
         kin = self.kinematics
-        return Observation(time=self.time, image=self._image.copy(), intrinsics=self.intrinsics,
-                           head_q=q[kin.head_index], arm_q=q[kin.arm_index], hand_pos=kin.hand_position())
+        return Observation(
+            time=self.time,
+            image=self._image.copy(),
+            intrinsics=self.intrinsics,
+            head_q=q[kin.head_index],
+            arm_q=q[kin.arm_index],
+            hand_pos=kin.hand_position(),
+        )
 
     # ---- commands ------------------------------------------------------------------------------------------------
     def _periods(self, dt: float | None) -> int:
@@ -185,8 +200,9 @@ class Body:
         do_render = self.config.render if render is None else render
         return self.observe(render=do_render)
 
-    def step_raw(self, head_velocity, hand_velocity, dt: float | None = None, *,
-                 render: bool | None = None) -> Observation:
+    def step_raw(
+        self, head_velocity, hand_velocity, dt: float | None = None, *, render: bool | None = None
+    ) -> Observation:
         """Like :meth:`step` for raw arrays (from the bus). A malformed array (not 2 / 3 finite numbers) is rejected:
         that part of the command becomes zero velocity, ``rejected[reason]`` is counted and a warning logged."""
         head = self._validated("head_velocity", head_velocity, 2)
@@ -236,8 +252,9 @@ class Body:
         qd = np.zeros_like(q)
 
         # Head: velocity and position limits act on the joint reference.
-        lo, hi = ik.joint_velocity_bounds(self.q_ref[head], self._lower[head], self._upper[head], self._vmax[head],
-                                          dt, 0.0)
+        lo, hi = ik.joint_velocity_bounds(
+            self.q_ref[head], self._lower[head], self._upper[head], self._vmax[head], dt, 0.0
+        )
         qd[head] = np.clip(head_cmd, lo, hi)
         if np.any(np.abs(head_cmd) > self._vmax[head]):
             self.clamped["head_velocity"] += 1
@@ -263,8 +280,9 @@ class Body:
         n = float(np.linalg.norm(lead))
         if n > cfg.max_reference_lead:
             ref = p + lead * (cfg.max_reference_lead / n)
-        bounds = ik.joint_velocity_bounds(self.q_ref[arm], self._lower[arm], self._upper[arm], self._vmax[arm], dt,
-                                          cfg.ik.limit_margin)
+        bounds = ik.joint_velocity_bounds(
+            self.q_ref[arm], self._lower[arm], self._upper[arm], self._vmax[arm], dt, cfg.ik.limit_margin
+        )
         qd[arm] = ik.solve(J, p, R, v, ref, q[arm], self.arm_rest, bounds, cfg.ik)
         self.hand_ref = ref
 

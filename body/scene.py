@@ -87,8 +87,11 @@ def _parse_colour(value, where: str) -> tuple[int, int, int]:
         if value.lower() not in NAMED_COLOURS:
             raise SceneError(f"{where}: unknown colour {value!r} (known: {', '.join(NAMED_COLOURS)} or [r, g, b])")
         return NAMED_COLOURS[value.lower()]
-    if (not isinstance(value, list | tuple) or len(value) != 3
-            or not all(isinstance(c, int) and not isinstance(c, bool) for c in value)):
+    if (
+        not isinstance(value, list | tuple)
+        or len(value) != 3
+        or not all(isinstance(c, int) and not isinstance(c, bool) for c in value)
+    ):
         raise SceneError(f"{where}: expected a colour name or [r, g, b] integers, got {value!r}")
     if not all(0 <= c <= 255 for c in value):
         raise SceneError(f"{where}: components must be in 0..255, got {list(value)}")
@@ -97,8 +100,10 @@ def _parse_colour(value, where: str) -> tuple[int, int, int]:
     hand_hue, _ = _hue_sat(hand_rgb())
     dist = abs((hue - hand_hue + 180.0) % 360.0 - 180.0)
     if sat > 0.3 and dist < HAND_HUE_EXCLUSION_DEG:
-        raise SceneError(f"{where}: {list(rgb)} is within {HAND_HUE_EXCLUSION_DEG:g} deg of hue of the hand's colour "
-                         f"{list(hand_rgb())}; the hand must be the only thing of its colour")
+        raise SceneError(
+            f"{where}: {list(rgb)} is within {HAND_HUE_EXCLUSION_DEG:g} deg of hue of the hand's colour "
+            f"{list(hand_rgb())}; the hand must be the only thing of its colour"
+        )
     return rgb
 
 
@@ -138,7 +143,8 @@ def _check_on_table(shape: str, size, x: float, y: float, where: str) -> None:
     if not table.contains(x, y, margin=r):
         raise SceneError(
             f"{where}: ({x:.3f}, {y:.3f}) puts the object (footprint radius {r:.3f} m) off the table "
-            f"x in [{table.x_min:.2f}, {table.x_max:.2f}], y in [{table.y_min:.2f}, {table.y_max:.2f}] m")
+            f"x in [{table.x_min:.2f}, {table.x_max:.2f}], y in [{table.y_min:.2f}, {table.y_max:.2f}] m"
+        )
 
 
 @dataclass(frozen=True)
@@ -157,8 +163,11 @@ class SceneObject:
     def __post_init__(self) -> None:
         if not isinstance(self.name, str) or not self.name.strip():
             raise SceneError(f"name: expected a non-empty string, got {self.name!r}")
-        object.__setattr__(self, "colour", _parse_colour(
-            list(self.colour) if isinstance(self.colour, tuple) else self.colour, "colour"))
+        object.__setattr__(
+            self,
+            "colour",
+            _parse_colour(list(self.colour) if isinstance(self.colour, tuple) else self.colour, "colour"),
+        )
         if self.shape not in SHAPES:
             raise SceneError(f"shape: unknown shape {self.shape!r} (known: {', '.join(SHAPES)})")
         object.__setattr__(self, "size", _parse_size(self.shape, self.size, "size"))
@@ -191,9 +200,13 @@ class SceneObject:
 
     def to_dict(self) -> dict:
         name = next((k for k, v in NAMED_COLOURS.items() if v == self.colour), None)
-        out = {"name": self.name, "colour": name or list(self.colour), "shape": self.shape,
-               "size": self.size[0] if len(set(self.size)) == 1 else list(self.size),
-               "position": [self.position[0], self.position[1]]}
+        out = {
+            "name": self.name,
+            "colour": name or list(self.colour),
+            "shape": self.shape,
+            "size": self.size[0] if len(set(self.size)) == 1 else list(self.size),
+            "position": [self.position[0], self.position[1]],
+        }
         if self.yaw:
             out["yaw"] = self.yaw
         if self.stand:
@@ -214,8 +227,15 @@ def object_from_dict(d, where: str) -> SceneObject:
     if not isinstance(d["shape"], str):
         raise SceneError(f"{where}.shape: expected a string, got {d['shape']!r}")
     try:
-        return SceneObject(name=d["name"], colour=d["colour"], shape=d["shape"], size=d["size"],
-                           position=d["position"], yaw=d.get("yaw", 0.0), stand=d.get("stand", 0.0))
+        return SceneObject(
+            name=d["name"],
+            colour=d["colour"],
+            shape=d["shape"],
+            size=d["size"],
+            position=d["position"],
+            yaw=d.get("yaw", 0.0),
+            stand=d.get("stand", 0.0),
+        )
     except SceneError as err:
         raise SceneError(f"{where}.{err}") from None
 

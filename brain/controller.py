@@ -159,8 +159,13 @@ class Brain:
 
     def snapshot(self) -> dict:
         """A deep copy of the whole mutable state (fields, nodes, noise generator, learned maps, looking read-outs)."""
-        return {"sim": self.sim.snapshot(), "looking": self.looking.snapshot(), "reaching": self.reaching.snapshot(),
-                "mode": (self.mode, self.cue), "pending": self._pending}
+        return {
+            "sim": self.sim.snapshot(),
+            "looking": self.looking.snapshot(),
+            "reaching": self.reaching.snapshot(),
+            "mode": (self.mode, self.cue),
+            "pending": self._pending,
+        }
 
     def restore(self, state: dict) -> None:
         """Return to a state taken by :meth:`snapshot` (same brain configuration)."""
@@ -225,11 +230,16 @@ class Brain:
         if self.looking.intrinsics is None:
             raise MapsError("nothing learned yet: the brain has not seen a camera image")
         lp, rp = self.config.looking, self.config.reaching
-        meta = {"looking": {"retina": list(lp.retina.shape), "naive_gains": list(self.looking.gain.naive)},
-                "reaching": {"axes": ["pan", "tilt", "x_hand", "y_hand"],
-                             "gaze_axes": _axes_meta(self.reaching.gaze_axes),
-                             "hand_axes": _axes_meta((rp.hand_x, rp.hand_y)),
-                             "tau_learn": rp.tau_learn, "learning_acts": self.reaching.learning_acts}}
+        meta = {
+            "looking": {"retina": list(lp.retina.shape), "naive_gains": list(self.looking.gain.naive)},
+            "reaching": {
+                "axes": ["pan", "tilt", "x_hand", "y_hand"],
+                "gaze_axes": _axes_meta(self.reaching.gaze_axes),
+                "hand_axes": _axes_meta((rp.hand_x, rp.hand_y)),
+                "tau_learn": rp.tau_learn,
+                "learning_acts": self.reaching.learning_acts,
+            },
+        }
         return save_maps(path, self.maps(), meta)
 
     def load_maps(self, path: str | Path) -> None:
@@ -239,14 +249,18 @@ class Brain:
         if "reach_map" in maps:
             need = tuple(self.sim.weights("reach.map").shape)
             if tuple(maps["reach_map"].shape) != need:
-                raise MapsError(f"{path}: map 'reach_map' has shape {maps['reach_map'].shape}, this architecture "
-                                f"needs {need}")
+                raise MapsError(
+                    f"{path}: map 'reach_map' has shape {maps['reach_map'].shape}, this architecture needs {need}"
+                )
             learned = meta.get("reaching", {})
-            for key, axes in (("hand_axes", (self.config.reaching.hand_x, self.config.reaching.hand_y)),
-                              ("gaze_axes", self.reaching.gaze_axes)):
+            for key, axes in (
+                ("hand_axes", (self.config.reaching.hand_x, self.config.reaching.hand_y)),
+                ("gaze_axes", self.reaching.gaze_axes),
+            ):
                 if key in learned and learned[key] != _axes_meta(axes):
-                    raise MapsError(f"{path}: reach map learned over {key.replace('_', ' ')} {learned[key]}, this "
-                                    "brain uses others")
+                    raise MapsError(
+                        f"{path}: reach map learned over {key.replace('_', ' ')} {learned[key]}, this brain uses others"
+                    )
         self.looking.load_gain_map(maps["gain_map"])
         if "reach_map" in maps:
             self.sim.set_weights("reach.map", maps["reach_map"])
@@ -257,8 +271,15 @@ def _axes_meta(axes) -> list[list[float]]:
     return [[a.low, a.high, a.cells] for a in axes]
 
 
-def make_brain(seed: int = 0, mode: str = "idle", cue_hue: float | None = None, maps: str | None = None,
-               grid: float = 0.10, goals: list | None = None, obstacles: list | None = None) -> Brain:
+def make_brain(
+    seed: int = 0,
+    mode: str = "idle",
+    cue_hue: float | None = None,
+    maps: str | None = None,
+    grid: float = 0.10,
+    goals: list | None = None,
+    obstacles: list | None = None,
+) -> Brain:
     """Factory for the bus's controller registry (``lookreach brain --controller dnf --option mode=look``);
     ``grid`` / ``goals`` set the learning goals, ``obstacles`` [[x, y, r], ...] the arm's obstacles."""
     brain = Brain(BrainConfig(seed=seed, learn_grid=float(grid)))

@@ -37,8 +37,14 @@ class AdaptiveGainMap:
 
     ``quadratic``: the scale s [cells] of the quadratic terms, or None for the linear map (z = r)."""
 
-    def __init__(self, retina_cells: tuple[int, int], gaze_cells: tuple[int, int], tau: float,
-                 spread: tuple[float, float] = (2.0, 1.0), quadratic: float | None = 16.0):
+    def __init__(
+        self,
+        retina_cells: tuple[int, int],
+        gaze_cells: tuple[int, int],
+        tau: float,
+        spread: tuple[float, float] = (2.0, 1.0),
+        quadratic: float | None = 16.0,
+    ):
         if quadratic is not None and not quadratic > 0:
             raise ValueError(f"the quadratic terms' scale must be > 0 cells or None, got {quadratic!r}")
         self.quadratic = quadratic

@@ -30,8 +30,13 @@ def save_maps(path: str | Path, maps: dict[str, np.ndarray], meta: dict) -> Path
     for name, arr in maps.items():
         if not np.all(np.isfinite(arr)):
             raise MapsError(f"refusing to save map '{name}': it contains NaN or inf")
-    header = {"format": FORMAT, "format_version": FORMAT_VERSION, "lookreach": __version__,
-              "shapes": {k: list(v.shape) for k, v in maps.items()}, **meta}
+    header = {
+        "format": FORMAT,
+        "format_version": FORMAT_VERSION,
+        "lookreach": __version__,
+        "shapes": {k: list(v.shape) for k, v in maps.items()},
+        **meta,
+    }
     path.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
     try:
@@ -60,8 +65,9 @@ def load_maps(path: str | Path, expect: dict[str, tuple[int, ...]] | None = None
     if meta.get("format") != FORMAT:
         raise MapsError(f"{path}: not a lookreach maps file (format {meta.get('format')!r})")
     if meta.get("format_version") != FORMAT_VERSION:
-        raise MapsError(f"{path}: maps format version {meta.get('format_version')}, this lookreach reads "
-                        f"{FORMAT_VERSION}")
+        raise MapsError(
+            f"{path}: maps format version {meta.get('format_version')}, this lookreach reads {FORMAT_VERSION}"
+        )
     for name, arr in maps.items():
         if not np.all(np.isfinite(arr)):
             raise MapsError(f"{path}: map '{name}' contains NaN or inf")

@@ -41,8 +41,11 @@ def centroid(output: np.ndarray, threshold: float = 0.1) -> tuple[np.ndarray, fl
     mass = float(np.add.reduce(w, axis=None))
     if mass <= 0.0:
         return np.full(output.ndim, np.nan), 0.0
-    pos = [float(np.add.reduce(np.add.reduce(w, axis=tuple(j for j in range(output.ndim) if j != k)) * np.arange(n)))
-           / mass for k, n in enumerate(output.shape)]
+    pos = [
+        float(np.add.reduce(np.add.reduce(w, axis=tuple(j for j in range(output.ndim) if j != k)) * np.arange(n)))
+        / mass
+        for k, n in enumerate(output.shape)
+    ]
     return np.array(pos), mass
 
 

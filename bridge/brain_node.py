@@ -95,8 +95,11 @@ class BrainNode(Node):
         self.pub_telemetry = self.publisher(keys.TELEMETRY)
         # Whether anyone subscribes to the telemetry, kept up to date by Zenoh: asking the publisher every step
         # (``matching_status``) waits for the session's state and showed up in the lockstep period's profile.
-        self._declared.append(self.pub_telemetry.declare_matching_listener(
-            zenoh.handlers.Callback(self._on_telemetry_matching, indirect=False)))
+        self._declared.append(
+            self.pub_telemetry.declare_matching_listener(
+                zenoh.handlers.Callback(self._on_telemetry_matching, indirect=False)
+            )
+        )
         self._telemetry_wanted = self.pub_telemetry.matching_status.matching  # after the listener: nothing missed
         self.subscribe(keys.CAMERA_INFO, self._on_camera_info)
         self.subscribe(keys.JOINT_STATES, self._on_joints)
@@ -250,8 +253,11 @@ class BrainNode(Node):
         if intr is None:
             return None
         if image.shape[:2] != (intr.height, intr.width):
-            self.rejections.add(keys.IMAGE.suffix, "wrong_size", f"image {image.shape[1]}x{image.shape[0]} but "
-                                f"camera_info {intr.width}x{intr.height}")
+            self.rejections.add(
+                keys.IMAGE.suffix,
+                "wrong_size",
+                f"image {image.shape[1]}x{image.shape[0]} but camera_info {intr.width}x{intr.height}",
+            )
             self._image = None
             return None
         if not self.lockstep:

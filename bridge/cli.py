@@ -57,8 +57,11 @@ def _body_args(p: argparse.ArgumentParser, for_run: bool = False) -> None:
     )
     if not for_run:
         p.add_argument("--command-timeout", type=float, default=0.2, help="free-running: stop on older commands [s]")
-        p.add_argument("--gated", action="store_true",
-                       help="lockstep: advance only as far as control/body/run allows (reproducible experiments)")
+        p.add_argument(
+            "--gated",
+            action="store_true",
+            help="lockstep: advance only as far as control/body/run allows (reproducible experiments)",
+        )
 
 
 def _brain_args(p: argparse.ArgumentParser, for_run: bool = False) -> None:

@@ -165,7 +165,7 @@ def _image_layout(height: int, width: int, frame: str) -> bytes:
     out.u8(0)  # is_bigendian
     out.u32(3 * width)
     out.u32(3 * width * height)  # the pixels' sequence length (aligned: the step is a u32 before it)
-    return bytes(out.buf[cdr.AFTER_STAMP:])
+    return bytes(out.buf[cdr.AFTER_STAMP :])
 
 
 def encode_image(ns: int, image: np.ndarray, frame: str = keys.CAMERA_FRAME) -> bytearray:
@@ -232,7 +232,7 @@ def _camera_info_layout(intr: CameraIntrinsics, frame: str) -> bytes:
     for _ in range(6):  # binning_x, binning_y, roi x_offset, y_offset, height, width
         out.u32(0)
     out.u8(0)  # roi.do_rectify
-    return bytes(out.buf[cdr.AFTER_STAMP:])
+    return bytes(out.buf[cdr.AFTER_STAMP :])
 
 
 def _camera_info_fields(data: bytes):
@@ -322,7 +322,7 @@ def _joint_state_layout(n_position: int, n_velocity: int) -> tuple[bytes, bytes,
     out.strings(JOINT_NAMES)
     out.u32(n_position)
     out.align(8)
-    head, mark = bytes(out.buf[cdr.AFTER_STAMP:]), len(out.buf) + 8 * n_position
+    head, mark = bytes(out.buf[cdr.AFTER_STAMP :]), len(out.buf) + 8 * n_position
     out.buf += bytes(8 * n_position)
     out.u32(n_velocity)
     if n_velocity:
@@ -379,7 +379,7 @@ def _header_layout(frame: str) -> bytes:
     out = cdr.Writer()
     out.header(0, frame)
     out.align(8)
-    return bytes(out.buf[cdr.AFTER_STAMP:])
+    return bytes(out.buf[cdr.AFTER_STAMP :])
 
 
 _POSE = struct.Struct("<7d")

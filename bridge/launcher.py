@@ -137,8 +137,11 @@ def launch(config: LaunchConfig) -> int:
                     log.info("body finished its run; stopping the brain")
                     _stop(others, config.stop_timeout)
                     return 0
-                print(f"lookreach run: {name} (pid {proc.pid}) exited with status {code}; stopping the other",
-                      file=sys.stderr, flush=True)
+                print(
+                    f"lookreach run: {name} (pid {proc.pid}) exited with status {code}; stopping the other",
+                    file=sys.stderr,
+                    flush=True,
+                )
                 _stop(others, config.stop_timeout)
                 return 1
             time.sleep(0.05)

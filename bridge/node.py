@@ -62,8 +62,14 @@ class Node:
             # collector, which otherwise re-scans it for every few thousand message objects (~10 % of a lockstep
             # period's CPU).
             gc.freeze()
-            self.log.info("%s node up: ns=%s mode=%s listen=%s connect=%s", self.role, self.keys.ns, self.mode,
-                          list(self.session_config.listen), list(self.session_config.connect))
+            self.log.info(
+                "%s node up: ns=%s mode=%s listen=%s connect=%s",
+                self.role,
+                self.keys.ns,
+                self.mode,
+                list(self.session_config.listen),
+                list(self.session_config.connect),
+            )
             return self._loop()
         finally:
             self.stopping.set()

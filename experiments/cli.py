@@ -17,8 +17,11 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--seed", type=int, default=0, help="seed of object placement and neural noise")
     p.add_argument("--report", type=Path, required=True, help="JSON report to write")
     p.add_argument("--out", type=Path, required=True, help="folder for figures and the learned gain map")
-    p.add_argument("--in-process", action="store_true",
-                   help="run brain and body in this process instead of two processes over the bus")
+    p.add_argument(
+        "--in-process",
+        action="store_true",
+        help="run brain and body in this process instead of two processes over the bus",
+    )
     p.set_defaults(func=_learn_look)
 
     p = sub.add_parser("learn", help="look-and-learn the gaze -> hand map over a grid of hand goals (Figs. 5, 7)")
@@ -49,12 +52,20 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--in-process", action="store_true", help="brain and body in this process (no bus)")
     p.set_defaults(func=_sequence)
 
-    p = sub.add_parser("obstacle", help="reach past a declared obstacle on the straight path, and a control run "
-                       "without it (report, top-view figure)")
+    p = sub.add_parser(
+        "obstacle",
+        help="reach past a declared obstacle on the straight path, and a control run "
+        "without it (report, top-view figure)",
+    )
     p.add_argument("--maps", type=Path, required=True, help="maps file written by 'lookreach learn'")
     p.add_argument("--report", type=Path, required=True, help="JSON report to write (a figure goes beside it)")
-    p.add_argument("--target", type=float, nargs=2, metavar=("X", "Y"),
-                   help="target object position [m] (default: experiments.obstacle.ObstacleConfig's, 0.60 0.15)")
+    p.add_argument(
+        "--target",
+        type=float,
+        nargs=2,
+        metavar=("X", "Y"),
+        help="target object position [m] (default: experiments.obstacle.ObstacleConfig's, 0.60 0.15)",
+    )
     p.add_argument("--seed", type=int, default=0, help="seed of both runs' brains")
     p.add_argument("--in-process", action="store_true", help="brain and body in this process (no bus)")
     p.set_defaults(func=_obstacle)
@@ -140,15 +151,18 @@ def _learn_look(args: argparse.Namespace) -> int:
     snapshots, profile = saccade_snapshots(gains, cfg.colour, seed=args.seed)
     report["figures"] = {
         "errors": str(figures.saccade_errors(report, args.out / "saccade_errors.png")),
-        "gain_map": str(figures.gain_map(maps["gain_map"], tuple(meta["looking"]["naive_gains"]),
-                                         args.out / "gain_map.png")),
+        "gain_map": str(
+            figures.gain_map(maps["gain_map"], tuple(meta["looking"]["naive_gains"]), args.out / "gain_map.png")
+        ),
         "saccade": str(figures.saccade_profile(profile, snapshots, args.out / "saccade_profile.png")),
     }
     write_json(args.report, report)
     s = report["summary"]
-    print(f"{s['n']} saccades: median post-saccadic error {s['initial_median_error_deg']:.2f} deg (first "
-          f"{s['window']}) -> {s['final_median_error_deg']:.2f} deg (last {s['window']}); predicted vs reached gaze "
-          f"{s['median_prediction_error_deg']:.2f} deg; report {args.report}, gain map {gains}")
+    print(
+        f"{s['n']} saccades: median post-saccadic error {s['initial_median_error_deg']:.2f} deg (first "
+        f"{s['window']}) -> {s['final_median_error_deg']:.2f} deg (last {s['window']}); predicted vs reached gaze "
+        f"{s['median_prediction_error_deg']:.2f} deg; report {args.report}, gain map {gains}"
+    )
     return 0
 
 
@@ -192,8 +206,11 @@ def _learn(args: argparse.Namespace) -> int:
         look = None
         if args.gains is None:
             with tqdm(total=args.saccades, desc="learn-look", unit="saccade") as bar:
-                look = run_learn_look(rig, LearnLookConfig(saccades=args.saccades, seed=args.seed),
-                                      progress=lambda n: bar.update(n - bar.n))
+                look = run_learn_look(
+                    rig,
+                    LearnLookConfig(saccades=args.saccades, seed=args.seed),
+                    progress=lambda n: bar.update(n - bar.n),
+                )
         with tqdm(total=n_goals, desc="learning acts", unit="act") as bar:
             report = run_learn(rig, LearnConfig(), progress=lambda n: bar.update(n - bar.n))
         rig.save_maps(args.out.resolve())
@@ -209,8 +226,10 @@ def _learn(args: argparse.Namespace) -> int:
     }
     write_json(args.report, report)
     s = report["summary"]
-    print(f"{s['n']} learning acts ({s['acts_in_order']} in the paper's order) in {s['sim_time_s']:.1f} s of robot "
-          f"time; maps {args.out}, report {args.report}")
+    print(
+        f"{s['n']} learning acts ({s['acts_in_order']} in the paper's order) in {s['sim_time_s']:.1f} s of robot "
+        f"time; maps {args.out}, report {args.report}"
+    )
     return 0
 
 
@@ -277,8 +296,10 @@ def _sequence(args: argparse.Namespace) -> int:
     write_json(args.report, report)
     s = report["summary"]
     mean = "-" if s["mean_error_m"] is None else f"{100 * s['mean_error_m']:.1f} cm"
-    print(f"{s['n']} reaches, per object {s['per_object']}; distance to the nearest object mean {mean}; "
-          f"report {args.report}")
+    print(
+        f"{s['n']} reaches, per object {s['per_object']}; distance to the nearest object mean {mean}; "
+        f"report {args.report}"
+    )
     return 0
 
 
@@ -324,14 +345,18 @@ def _obstacle(args: argparse.Namespace) -> int:
     lock = threading.Lock()
     done = {True: 0, False: 0}
     with tqdm(total=2 * cfg.max_steps, desc="obstacle + control runs", unit="step") as bar:
+
         def progress(declare: bool, n: int) -> None:
             with lock:
                 done[declare] = n
                 bar.update(sum(done.values()) - bar.n)
 
-        report = obstacle_runs(cfg, lambda name: _brain_rig(args.in_process, args.seed, maps=args.maps,
-                                                            ns=f"{ns}/{name}"),
-                               progress, parallel=not args.in_process)
+        report = obstacle_runs(
+            cfg,
+            lambda name: _brain_rig(args.in_process, args.seed, maps=args.maps, ns=f"{ns}/{name}"),
+            progress,
+            parallel=not args.in_process,
+        )
     report["maps"] = str(args.maps)
     report["seed"] = args.seed
     report["rig"] = "in-process" if args.in_process else "bus"
@@ -340,8 +365,10 @@ def _obstacle(args: argparse.Namespace) -> int:
     report["figures"] = {"paths": str(figure(report, base.with_name(base.name + "_paths.png")))}
     write_json(args.report, report)
     s = report["summary"]
-    print(f"obstacle run: min clearance {100 * s['min_clearance_m']:.1f} cm (without declaring it "
-          f"{100 * s['control_min_clearance_m']:.1f} cm), {'reached' if s['reached'] else 'NOT reached'} with error "
-          f"{100 * s['error_m']:.1f} cm in {s['time_s']:.1f} s; hand keeps clear and reaches: "
-          f"{s['keeps_clear_and_reaches']}; report {args.report}")
+    print(
+        f"obstacle run: min clearance {100 * s['min_clearance_m']:.1f} cm (without declaring it "
+        f"{100 * s['control_min_clearance_m']:.1f} cm), {'reached' if s['reached'] else 'NOT reached'} with error "
+        f"{100 * s['error_m']:.1f} cm in {s['time_s']:.1f} s; hand keeps clear and reaches: "
+        f"{s['keeps_clear_and_reaches']}; report {args.report}"
+    )
     return 0

@@ -19,18 +19,22 @@ def saccade_errors(report: dict, path: Path) -> Path:
     ax.plot(np.arange(1, err.size + 1), err, ".", color="tab:blue", alpha=0.6, label="post-saccadic error")
     if err.size >= 5:
         k = min(10, err.size)
-        run = np.array([np.median(err[max(0, i - k + 1): i + 1]) for i in range(err.size)])
+        run = np.array([np.median(err[max(0, i - k + 1) : i + 1]) for i in range(err.size)])
         ax.plot(np.arange(1, err.size + 1), run, "-", color="tab:blue", label=f"running median ({k})")
-    ax.plot(np.arange(1, pred.size + 1), pred, "x", color="tab:red", alpha=0.5, ms=4,
-            label="|predicted - reached gaze|")
+    ax.plot(
+        np.arange(1, pred.size + 1), pred, "x", color="tab:red", alpha=0.5, ms=4, label="|predicted - reached gaze|"
+    )
     ax.axhline(1.0, color="k", lw=0.8, ls="--")
     ax.set_xlabel("saccade")
     ax.set_ylabel("error [deg]")
     ax.set_yscale("log")
     ax.legend(fontsize=8)
     s = report["summary"]
-    ax.set_title(f"gain adaptation: median error {s['initial_median_error_deg']:.2f} deg (first {s['window']}) -> "
-                 f"{s['final_median_error_deg']:.2f} deg (last {s['window']})", fontsize=9)
+    ax.set_title(
+        f"gain adaptation: median error {s['initial_median_error_deg']:.2f} deg (first {s['window']}) -> "
+        f"{s['final_median_error_deg']:.2f} deg (last {s['window']})",
+        fontsize=9,
+    )
     fig.savefig(path, dpi=110)
     plt.close(fig)
     return path
@@ -51,7 +55,9 @@ def gain_map(W: np.ndarray, naive: tuple[float, float], path: Path) -> Path:
         tiles = np.full((GT * (RY + 1), GP * (RX + 1)), np.nan)
         for p in range(GP):
             for t in range(GT):
-                tiles[t * (RY + 1): t * (RY + 1) + RY, p * (RX + 1): p * (RX + 1) + RX] = W[k, j, :, :, p, t].T / scale
+                tiles[t * (RY + 1) : t * (RY + 1) + RY, p * (RX + 1) : p * (RX + 1) + RX] = (
+                    W[k, j, :, :, p, t].T / scale
+                )
         im = ax.imshow(tiles, cmap="viridis", origin="upper")
         ax.set_title(f"gain {title} / naive: retina tiles per head cell", fontsize=9)
         ax.set_xlabel("head pan cell (tiles)")
@@ -79,7 +85,7 @@ def saccade_profile(trace: list[dict], snapshots: dict[str, np.ndarray] | None, 
     ax.set_ylabel("rad/s")
     ax.legend(fontsize=8)
     ax.set_title("head velocity (the scaled burst)", fontsize=9)
-    ax2 = fig.add_subplot(grid[0, max(n_snap, 2) // 2:])
+    ax2 = fig.add_subplot(grid[0, max(n_snap, 2) // 2 :])
     for name in ("trigger", "opn", "ebn", "ibn", "sbg_done", "adapt", "eof"):
         key = f"look.{name}"
         if key in trace[0]:

@@ -57,8 +57,13 @@ def run_learn_look(rig, cfg: LearnLookConfig, progress=None) -> dict:
         tel = rig.step()
         head_q = np.array(tel.peaks["head_q"])
         if len(trace) < 600:
-            trace.append({"t": tel.time, "head_q": head_q.tolist(),
-                          **{k: v for k, v in tel.nodes.items() if k.startswith("look.")}})
+            trace.append(
+                {
+                    "t": tel.time,
+                    "head_q": head_q.tolist(),
+                    **{k: v for k, v in tel.nodes.items() if k.startswith("look.")},
+                }
+            )
         n_sacc, n_fix = tel.counters.get("look.saccades", 0), tel.counters.get("look.fixations", 0)
         if n_sacc > saccades:
             saccades = n_sacc
@@ -89,8 +94,13 @@ def run_learn_look(rig, cfg: LearnLookConfig, progress=None) -> dict:
         elif step - last_event > cfg.replace_after_steps:
             target = _place(rig, rng, cfg)
             last_event = step
-    return {"experiment": "learn-look", "config": asdict(cfg), "saccades": records, "trace": trace,
-            "summary": summarise(records)}
+    return {
+        "experiment": "learn-look",
+        "config": asdict(cfg),
+        "saccades": records,
+        "trace": trace,
+        "summary": summarise(records),
+    }
 
 
 def summarise(records: list[dict], window: int = 20) -> dict:

@@ -93,8 +93,10 @@ def segment_clearance(a, b, centre, radius: float, hand_radius: float) -> float:
 
 def scene_objects(cfg: ObstacleConfig) -> tuple[SceneObject, SceneObject]:
     """The post and the target object (a SceneError, a ValueError, if either is off the table)."""
-    return (SceneObject(POST, POST_COLOUR, "cylinder", (2.0 * cfg.radius, cfg.height), cfg.obstacle),
-            SceneObject(OBJECT, cfg.colour, "sphere", cfg.size, tuple(map(float, cfg.target)), stand=cfg.stand))
+    return (
+        SceneObject(POST, POST_COLOUR, "cylinder", (2.0 * cfg.radius, cfg.height), cfg.obstacle),
+        SceneObject(OBJECT, cfg.colour, "sphere", cfg.size, tuple(map(float, cfg.target)), stand=cfg.stand),
+    )
 
 
 def _place(rig, cfg: ObstacleConfig, declare: bool) -> None:
@@ -135,12 +137,20 @@ def run_path(rig, cfg: ObstacleConfig, declare: bool, progress=None, hand_radius
     keep = list(range(0, len(path), cfg.path_every))
     if keep[-1] != len(path) - 1:
         keep.append(len(path) - 1)
-    return {"declared": declare, "reached": ok, "time_s": tel.time - t0, "steps": len(path) - 1,
-            "start": path[0].tolist(), "hand": hand.tolist(),
-            "error_m": float(np.hypot(*(hand - np.asarray(cfg.target, float)))),
-            "hand_target_m": list(tel.peaks.get("reach.hand_target_m", (math.nan, math.nan))),
-            "min_clearance_m": float(clear[k]), "closest_point": path[k].tolist(),
-            "path": path[keep].tolist(), "wall_s": time.monotonic() - t_wall}
+    return {
+        "declared": declare,
+        "reached": ok,
+        "time_s": tel.time - t0,
+        "steps": len(path) - 1,
+        "start": path[0].tolist(),
+        "hand": hand.tolist(),
+        "error_m": float(np.hypot(*(hand - np.asarray(cfg.target, float)))),
+        "hand_target_m": list(tel.peaks.get("reach.hand_target_m", (math.nan, math.nan))),
+        "min_clearance_m": float(clear[k]),
+        "closest_point": path[k].tolist(),
+        "path": path[keep].tolist(),
+        "wall_s": time.monotonic() - t_wall,
+    }
 
 
 def keeps_clear_and_reaches(summary: dict) -> bool:
@@ -159,16 +169,30 @@ def obstacle_report(cfg: ObstacleConfig, declared: dict, control: dict, hand_rad
         "straight_line_clearance_m": line,
         "straight_line_hits": line < 0.0,
         "control_hits": control["min_clearance_m"] < 0.0,
-        "reached": declared["reached"], "error_m": declared["error_m"], "time_s": declared["time_s"],
-        "control_reached": control["reached"], "control_error_m": control["error_m"],
+        "reached": declared["reached"],
+        "error_m": declared["error_m"],
+        "time_s": declared["time_s"],
+        "control_reached": control["reached"],
+        "control_error_m": control["error_m"],
         "control_time_s": control["time_s"],
     }
     summary["keeps_clear_and_reaches"] = keeps_clear_and_reaches(summary)
-    return {"experiment": "obstacle", "config": asdict(cfg),
-            "obstacle": {"x": cfg.obstacle[0], "y": cfg.obstacle[1], "radius": cfg.radius, "height": cfg.height,
-                         "colour": POST_COLOUR},
-            "target": {"x": float(cfg.target[0]), "y": float(cfg.target[1])}, "hand_radius_m": R,
-            "with_obstacle": declared, "without_obstacle": control, "summary": summary}
+    return {
+        "experiment": "obstacle",
+        "config": asdict(cfg),
+        "obstacle": {
+            "x": cfg.obstacle[0],
+            "y": cfg.obstacle[1],
+            "radius": cfg.radius,
+            "height": cfg.height,
+            "colour": POST_COLOUR,
+        },
+        "target": {"x": float(cfg.target[0]), "y": float(cfg.target[1])},
+        "hand_radius_m": R,
+        "with_obstacle": declared,
+        "without_obstacle": control,
+        "summary": summary,
+    }
 
 
 def run_obstacle(rig, cfg: ObstacleConfig = ObstacleConfig(), progress=None, control_rig=None) -> dict:
@@ -180,8 +204,10 @@ def run_obstacle(rig, cfg: ObstacleConfig = ObstacleConfig(), progress=None, con
     the start (noise generator included)."""
     if control_rig is None:
         if not (hasattr(rig, "body") and hasattr(rig, "brain")):
-            raise ValueError("run_obstacle: a bus rig needs a control_rig for the run without the obstacle (a bus "
-                             "reset does not bring back the brain's noise generator)")
+            raise ValueError(
+                "run_obstacle: a bus rig needs a control_rig for the run without the obstacle (a bus "
+                "reset does not bring back the brain's noise generator)"
+            )
         rig.brain.reset()
         state = rig.brain.snapshot()
         rig.obs = rig.body.reset()
@@ -210,15 +236,25 @@ def figure(report: dict, path):
     R = report["hand_radius_m"]
     fig, ax = plt.subplots(figsize=(7.0, 5.2), layout="constrained")
     ax.add_patch(plt.Circle((ob["y"], ob["x"]), ob["radius"], color="0.45", label="post (declared obstacle)"))
-    ax.add_patch(plt.Circle((ob["y"], ob["x"]), ob["radius"] + R, fill=False, ls=":", color="0.3",
-                            label="hand centre touches the post"))
-    for key, colour, label in (("with_obstacle", "tab:blue", "post declared"),
-                               ("without_obstacle", "tab:orange", "not declared (control)")):
+    ax.add_patch(
+        plt.Circle(
+            (ob["y"], ob["x"]), ob["radius"] + R, fill=False, ls=":", color="0.3", label="hand centre touches the post"
+        )
+    )
+    for key, colour, label in (
+        ("with_obstacle", "tab:blue", "post declared"),
+        ("without_obstacle", "tab:orange", "not declared (control)"),
+    ):
         run = report[key]
         p = np.array(run["path"], float)
-        ax.plot(p[:, 1], p[:, 0], color=colour, lw=1.8,
-                label=f"{label}: clearance {100 * run['min_clearance_m']:.1f} cm, error {100 * run['error_m']:.1f} cm"
-                + ("" if run["reached"] else " (not reached)"))
+        ax.plot(
+            p[:, 1],
+            p[:, 0],
+            color=colour,
+            lw=1.8,
+            label=f"{label}: clearance {100 * run['min_clearance_m']:.1f} cm, error {100 * run['error_m']:.1f} cm"
+            + ("" if run["reached"] else " (not reached)"),
+        )
         ax.plot(*run["closest_point"][::-1], "x", color=colour)
     start = report["with_obstacle"]["start"]
     ax.plot(start[1], start[0], "ks", label="hand start")
@@ -231,8 +267,10 @@ def figure(report: dict, path):
     ax.set_ylabel("x [m] (base_link, forward)")
     ax.invert_xaxis()
     ax.set_aspect("equal", adjustable="datalim")
-    ax.set_title("obstacle run: " + ("hand keeps clear and reaches" if s["keeps_clear_and_reaches"]
-                                     else "NOT (clear and reached)"))
+    ax.set_title(
+        "obstacle run: "
+        + ("hand keeps clear and reaches" if s["keeps_clear_and_reaches"] else "NOT (clear and reached)")
+    )
     fig.legend(fontsize=7, loc="outside lower center", ncols=2)
     fig.savefig(path, dpi=110)
     plt.close(fig)

@@ -30,8 +30,20 @@ from body import SceneObject
 from body.scene import NAMED_COLOURS
 from brain.perception import hue_of_rgb
 
-TRACED = ("org.learn", "org.move_hand", "org.move_head", "org.learn_window", "org.cos_learn", "org.cos_move_hand",
-          "org.cos_move_head", "org.hand_first", "org.learn_done", "org.reach", "org.cos_reach", "org.head_first")
+TRACED = (
+    "org.learn",
+    "org.move_hand",
+    "org.move_head",
+    "org.learn_window",
+    "org.cos_learn",
+    "org.cos_move_hand",
+    "org.cos_move_head",
+    "org.hand_first",
+    "org.learn_done",
+    "org.reach",
+    "org.cos_reach",
+    "org.head_first",
+)
 OBJECT = "reach_target"
 #: Where the gaze meets the hand while learning, above the table [m] (mean over the 35 acts of the 10 cm grid).
 HAND_GAZE_HEIGHT = 0.154
@@ -59,8 +71,9 @@ def _onsets(trace: list[dict], key: str, t0: float, t1: float) -> tuple[float | 
 
 def act_phases(trace: list[dict]) -> list[dict]:
     """Split the recorded time course into learning acts (rising edges of org.learn) and time each intention."""
-    starts = [r["t"] for i, r in enumerate(trace)
-              if r["org.learn"] > 0.5 and (i == 0 or trace[i - 1]["org.learn"] <= 0.5)]
+    starts = [
+        r["t"] for i, r in enumerate(trace) if r["org.learn"] > 0.5 and (i == 0 or trace[i - 1]["org.learn"] <= 0.5)
+    ]
     acts = []
     for k, t0 in enumerate(starts):
         t1 = starts[k + 1] if k + 1 < len(starts) else float("inf")
@@ -69,8 +82,14 @@ def act_phases(trace: list[dict]) -> list[dict]:
         in_order = all(x is not None for x in order) and all(a < b for a, b in zip(order, order[1:], strict=False))
         # the precondition: the head moves only after the hand movement has finished
         hand_first = in_order and ph["move_hand"][1] is not None and ph["move_hand"][1] <= ph["move_head"][0]
-        acts.append({"start": t0, **{f"{n}_on": v[0] for n, v in ph.items()},
-                     **{f"{n}_off": v[1] for n, v in ph.items()}, "in_order": bool(in_order and hand_first)})
+        acts.append(
+            {
+                "start": t0,
+                **{f"{n}_on": v[0] for n, v in ph.items()},
+                **{f"{n}_off": v[1] for n, v in ph.items()},
+                "in_order": bool(in_order and hand_first),
+            }
+        )
     return acts
 
 
@@ -94,8 +113,16 @@ def run_learn(rig, cfg: LearnConfig = LearnConfig(), progress=None) -> dict:
         if n > done:
             done = n
             hand, head, goal = window[-1] if window else ((np.nan,) * 2, (np.nan,) * 2, (np.nan,) * 2)
-            acts.append({"index": n - 1, "time": tel.time, "goal": list(goal), "hand": list(hand),
-                         "gaze_rad": list(head), "window_steps": len(window)})
+            acts.append(
+                {
+                    "index": n - 1,
+                    "time": tel.time,
+                    "goal": list(goal),
+                    "hand": list(hand),
+                    "gaze_rad": list(head),
+                    "window_steps": len(window),
+                }
+            )
             window = []
             if progress:
                 progress(done)
@@ -104,9 +131,18 @@ def run_learn(rig, cfg: LearnConfig = LearnConfig(), progress=None) -> dict:
     phases = act_phases(trace)
     for a, ph in zip(acts, phases, strict=False):
         a["phases"] = ph
-    return {"experiment": "learn", "config": asdict(cfg), "acts": acts, "trace": trace[:: max(1, len(trace) // 4000)],
-            "summary": {"n": len(acts), "acts_in_order": int(sum(p["in_order"] for p in phases[: len(acts)])),
-                        "sim_time_s": tel.time, "wall_time_s": time.monotonic() - t_wall}}
+    return {
+        "experiment": "learn",
+        "config": asdict(cfg),
+        "acts": acts,
+        "trace": trace[:: max(1, len(trace) // 4000)],
+        "summary": {
+            "n": len(acts),
+            "acts_in_order": int(sum(p["in_order"] for p in phases[: len(acts)])),
+            "sim_time_s": tel.time,
+            "wall_time_s": time.monotonic() - t_wall,
+        },
+    }
 
 
 @dataclass(frozen=True)
@@ -148,18 +184,28 @@ def run_reach(rig, cfg: ReachConfig, progress=None) -> dict:
                 break
         hand = np.array(tel.peaks["hand_pos"][:2])
         gaze = kin.gaze_on_table(np.array(tel.peaks["head_q"]))
-        results.append({"index": i, "target": {"x": float(x), "y": float(y)}, "reached": ok,
-                        "hand": hand.tolist(), "error_m": float(np.hypot(*(hand - (x, y)))),
-                        "gaze_on_table": None if gaze is None else [float(gaze[0]), float(gaze[1])],
-                        "gaze_rad": [float(v) for v in tel.peaks["head_q"]],
-                        "hand_target_m": list(tel.peaks.get("reach.hand_target_m", (np.nan, np.nan))),
-                        "time_s": tel.time - t0})
+        results.append(
+            {
+                "index": i,
+                "target": {"x": float(x), "y": float(y)},
+                "reached": ok,
+                "hand": hand.tolist(),
+                "error_m": float(np.hypot(*(hand - (x, y)))),
+                "gaze_on_table": None if gaze is None else [float(gaze[0]), float(gaze[1])],
+                "gaze_rad": [float(v) for v in tel.peaks["head_q"]],
+                "hand_target_m": list(tel.peaks.get("reach.hand_target_m", (np.nan, np.nan))),
+                "time_s": tel.time - t0,
+            }
+        )
         if progress:
             progress(i + 1)
     err = np.array([r["error_m"] for r in results if r["reached"]])
-    summary = {"n": len(results), "reached": int(err.size),
-               "mean_error_m": float(err.mean()) if err.size else None,
-               "max_error_m": float(err.max()) if err.size else None}
+    summary = {
+        "n": len(results),
+        "reached": int(err.size),
+        "mean_error_m": float(err.mean()) if err.size else None,
+        "max_error_m": float(err.max()) if err.size else None,
+    }
     return {"experiment": "reach", "config": asdict(cfg), "targets": results, "summary": summary}
 
 
@@ -193,9 +239,16 @@ def run_sequence(rig, objects, cfg: SequenceConfig = SequenceConfig(), progress=
             d = np.hypot(*(positions - hand).T)
             k = int(np.argmin(d))
             gaze = kin.gaze_on_table(np.array(tel.peaks["head_q"]))
-            results.append({"index": len(results), "time_s": tel.time - t0, "hand": hand.tolist(),
-                            "nearest": objects[k].name, "error_m": float(d[k]),
-                            "gaze_on_table": None if gaze is None else [float(gaze[0]), float(gaze[1])]})
+            results.append(
+                {
+                    "index": len(results),
+                    "time_s": tel.time - t0,
+                    "hand": hand.tolist(),
+                    "nearest": objects[k].name,
+                    "error_m": float(d[k]),
+                    "gaze_on_table": None if gaze is None else [float(gaze[0]), float(gaze[1])],
+                }
+            )
             t0 = tel.time
             if progress:
                 progress(len(results))
@@ -203,7 +256,14 @@ def run_sequence(rig, objects, cfg: SequenceConfig = SequenceConfig(), progress=
                 break
     err = np.array([r["error_m"] for r in results])
     counts = {o.name: sum(r["nearest"] == o.name for r in results) for o in objects}
-    return {"experiment": "sequence", "config": asdict(cfg), "reaches": results,
-            "summary": {"n": len(results), "per_object": counts,
-                        "mean_error_m": float(err.mean()) if err.size else None,
-                        "max_error_m": float(err.max()) if err.size else None}}
+    return {
+        "experiment": "sequence",
+        "config": asdict(cfg),
+        "reaches": results,
+        "summary": {
+            "n": len(results),
+            "per_object": counts,
+            "mean_error_m": float(err.mean()) if err.size else None,
+            "max_error_m": float(err.max()) if err.size else None,
+        },
+    }

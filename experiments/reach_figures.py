@@ -10,8 +10,12 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-CURVES = (("org.learn", "look and learn", "tab:green"), ("org.move_hand", "move hand", "tab:blue"),
-          ("org.move_head", "look at hand", "tab:red"), ("org.learn_window", "learning window", "tab:orange"))
+CURVES = (
+    ("org.learn", "look and learn", "tab:green"),
+    ("org.move_hand", "move hand", "tab:blue"),
+    ("org.move_head", "look at hand", "tab:red"),
+    ("org.learn_window", "learning window", "tab:orange"),
+)
 
 
 def intentions(report: dict, path: Path, acts: int = 3) -> Path:
@@ -39,8 +43,8 @@ def map_tiles(W: np.ndarray, path: Path, every: int = 4) -> Path:
     tile = np.full((len(tilts) * (X + 1), len(pans) * (Y + 1)), np.nan)
     for i, gp in enumerate(pans):
         for j, gt in enumerate(tilts):
-            block = W[gp:gp + every, gt:gt + every].max(axis=(0, 1))  # x (rows) by y (columns)
-            tile[j * (X + 1): j * (X + 1) + X, i * (Y + 1): i * (Y + 1) + Y] = block
+            block = W[gp : gp + every, gt : gt + every].max(axis=(0, 1))  # x (rows) by y (columns)
+            tile[j * (X + 1) : j * (X + 1) + X, i * (Y + 1) : i * (Y + 1) + Y] = block
     fig, ax = plt.subplots(figsize=(8, 6), layout="constrained")
     im = ax.imshow(tile, cmap="coolwarm", vmin=0, vmax=max(1e-6, float(np.nanmax(tile))), origin="lower")
     fig.colorbar(im, ax=ax, shrink=0.7, label="W")
@@ -71,8 +75,11 @@ def reach_errors(report: dict, path: Path) -> Path:
     ax.set_aspect("equal")
     s = report["summary"]
     mean = s["mean_error_m"]
-    ax.set_title(f"targets (black), hand (blue), gaze on table (red); mean error "
-                 f"{'-' if mean is None else f'{100 * mean:.1f} cm'}", fontsize=9)
+    ax.set_title(
+        f"targets (black), hand (blue), gaze on table (red); mean error "
+        f"{'-' if mean is None else f'{100 * mean:.1f} cm'}",
+        fontsize=9,
+    )
     fig.savefig(path, dpi=110)
     plt.close(fig)
     return path
@@ -167,8 +174,9 @@ def sequence(report: dict, objects, path: Path) -> Path:
         ox, oy = names[r["nearest"]]
         ax.plot([h[1], oy], [h[0], ox], "-", color="tab:blue", lw=0.6)
         ax.plot(h[1], h[0], "s", mfc="none", color="tab:blue", ms=6)
-        ax.annotate(str(r["index"] + 1), (h[1], h[0]), fontsize=8, xytext=(4, 4), textcoords="offset points",
-                    color="tab:blue")
+        ax.annotate(
+            str(r["index"] + 1), (h[1], h[0]), fontsize=8, xytext=(4, 4), textcoords="offset points", color="tab:blue"
+        )
         if r.get("gaze_on_table") is not None:
             g = np.array(r["gaze_on_table"]) * 100
             ax.plot(g[1], g[0], "x", color="tab:red")
@@ -178,18 +186,22 @@ def sequence(report: dict, objects, path: Path) -> Path:
     ax.set_title("objects, hand at each reach (numbered in the chosen order, blue), gaze (red)", fontsize=9)
     idx = [r["index"] + 1 for r in report["reaches"]]
     err = [100 * r["error_m"] for r in report["reaches"]]
-    bx.bar(idx, err, color=[np.array(_colour_of(objects, r["nearest"])) / 255 for r in report["reaches"]],
-           edgecolor="k")
+    bx.bar(
+        idx, err, color=[np.array(_colour_of(objects, r["nearest"])) / 255 for r in report["reaches"]], edgecolor="k"
+    )
     for i, r in zip(idx, report["reaches"], strict=True):
-        bx.annotate(r["nearest"], (i, 0), fontsize=6, rotation=90, xytext=(0, 3), textcoords="offset points",
-                    ha="center")
+        bx.annotate(
+            r["nearest"], (i, 0), fontsize=6, rotation=90, xytext=(0, 3), textcoords="offset points", ha="center"
+        )
     bx.axhline(5.0, color="k", ls="--", lw=0.8)
     bx.set_xlabel("reach (in the chosen order)")
     bx.set_ylabel("hand to nearest object [cm]")
     s = report["summary"]
     counts = list(s["per_object"].values()) or [0]
-    bx.set_title(f"{s['n']} reaches among {len(s['per_object'])} objects, each chosen {min(counts)} to {max(counts)} "
-                 "times", fontsize=9)
+    bx.set_title(
+        f"{s['n']} reaches among {len(s['per_object'])} objects, each chosen {min(counts)} to {max(counts)} times",
+        fontsize=9,
+    )
     fig.savefig(path, dpi=110)
     plt.close(fig)
     return path

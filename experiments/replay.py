@@ -24,12 +24,20 @@ def saccade_snapshots(maps: Path, colour: str, seed: int = 0, position=(0.68, 0.
     sim = brain.sim
     snaps: dict[str, np.ndarray] = {}
     trace = []
-    moments = {"look.trigger": ("perceptual", "target", "target_memory"), "look.adapt": ("error",),
-               "look.eof": ("motor_memory", "gaze_prediction")}
+    moments = {
+        "look.trigger": ("perceptual", "target", "target_memory"),
+        "look.adapt": ("error",),
+        "look.eof": ("motor_memory", "gaze_prediction"),
+    }
     for _ in range(400):
         tel = rig.step()
-        trace.append({"t": tel.time, "head_q": list(tel.peaks["head_q"]),
-                      **{k: v for k, v in tel.nodes.items() if k.startswith("look.")}})
+        trace.append(
+            {
+                "t": tel.time,
+                "head_q": list(tel.peaks["head_q"]),
+                **{k: v for k, v in tel.nodes.items() if k.startswith("look.")},
+            }
+        )
         for node, fields in moments.items():
             if tel.nodes[node] > 0.5 and fields[0] not in snaps:
                 for f in fields:

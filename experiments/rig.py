@@ -98,8 +98,16 @@ class BusRig:
     2.29-2.67 (median 2.50) with 3.
     """
 
-    def __init__(self, *, ns: str = "caren", seed: int = 0, brain_options: dict | None = None,
-                 startup_timeout: float = 60.0, step_timeout: float = 20.0, lead: int = 3):
+    def __init__(
+        self,
+        *,
+        ns: str = "caren",
+        seed: int = 0,
+        brain_options: dict | None = None,
+        startup_timeout: float = 60.0,
+        step_timeout: float = 20.0,
+        lead: int = 3,
+    ):
         from bridge.keys import Keys
 
         if isinstance(lead, bool) or not isinstance(lead, int) or lead < 1:
@@ -130,10 +138,29 @@ class BusRig:
         py = sys.executable
         self.procs["body"] = subprocess.Popen(
             [py, *ENTRY, "body", "--ns", ns, "--mode", "lockstep", "--gated", "--listen", body_ep, "--scene", "empty"],
-            stdin=subprocess.DEVNULL)
+            stdin=subprocess.DEVNULL,
+        )
         self.procs["brain"] = subprocess.Popen(
-            [py, *ENTRY, "brain", "--ns", ns, "--mode", "lockstep", "--listen", brain_ep, "--connect", body_ep,
-             "--controller", "dnf", "--seed", str(seed), *options], stdin=subprocess.DEVNULL)
+            [
+                py,
+                *ENTRY,
+                "brain",
+                "--ns",
+                ns,
+                "--mode",
+                "lockstep",
+                "--listen",
+                brain_ep,
+                "--connect",
+                body_ep,
+                "--controller",
+                "dnf",
+                "--seed",
+                str(seed),
+                *options,
+            ],
+            stdin=subprocess.DEVNULL,
+        )
         self.session = open_session(SessionConfig(connect=(body_ep, brain_ep)))
         self._telemetry: queue.Queue = queue.Queue()
         self._pending: deque[dict] = deque()  # telemetry received (of the current reset) and not yet returned

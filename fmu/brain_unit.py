@@ -91,14 +91,15 @@ class BrainUnit:
         kind = {"input": _INPUT, "parameter": _PARAMETER}
         self._kind = np.array([kind.get(reals[i].causality, _NOT_SETTABLE) for i in owner], dtype=np.int8)
         self.reals = np.zeros(len(owner))
-        self.real = {v.name: self.reals[self.offset[v.name]: self.offset[v.name] + v.size] for v in reals}
+        self.real = {v.name: self.reals[self.offset[v.name] : self.offset[v.name] + v.size] for v in reals}
         self.other: dict[str, int | bool | str] = {}
         for v in self.table:
             if v.type == "Real":
                 self.real[v.name][:] = v.start if v.start is not None else 0.0
             else:
-                self.other[v.name] = v.start if v.start is not None else {"Integer": 0, "Boolean": False,
-                                                                          "String": ""}[v.type]
+                self.other[v.name] = (
+                    v.start if v.start is not None else {"Integer": 0, "Boolean": False, "String": ""}[v.type]
+                )
         self._outputs = [(n, self.real[f"nodes.{n}"]) for n in self._names("nodes.")]
         self._gates = [(n, self.real[f"gates.{n}"]) for n in self._names("gates.")]
         self._peaks = [(n, self.real[f"peaks.{n}"]) for n in self._names("peaks.")]
@@ -114,7 +115,7 @@ class BrainUnit:
         self.intrinsics = None
 
     def _names(self, prefix: str) -> list[str]:
-        return [v.name[len(prefix):] for v in self.table if v.name.startswith(prefix)]
+        return [v.name[len(prefix) :] for v in self.table if v.name.startswith(prefix)]
 
     # -- values ----------------------------------------------------------------------------------------------------
 
@@ -137,8 +138,13 @@ class BrainUnit:
             bad = np.flatnonzero(~ok)
             k = int(bad[0])
             more = f" (and {bad.size - 1} more non-finite values in this call)" if bad.size > 1 else ""
-            errors.append((f"{self.element_name(int(flat[k]))} = {values[k]} rejected: not a finite number{more}; "
-                           "it keeps its previous value", frozenset(("real", int(f)) for f in flat[bad])))
+            errors.append(
+                (
+                    f"{self.element_name(int(flat[k]))} = {values[k]} rejected: not a finite number{more}; "
+                    "it keeps its previous value",
+                    frozenset(("real", int(f)) for f in flat[bad]),
+                )
+            )
         special = np.flatnonzero((self._kind[flat] != _INPUT) & ok)
         if special.size:
             owners = self._owner[flat[special]]
@@ -173,8 +179,11 @@ class BrainUnit:
         if v.type == "Integer":
             value = int(value)
             if (v.min is not None and value < v.min) or (v.max is not None and value > v.max):
-                raise UnitError(f"{name} = {value} rejected: allowed {v.min}..{v.max} ({v.description}); it keeps "
-                                f"its previous value {self.other[name]}", frozenset({("value", name)}))
+                raise UnitError(
+                    f"{name} = {value} rejected: allowed {v.min}..{v.max} ({v.description}); it keeps "
+                    f"its previous value {self.other[name]}",
+                    frozenset({("value", name)}),
+                )
         elif v.type == "Boolean":
             value = bool(value)
         else:
@@ -210,8 +219,9 @@ class BrainUnit:
             hi = math.inf if v.max is None else v.max
             kept = self.real[v.name]
             kept = f" {float(kept[0])}" if kept.size == 1 else ""
-            raise UnitError(f"{v.name} = {shown} rejected: must be within [{lo}, {hi}]; it keeps its previous "
-                            f"value{kept}")
+            raise UnitError(
+                f"{v.name} = {shown} rejected: must be within [{lo}, {hi}]; it keeps its previous value{kept}"
+            )
 
     # -- life cycle ------------------------------------------------------------------------------------------------
 
@@ -223,8 +233,13 @@ class BrainUnit:
 
     def config(self) -> BrainConfig:
         looking = replace(LookingParams(), **{n: float(self.real[f"looking.{n}"][0]) for n in LOOKING_PARAMETERS})
-        return BrainConfig(dt=float(self.real["dt"][0]), seed=int(self.other["seed"]), looking=looking,
-                           learn_grid=float(self.real["learn_grid"][0]), latency=int(self.other["latency"]))
+        return BrainConfig(
+            dt=float(self.real["dt"][0]),
+            seed=int(self.other["seed"]),
+            looking=looking,
+            learn_grid=float(self.real["learn_grid"][0]),
+            latency=int(self.other["latency"]),
+        )
 
     def maps_file(self) -> Path | None:
         """The maps to load: ``maps_path`` if set, else the shipped ones if the FMU has some."""
@@ -309,8 +324,10 @@ class BrainUnit:
         target = math.floor((t + h - self.t_start) / dt + _STEP_TOLERANCE)
         n = target - self.steps
         if n < 0:
-            raise UnitError(f"do_step(t={t}, h={h}) ends before the unit's time "
-                            f"{self.t_start + self.steps * dt} (roll back with set FMU state instead)")
+            raise UnitError(
+                f"do_step(t={t}, h={h}) ends before the unit's time "
+                f"{self.t_start + self.steps * dt} (roll back with set FMU state instead)"
+            )
         self._apply_task()
         self.real["time"][0] = t + h
         if n == 0:
@@ -318,8 +335,14 @@ class BrainUnit:
         image = self.image()
         head_q, arm_q, hand = self.real["head_q"].copy(), self.real["arm_q"].copy(), self.real["hand_pos"].copy()
         for _ in range(n):
-            obs = Observation(time=self.t_start + self.steps * dt, image=image, intrinsics=self.intrinsics,
-                              head_q=head_q, arm_q=arm_q, hand_pos=hand)
+            obs = Observation(
+                time=self.t_start + self.steps * dt,
+                image=image,
+                intrinsics=self.intrinsics,
+                head_q=head_q,
+                arm_q=arm_q,
+                hand_pos=hand,
+            )
             cmd, tel = self.brain.step(obs)
             self.steps += 1
         self._write_outputs(cmd, tel)
@@ -352,9 +375,16 @@ class BrainUnit:
 
     def get_state(self) -> dict:
         """Everything a rollback needs: the brain (fields, nodes, noise generator, maps), variables and time."""
-        return {"brain": self.brain.snapshot(), "reals": self.reals.copy(), "other": dict(self.other),
-                "steps": self.steps, "t_start": self.t_start, "initialized": self.initialized, "task": self._task,
-                "config": self.brain.config}
+        return {
+            "brain": self.brain.snapshot(),
+            "reals": self.reals.copy(),
+            "other": dict(self.other),
+            "steps": self.steps,
+            "t_start": self.t_start,
+            "initialized": self.initialized,
+            "task": self._task,
+            "config": self.brain.config,
+        }
 
     def set_state(self, state: dict) -> None:
         if not isinstance(state, dict) or "brain" not in state:

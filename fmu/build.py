@@ -88,18 +88,33 @@ def build(out_dir: str | Path, fmi: int = 2, maps: str | Path | None = None, bad
             shutil.copy2(maps_path, stage / SHIPPED_MAPS)
             extra.append(stage / SHIPPED_MAPS.parent)
         built_dir = Path(tmp) / "out"
-        options = dict(needsExecutionTool=True, canHandleVariableCommunicationStepSize=True,
-                       canBeInstantiatedOnlyOncePerProcess=False)
+        options = dict(
+            needsExecutionTool=True,
+            canHandleVariableCommunicationStepSize=True,
+            canBeInstantiatedOnlyOncePerProcess=False,
+        )
         if fmi == 2:
             from pythonfmu.builder import FmuBuilder
 
-            built = FmuBuilder.build_FMU(entry, dest=built_dir, project_files=extra, canGetAndSetFMUstate=True,
-                                         canSerializeFMUstate=True, **options)
+            built = FmuBuilder.build_FMU(
+                entry,
+                dest=built_dir,
+                project_files=extra,
+                canGetAndSetFMUstate=True,
+                canSerializeFMUstate=True,
+                **options,
+            )
         else:
             from pythonfmu3.builder import FmuBuilder as Fmu3Builder
 
-            built = Fmu3Builder.build_FMU(entry, dest=built_dir, project_files=extra, canGetAndSetFMUState=True,
-                                          canSerializeFMUState=True, **options)
+            built = Fmu3Builder.build_FMU(
+                entry,
+                dest=built_dir,
+                project_files=extra,
+                canGetAndSetFMUState=True,
+                canSerializeFMUState=True,
+                **options,
+            )
         if fmi == 2 and bad_input == "error":
             _add_status_shim(Path(built), Path(tmp))
         target = out_dir / FMU_NAMES[fmi]
@@ -119,14 +134,25 @@ def _add_status_shim(fmu: Path, tmp: Path) -> None:
             raise BuildError(f"pythonfmu built no {inner_name}")
     compiled = tmp / f"{model_id}.so"
     cc = os.environ.get("CC", "cc")
-    cmd = [cc, "-shared", "-fPIC", "-O2", "-fvisibility=hidden", "-o", str(compiled),
-           str(ROOT / "fmu" / "status_shim.c"), "-ldl"]
+    cmd = [
+        cc,
+        "-shared",
+        "-fPIC",
+        "-O2",
+        "-fvisibility=hidden",
+        "-o",
+        str(compiled),
+        str(ROOT / "fmu" / "status_shim.c"),
+        "-ldl",
+    ]
     try:
         subprocess.run(cmd, check=True, capture_output=True, text=True)
     except (OSError, subprocess.CalledProcessError) as err:
         detail = err.stderr.strip() if isinstance(err, subprocess.CalledProcessError) else str(err)
-        raise BuildError(f"compiling the FMI 2 unit's front library failed ({' '.join(cmd)}: {detail}); install a C "
-                         "compiler or set CC, or build with --bad-input discard") from None
+        raise BuildError(
+            f"compiling the FMI 2 unit's front library failed ({' '.join(cmd)}: {detail}); install a C "
+            "compiler or set CC, or build with --bad-input discard"
+        ) from None
     rebuilt = tmp / "with_shim.fmu"
     with zipfile.ZipFile(fmu) as src, zipfile.ZipFile(rebuilt, "w", zipfile.ZIP_DEFLATED) as dst:
         for item in src.infolist():

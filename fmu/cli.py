@@ -12,10 +12,14 @@ def register(sub: argparse._SubParsersAction) -> None:
     b.add_argument("--fmi", type=int, choices=(2, 3), default=2, help="FMI version (default 2)")
     b.add_argument("--out", metavar="DIR", default=".", help="output folder (default: the current one)")
     b.add_argument("--maps", metavar="FILE", help="learned maps (.npz from Brain.save_maps) to ship as the default")
-    b.add_argument("--bad-input", choices=("error", "discard"), default="error",
-                   help="status of a rejected call: error (fmi2Error / fmi3Error, default) or discard (FMI 2 only: "
-                        "fmi2OK from the call, logged, and fmi2Discard from the next step; for hosts that abort on "
-                        "fmi2Error, such as libcosim)")
+    b.add_argument(
+        "--bad-input",
+        choices=("error", "discard"),
+        default="error",
+        help="status of a rejected call: error (fmi2Error / fmi3Error, default) or discard (FMI 2 only: "
+        "fmi2OK from the call, logged, and fmi2Discard from the next step; for hosts that abort on "
+        "fmi2Error, such as libcosim)",
+    )
     b.add_argument("--validate", action="store_true", help="run fmpy's validation on the result (slow for FMI 2)")
     b.set_defaults(func=_build)
     p.set_defaults(func=lambda args: p.print_help() or 2)

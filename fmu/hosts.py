@@ -51,20 +51,31 @@ class Unit:
         fmi = int(md.fmiVersion[0])
         vr = {v.name: v.valueReference for v in md.modelVariables}
         types = {v.name: v.type for v in md.modelVariables}
-        sizes = {v.name: int(np.prod([int(d.start) for d in v.dimensions])) if fmi == 3 and v.dimensions else 1
-                 for v in md.modelVariables}
+        sizes = {
+            v.name: int(np.prod([int(d.start) for d in v.dimensions])) if fmi == 3 and v.dimensions else 1
+            for v in md.modelVariables
+        }
         if fmi == 2:
             last = max((n for n in vr if n.startswith("retina[")), key=lambda n: vr[n])
             shape = tuple(int(x) for x in re.findall(r"\d+", last))
         else:
             var = next(v for v in md.modelVariables if v.name == "retina")
             shape = tuple(int(d.start) for d in var.dimensions)
-        recorded = tuple(v.name for v in md.modelVariables if v.causality == "output" and v.type in
-                         ("Real", "Float64", "Integer", "Int32") and not (fmi == 3 and v.dimensions))
+        recorded = tuple(
+            v.name
+            for v in md.modelVariables
+            if v.causality == "output"
+            and v.type in ("Real", "Float64", "Integer", "Int32")
+            and not (fmi == 3 and v.dimensions)
+        )
         if fmi == 3:
             # Arrays are recorded element-wise under FMI 2.0 names, so that records of both units compare directly.
-            recorded += tuple(f"{v.name}[{i + 1}]" for v in md.modelVariables if v.causality == "output"
-                              and v.dimensions for i in range(int(v.dimensions[0].start)))
+            recorded += tuple(
+                f"{v.name}[{i + 1}]"
+                for v in md.modelVariables
+                if v.causality == "output" and v.dimensions
+                for i in range(int(v.dimensions[0].start))
+            )
         guid = md.guid if fmi == 2 else md.instantiationToken
         return Unit(Path(path), fmi, guid, vr, sizes, types, shape, recorded)
 
@@ -74,7 +85,7 @@ def inputs_at(k: int, steps: int, retina_shape: tuple[int, ...]) -> dict[str, np
     rows, cols, _ = retina_shape
     image = np.full(retina_shape, 0.5)  # grey: no colour strength, as the table
     r, c = (rows * 3 // 10, cols * 7 // 10) if k < steps // 2 else (rows * 6 // 10, cols // 5)
-    image[r:r + 6, c:c + 6] = (1.0, 0.15, 0.1)
+    image[r : r + 6, c : c + 6] = (1.0, 0.15, 0.1)
     return {
         "mode": 1,
         "head_q": np.array([0.05 * math.sin(0.1 * k), 0.9 + 0.02 * math.cos(0.07 * k)]),
@@ -134,8 +145,13 @@ def run_fmpy(unit: Unit, step_sizes: list[float]) -> list[list[float]]:
     tmp = extract(str(unit.path))
     try:
         cls = FMU2Slave if unit.fmi == 2 else FMU3Slave
-        slave = cls(guid=unit.guid, unzipDirectory=tmp, modelIdentifier="LookReachBrain", instanceName="brain",
-                    fmiCallLogger=None)
+        slave = cls(
+            guid=unit.guid,
+            unzipDirectory=tmp,
+            modelIdentifier="LookReachBrain",
+            instanceName="brain",
+            fmiCallLogger=None,
+        )
         if unit.fmi == 2:
             slave.instantiate(loggingOn=True)
             slave.setupExperiment(startTime=0.0)
@@ -223,8 +239,7 @@ def run_libcosim(unit: Unit, step_sizes: list[float]) -> list[list[float]]:
         if not execution.step():
             raise RuntimeError(f"libcosim: step {k} failed")
         got = dict(zip(reals, observer.last_real_values(index, [unit.vr[n] for n in reals]), strict=True))
-        got.update(zip(ints, map(float, observer.last_integer_values(index, [unit.vr[n] for n in ints])),
-                       strict=True))
+        got.update(zip(ints, map(float, observer.last_integer_values(index, [unit.vr[n] for n in ints])), strict=True))
         rows.append([got[n] for n in unit.recorded])
     del CosimVariableType  # imported to fail early if libcosimpy's layout changes
     execution.stop()
@@ -251,8 +266,12 @@ def run_ecos(unit: Unit, step_sizes: list[float]) -> list[list[float]]:
                 sim.set_real(f"brain::{n}", x)
             sim.set_integer("brain::mode", inputs["mode"])
             sim.step()
-            rows.append([float(sim.get_integer(f"brain::{n}")) if unit.types[n] == "Integer"
-                         else sim.get_real(f"brain::{n}") for n in unit.recorded])
+            rows.append(
+                [
+                    float(sim.get_integer(f"brain::{n}")) if unit.types[n] == "Integer" else sim.get_real(f"brain::{n}")
+                    for n in unit.recorded
+                ]
+            )
         sim.terminate()
     return rows
 
@@ -309,12 +328,18 @@ def run_faults(unit: Unit) -> dict:
             9: ("set mode=99", good.setInteger, [vr["mode"]], [99]),
             12: ("set output head_velocity[1]", good.setReal, [vr["head_velocity[1]"]], [1.0]),
             15: ("set fixed parameter dt after init", good.setReal, [vr["dt"]], [0.02]),
-            18: ("set head_q[1]=nan, head_q[2]=0.5 in one call", good.setReal, [vr["head_q[1]"], vr["head_q[2]"]],
-                 [math.nan, 0.5]),
+            18: (
+                "set head_q[1]=nan, head_q[2]=0.5 in one call",
+                good.setReal,
+                [vr["head_q[1]"], vr["head_q[2]"]],
+                [math.nan, 0.5],
+            ),
         }
         # A bad value the host corrects before the step: the step runs.
-        corrected = {21: ("set head_q[1]=nan", good.setReal, [vr["head_q[1]"]], [math.nan]),
-                     24: ("set mode=-1", good.setInteger, [vr["mode"]], [-1])}
+        corrected = {
+            21: ("set head_q[1]=nan", good.setReal, [vr["head_q[1]"]], [math.nan]),
+            24: ("set mode=-1", good.setInteger, [vr["mode"]], [-1]),
+        }
         t = 0.0
         for k in range(30):
             inputs = inputs_at(k, 30, unit.retina_shape)
@@ -333,9 +358,14 @@ def run_faults(unit: Unit) -> dict:
             attempt(f"doStep {k}", good.doStep, t, 0.01)
             t += 0.01
         outputs = good.getReal([vr[n] for n in unit.recorded if unit.types[n] == "Real"])
-        record = {"calls": calls, "outputs_finite": bool(np.all(np.isfinite(outputs))),
-                  "steps": int(good.getInteger([vr["steps"]])[0]), "dt": good.getReal([vr["dt"]])[0],
-                  "mode": int(good.getInteger([vr["mode"]])[0]), "head_q1": good.getReal([vr["head_q[1]"]])[0]}
+        record = {
+            "calls": calls,
+            "outputs_finite": bool(np.all(np.isfinite(outputs))),
+            "steps": int(good.getInteger([vr["steps"]])[0]),
+            "dt": good.getReal([vr["dt"]])[0],
+            "mode": int(good.getInteger([vr["mode"]])[0]),
+            "head_q1": good.getReal([vr["head_q[1]"]])[0],
+        }
         good.terminate()
         good.freeInstance()
     finally:
@@ -382,9 +412,13 @@ def run_faults3(unit: Unit) -> dict:
                 attempt("step after set mode=99", s.doStep, t, 0.01)
             attempt(f"doStep {k}", s.doStep, t, 0.01)
             t += 0.01
-        record = {"calls": calls, "steps": int(s.getInt32([vr["steps"]])[0]),
-                  "dt": s.getFloat64([vr["dt"]])[0], "mode": int(s.getInt32([vr["mode"]])[0]),
-                  "head_q1": s.getFloat64([vr["head_q"]], nValues=2)[0]}
+        record = {
+            "calls": calls,
+            "steps": int(s.getInt32([vr["steps"]])[0]),
+            "dt": s.getFloat64([vr["dt"]])[0],
+            "mode": int(s.getInt32([vr["mode"]])[0]),
+            "head_q1": s.getFloat64([vr["head_q"]], nValues=2)[0],
+        }
         s.terminate()
         s.freeInstance()
     finally:
@@ -495,14 +529,18 @@ def run_faults_ecos(unit: Unit) -> dict:
         sim.set_integer("brain::mode", 99)
         step("step with mode=99")
         step("step after mode=99")
-        record = {"calls": calls, "head_q1": sim.get_real("brain::head_q[1]"),
-                  "mode": sim.get_integer("brain::mode")}
+        record = {"calls": calls, "head_q1": sim.get_real("brain::head_q[1]"), "mode": sim.get_integer("brain::mode")}
         sim.terminate()
     return record
 
 
-FAULTS = {"faults": run_faults, "faults3": run_faults3, "faults-libcosim": run_faults_libcosim,
-          "faults-libcosim-error": run_faults_libcosim_error, "faults-ecos": run_faults_ecos}
+FAULTS = {
+    "faults": run_faults,
+    "faults3": run_faults3,
+    "faults-libcosim": run_faults_libcosim,
+    "faults-libcosim-error": run_faults_libcosim_error,
+    "faults-ecos": run_faults_ecos,
+}
 HOSTS = {"fmpy": run_fmpy, "fmpy3": run_fmpy, "libcosim": run_libcosim, "ecos": run_ecos, **FAULTS}
 
 

@@ -75,8 +75,13 @@ def run_loop(controller: Controller, body, steps: int) -> Trajectory:
     nodes: dict[str, list[float]] = {}
     for _ in range(steps):
         cmd, tel = controller.step(obs)
-        for k, x in (("time", obs.time), ("head_q", obs.head_q), ("hand_pos", obs.hand_pos),
-                     ("head_velocity", cmd.head_velocity), ("hand_velocity", cmd.hand_velocity)):
+        for k, x in (
+            ("time", obs.time),
+            ("head_q", obs.head_q),
+            ("hand_pos", obs.hand_pos),
+            ("head_velocity", cmd.head_velocity),
+            ("hand_velocity", cmd.hand_velocity),
+        ):
             rows[k].append(np.copy(x))
         for name, value in tel.nodes.items():
             nodes.setdefault(name, []).append(value)
@@ -91,8 +96,15 @@ class FmuController:
     (e.g. ``{"seed": 1, "maps_path": "maps.npz"}``).
     """
 
-    def __init__(self, fmu_path: str | Path, dt: float, mode: str = "look", cue_hue: float | None = None,
-                 parameters: dict[str, float | int | bool | str] | None = None, instance_name: str = "brain"):
+    def __init__(
+        self,
+        fmu_path: str | Path,
+        dt: float,
+        mode: str = "look",
+        cue_hue: float | None = None,
+        parameters: dict[str, float | int | bool | str] | None = None,
+        instance_name: str = "brain",
+    ):
         from fmpy import extract, read_model_description
         from fmpy.fmi2 import FMU2Slave
 
@@ -102,11 +114,15 @@ class FmuController:
         self._vars = {v.name: v for v in md.modelVariables}
         self.vr = {n: v.valueReference for n, v in self._vars.items()}
         last = max((n for n in self.vr if n.startswith("retina[")), key=lambda n: self.vr[n])
-        rows, cols, _ = (int(x) for x in last[len("retina["):-1].split(","))
+        rows, cols, _ = (int(x) for x in last[len("retina[") : -1].split(","))
         self.retina = Retina(width=cols, height=rows)
         self._unzipped = extract(str(fmu_path))
-        self.slave = FMU2Slave(guid=md.guid, unzipDirectory=self._unzipped,
-                               modelIdentifier=md.coSimulation.modelIdentifier, instanceName=instance_name)
+        self.slave = FMU2Slave(
+            guid=md.guid,
+            unzipDirectory=self._unzipped,
+            modelIdentifier=md.coSimulation.modelIdentifier,
+            instanceName=instance_name,
+        )
         self.slave.instantiate(loggingOn=True)
         self._closed = False
         self._parameters = dict(parameters or {})
@@ -114,21 +130,23 @@ class FmuController:
             self._parameters.update(use_cue=True, cue_hue=float(cue_hue))
         self._mode = MODES.index(mode)
         self._initialize()
-        self._inputs = ([f"head_q[{i}]" for i in (1, 2)] + [f"arm_q[{i}]" for i in range(1, 8)]
-                        + [f"hand_pos[{i}]" for i in (1, 2, 3)]
-                        + [f"retina[{r},{c},{k}]" for r in range(1, rows + 1) for c in range(1, cols + 1)
-                           for k in (1, 2, 3)])
+        self._inputs = (
+            [f"head_q[{i}]" for i in (1, 2)]
+            + [f"arm_q[{i}]" for i in range(1, 8)]
+            + [f"hand_pos[{i}]" for i in (1, 2, 3)]
+            + [f"retina[{r},{c},{k}]" for r in range(1, rows + 1) for c in range(1, cols + 1) for k in (1, 2, 3)]
+        )
         self._in = BulkReals(self.slave, [self.vr[n] for n in self._inputs])
         self._out_names = [n for n, v in self._vars.items() if v.causality == "output" and v.type == "Real"]
         self._out = BulkReals(self.slave, [self.vr[n] for n in self._out_names])
         # Telemetry: peaks (Real elements "peaks.<name>[i]" with a Boolean "peak_valid.<name>") and counters.
         index = {n: i for i, n in enumerate(self._out_names)}
-        self._peaks = {n[len("peak_valid."):]: [] for n in self._vars if n.startswith("peak_valid.")}
+        self._peaks = {n[len("peak_valid.") :]: [] for n in self._vars if n.startswith("peak_valid.")}
         for n in self._out_names:
             if n.startswith("peaks."):
-                self._peaks[n[len("peaks."):n.rindex("[")]].append(index[n])
+                self._peaks[n[len("peaks.") : n.rindex("[")]].append(index[n])
         self._valid_vrs = [self.vr[f"peak_valid.{n}"] for n in self._peaks]
-        self._counters = [n[len("counters."):] for n in self._vars if n.startswith("counters.")]
+        self._counters = [n[len("counters.") :] for n in self._vars if n.startswith("counters.")]
         self._counter_vrs = [self.vr[f"counters.{n}"] for n in self._counters]
 
     @staticmethod
@@ -147,8 +165,12 @@ class FmuController:
 
     def set(self, name: str, value: float | int | bool | str) -> None:
         kind = self._vars[name].type
-        setter = {"Real": self.slave.setReal, "Integer": self.slave.setInteger, "Boolean": self.slave.setBoolean,
-                  "String": self.slave.setString}[kind]
+        setter = {
+            "Real": self.slave.setReal,
+            "Integer": self.slave.setInteger,
+            "Boolean": self.slave.setBoolean,
+            "String": self.slave.setString,
+        }[kind]
         setter([self.vr[name]], [value])
 
     def step(self, obs: Observation) -> tuple[Command, Telemetry]:
@@ -160,14 +182,18 @@ class FmuController:
         self.time += self.dt
         values = self._out.get().tolist()
         out = dict(zip(self._out_names, values, strict=True))
-        cmd = Command(head_velocity=[out["head_velocity[1]"], out["head_velocity[2]"]],
-                      hand_velocity=[out[f"hand_velocity[{i}]"] for i in (1, 2, 3)])
-        nodes = {n[len("nodes."):]: x for n, x in out.items() if n.startswith("nodes.")}
-        gates = {n[len("gates."):]: x for n, x in out.items() if n.startswith("gates.")}
+        cmd = Command(
+            head_velocity=[out["head_velocity[1]"], out["head_velocity[2]"]],
+            hand_velocity=[out[f"hand_velocity[{i}]"] for i in (1, 2, 3)],
+        )
+        nodes = {n[len("nodes.") :]: x for n, x in out.items() if n.startswith("nodes.")}
+        gates = {n[len("gates.") :]: x for n, x in out.items() if n.startswith("gates.")}
         # A peak that does not exist is NaN, as in the brain's own telemetry (the unit outputs 0 and valid = false).
         valid = self.slave.getBoolean(self._valid_vrs) if self._valid_vrs else []
-        peaks = {n: tuple(values[i] for i in idx) if ok else (math.nan,) * len(idx)
-                 for (n, idx), ok in zip(self._peaks.items(), valid, strict=True)}
+        peaks = {
+            n: tuple(values[i] for i in idx) if ok else (math.nan,) * len(idx)
+            for (n, idx), ok in zip(self._peaks.items(), valid, strict=True)
+        }
         counts = self.slave.getInteger(self._counter_vrs) if self._counter_vrs else []
         counters = {n: int(c) for n, c in zip(self._counters, counts, strict=True)}
         return cmd, Telemetry(time=obs.time, nodes=nodes, peaks=peaks, gates=gates, counters=counters)
@@ -214,14 +240,21 @@ class MasterRig:
     and renders the next observation (a scene edit shows in the image of the next observation, as on the bus).
     """
 
-    def __init__(self, fmu_path: str | Path, *, mode: str = "idle", cue_hue: float | None = None,
-                 parameters: dict[str, float | int | bool | str] | None = None, body_config=None, scene=None):
+    def __init__(
+        self,
+        fmu_path: str | Path,
+        *,
+        mode: str = "idle",
+        cue_hue: float | None = None,
+        parameters: dict[str, float | int | bool | str] | None = None,
+        body_config=None,
+        scene=None,
+    ):
         from body import Body, BodyConfig, Scene
 
         self.body = Body(body_config or BodyConfig(), scene=scene if scene is not None else Scene())
         self.kinematics = self.body.kinematics
-        self.brain = FmuController(fmu_path, dt=self.body.config.dt, mode=mode, cue_hue=cue_hue,
-                                   parameters=parameters)
+        self.brain = FmuController(fmu_path, dt=self.body.config.dt, mode=mode, cue_hue=cue_hue, parameters=parameters)
         self.obs = self.body.reset()
 
     def step(self) -> Telemetry:

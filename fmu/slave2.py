@@ -29,8 +29,10 @@ STATUS_VR = 2**32 - 1
 
 class LookReachBrain(Fmi2Slave):
     author = "lookreach"
-    description = ("Dynamic Neural Field brain of a robot that learns to look and to reach (lookreach): camera retina "
-                   "and proprioception in, head and hand velocity commands out")
+    description = (
+        "Dynamic Neural Field brain of a robot that learns to look and to reach (lookreach): camera retina "
+        "and proprioception in, head and hand velocity commands out"
+    )
     license = "BSD-3-Clause"
     version = "0.1.0"
 
@@ -51,8 +53,11 @@ class LookReachBrain(Fmi2Slave):
     def _register(self, v: Var) -> None:
         base = self.unit.offset.get(v.name)
         for i, name in enumerate(v.element_names()):
-            kw = dict(causality=getattr(Fmi2Causality, v.causality),
-                      variability=getattr(Fmi2Variability, v.variability), description=v.description)
+            kw = dict(
+                causality=getattr(Fmi2Causality, v.causality),
+                variability=getattr(Fmi2Variability, v.variability),
+                description=v.description,
+            )
             if v.causality == "output":
                 kw["initial"] = Fmi2Initial.exact
             var = _TYPES[v.type](name, **kw)

@@ -27,8 +27,10 @@ class LookReachBrain(Fmi3Slave):
         super().__init__(**kwargs)
         self.modelName = MODEL_NAME
         self.author = "lookreach"
-        self.description = ("Dynamic Neural Field brain of a robot that learns to look and to reach (lookreach): "
-                            "camera retina and proprioception in, head and hand velocity commands out")
+        self.description = (
+            "Dynamic Neural Field brain of a robot that learns to look and to reach (lookreach): "
+            "camera retina and proprioception in, head and hand velocity commands out"
+        )
         self.license = "BSD-3-Clause"
         self.version = "0.1.0"
         self.unit = BrainUnit(self.resources)
@@ -41,8 +43,11 @@ class LookReachBrain(Fmi3Slave):
             self._register(v)
 
     def _register(self, v: Var) -> None:
-        kw = dict(causality=getattr(Fmi3Causality, v.causality), variability=getattr(Fmi3Variability, v.variability),
-                  description=v.description)
+        kw = dict(
+            causality=getattr(Fmi3Causality, v.causality),
+            variability=getattr(Fmi3Variability, v.variability),
+            description=v.description,
+        )
         if v.causality == "output":
             kw["initial"] = Fmi3Initial.exact
         if v.shape:

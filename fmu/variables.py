@@ -112,8 +112,14 @@ def telemetry_keys(brain: Brain) -> tuple[tuple[str, ...], tuple[str, ...], dict
     blank image that is undone afterwards (snapshot/restore), so the brain is left as it was."""
     retina = retina_of(brain.config)
     state = brain.snapshot()
-    obs = Observation(time=0.0, image=np.zeros(retina.shape, np.uint8), intrinsics=retina.intrinsics(math.pi / 3),
-                      head_q=np.zeros(2), arm_q=np.zeros(7), hand_pos=np.zeros(3))
+    obs = Observation(
+        time=0.0,
+        image=np.zeros(retina.shape, np.uint8),
+        intrinsics=retina.intrinsics(math.pi / 3),
+        head_q=np.zeros(2),
+        arm_q=np.zeros(7),
+        hand_pos=np.zeros(3),
+    )
     try:
         _, tel = brain.step(obs)
     finally:
@@ -140,58 +146,184 @@ def build_table(brain: Brain) -> tuple[Var, ...]:
         # FMI 2.0 model description has no place for it).
         Var("time", "Real", "independent", "continuous", "simulation time (end of the last communication step)", "s"),
         # -- parameters ------------------------------------------------------------------------------------------
-        Var("dt", "Real", "parameter", "fixed", "internal Euler step of every field and node; each do_step runs as "
-            "many steps as fit into the time elapsed since the start (the remainder carries over)", "s",
-            start=cfg.dt, min=1e-4),
+        Var(
+            "dt",
+            "Real",
+            "parameter",
+            "fixed",
+            "internal Euler step of every field and node; each do_step runs as "
+            "many steps as fit into the time elapsed since the start (the remainder carries over)",
+            "s",
+            start=cfg.dt,
+            min=1e-4,
+        ),
         Var("seed", "Integer", "parameter", "fixed", "seed of the field noise", start=cfg.seed, min=0),
-        Var("latency", "Integer", "parameter", "fixed", "motor latency in internal steps, 0 or 1: with 1 the "
-            "commands after a step are those the fields produced one internal step earlier", start=cfg.latency,
-            min=0, max=1),
-        Var("camera_hfov", "Real", "parameter", "fixed", "horizontal field of view of the camera whose image the "
-            "retina input shows (sets the retina's intrinsics, hence the naive saccade gains)", "rad",
-            start=math.pi / 3, min=1e-3, max=3.1),
-        Var("maps_path", "String", "parameter", "fixed", "learned maps to load (.npz written by Brain.save_maps); "
-            "empty: the maps shipped in the FMU's resources if it was built with some, else naive gains", start=""),
-        Var("maps_save_path", "String", "parameter", "fixed", "if not empty, the learned maps are written to this "
-            "file at terminate (atomically)", start=""),
-        Var("learn_grid", "Real", "parameter", "fixed", "spacing of the learning goals (mode learn): a grid over "
-            "the workspace, visited in serpentine order", "m", start=cfg.learn_grid, min=0.01, max=0.6),
-        Var("use_cue", "Boolean", "parameter", "tunable", "bias looking towards objects of hue cue_hue (false: "
-            "every colour is salient)", start=False),
-        Var("cue_hue", "Real", "parameter", "tunable", "hue of the colour cue (OpenCV/HSV hue in degrees, 0..360)",
-            "deg", start=0.0, min=0.0, max=360.0),
+        Var(
+            "latency",
+            "Integer",
+            "parameter",
+            "fixed",
+            "motor latency in internal steps, 0 or 1: with 1 the "
+            "commands after a step are those the fields produced one internal step earlier",
+            start=cfg.latency,
+            min=0,
+            max=1,
+        ),
+        Var(
+            "camera_hfov",
+            "Real",
+            "parameter",
+            "fixed",
+            "horizontal field of view of the camera whose image the "
+            "retina input shows (sets the retina's intrinsics, hence the naive saccade gains)",
+            "rad",
+            start=math.pi / 3,
+            min=1e-3,
+            max=3.1,
+        ),
+        Var(
+            "maps_path",
+            "String",
+            "parameter",
+            "fixed",
+            "learned maps to load (.npz written by Brain.save_maps); "
+            "empty: the maps shipped in the FMU's resources if it was built with some, else naive gains",
+            start="",
+        ),
+        Var(
+            "maps_save_path",
+            "String",
+            "parameter",
+            "fixed",
+            "if not empty, the learned maps are written to this file at terminate (atomically)",
+            start="",
+        ),
+        Var(
+            "learn_grid",
+            "Real",
+            "parameter",
+            "fixed",
+            "spacing of the learning goals (mode learn): a grid over the workspace, visited in serpentine order",
+            "m",
+            start=cfg.learn_grid,
+            min=0.01,
+            max=0.6,
+        ),
+        Var(
+            "use_cue",
+            "Boolean",
+            "parameter",
+            "tunable",
+            "bias looking towards objects of hue cue_hue (false: every colour is salient)",
+            start=False,
+        ),
+        Var(
+            "cue_hue",
+            "Real",
+            "parameter",
+            "tunable",
+            "hue of the colour cue (OpenCV/HSV hue in degrees, 0..360)",
+            "deg",
+            start=0.0,
+            min=0.0,
+            max=360.0,
+        ),
     ]
     for name, (unit, text) in LOOKING_PARAMETERS.items():
-        v.append(Var(f"looking.{name}", "Real", "parameter", "fixed", text, unit,
-                     start=float(getattr(looking, name)), min=0.0))
+        v.append(
+            Var(
+                f"looking.{name}",
+                "Real",
+                "parameter",
+                "fixed",
+                text,
+                unit,
+                start=float(getattr(looking, name)),
+                min=0.0,
+            )
+        )
     v += [
         # -- inputs ----------------------------------------------------------------------------------------------
-        Var("mode", "Integer", "input", "discrete", f"task of the brain: {modes}", start=0, min=0,
-            max=len(MODES) - 1),
-        Var("head_q", "Real", "input", "continuous", "head joint positions (pan, tilt)", "rad", shape=(2,),
-            start=0.0),
-        Var("arm_q", "Real", "input", "continuous", "arm joint positions lwr_joint_1..7 (proprioception)", "rad",
-            shape=(7,), start=0.0),
-        Var("hand_pos", "Real", "input", "continuous", "hand position (x, y, z) in base_link from forward "
-            "kinematics", "m", shape=(3,), start=0.0),
-        Var("retina", "Real", "input", "continuous", f"camera image shrunk to {retina.width}x{retina.height} "
+        Var("mode", "Integer", "input", "discrete", f"task of the brain: {modes}", start=0, min=0, max=len(MODES) - 1),
+        Var("head_q", "Real", "input", "continuous", "head joint positions (pan, tilt)", "rad", shape=(2,), start=0.0),
+        Var(
+            "arm_q",
+            "Real",
+            "input",
+            "continuous",
+            "arm joint positions lwr_joint_1..7 (proprioception)",
+            "rad",
+            shape=(7,),
+            start=0.0,
+        ),
+        Var(
+            "hand_pos",
+            "Real",
+            "input",
+            "continuous",
+            "hand position (x, y, z) in base_link from forward kinematics",
+            "m",
+            shape=(3,),
+            start=0.0,
+        ),
+        Var(
+            "retina",
+            "Real",
+            "input",
+            "continuous",
+            f"camera image shrunk to {retina.width}x{retina.height} "
             "(area averaging), RGB, row-major (row, column, channel), 8-bit value / 255 (0..1; values outside are "
-            "clipped)", shape=retina.shape, start=0.0, min=0.0, max=1.0),
+            "clipped)",
+            shape=retina.shape,
+            start=0.0,
+            min=0.0,
+            max=1.0,
+        ),
         # -- outputs ---------------------------------------------------------------------------------------------
-        Var("head_velocity", "Real", "output", "discrete", "commanded head joint velocities (pan, tilt)", "rad/s",
-            shape=(2,)),
-        Var("hand_velocity", "Real", "output", "discrete", "commanded hand linear velocity (vx, vy, vz) in "
-            "base_link", "m/s", shape=(3,)),
+        Var(
+            "head_velocity",
+            "Real",
+            "output",
+            "discrete",
+            "commanded head joint velocities (pan, tilt)",
+            "rad/s",
+            shape=(2,),
+        ),
+        Var(
+            "hand_velocity",
+            "Real",
+            "output",
+            "discrete",
+            "commanded hand linear velocity (vx, vy, vz) in base_link",
+            "m/s",
+            shape=(3,),
+        ),
         Var("steps", "Integer", "output", "discrete", "internal Euler steps done since the start"),
     ]
     nodes, gates, peaks, counters = telemetry_keys(brain)
     v += [Var(f"nodes.{n}", "Real", "output", "discrete", f"output of node {n} (sigmoid, 0..1)") for n in nodes]
     v += [Var(f"gates.{g}", "Real", "output", "discrete", f"learning gate {g} (0..1)") for g in gates]
     for p, n in peaks.items():
-        v.append(Var(f"peaks.{p}", "Real", "output", "discrete", f"peak position {p} (0 while there is no peak)",
-                     peak_unit(p), shape=(n,)))
+        v.append(
+            Var(
+                f"peaks.{p}",
+                "Real",
+                "output",
+                "discrete",
+                f"peak position {p} (0 while there is no peak)",
+                peak_unit(p),
+                shape=(n,),
+            )
+        )
         v.append(Var(f"peak_valid.{p}", "Boolean", "output", "discrete", f"true while peak {p} exists"))
-    v += [Var(f"counters.{c}", "Integer", "output", "discrete", f"event counter {c} (e.g. saccades, learning acts, "
-              "reaches done since the start)") for c in counters]
+    v += [
+        Var(
+            f"counters.{c}",
+            "Integer",
+            "output",
+            "discrete",
+            f"event counter {c} (e.g. saccades, learning acts, reaches done since the start)",
+        )
+        for c in counters
+    ]
     return tuple(v)
-

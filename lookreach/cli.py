@@ -15,7 +15,13 @@ from lookreach import __version__
 
 # Packages that may add commands, in the order their commands are listed.
 COMMAND_MODULES = (
-    "lookreach.demo", "experiments.cli", "brain.cli", "body.cli", "bridge.cli", "fmu.cli", "benchmarks.cli",
+    "lookreach.demo",
+    "experiments.cli",
+    "brain.cli",
+    "body.cli",
+    "bridge.cli",
+    "fmu.cli",
+    "benchmarks.cli",
 )
 
 

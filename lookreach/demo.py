@@ -63,14 +63,30 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--seed", type=int, default=1, help="noise seed (default: 1)")
     p.add_argument("--saccades", type=int, default=300, help="saccades of the learn-look run (default: 300)")
     p.add_argument("--relearn-look", action="store_true", help="run learn-look even if OUT/looking/gains.npz exists")
-    p.add_argument("--test-grid", type=float, default=0.05,
-                   help="spacing of the reaching test grid [m], offset by half a cell from the nodes (default 0.05)")
-    p.add_argument("--learn-grid", type=float, default=LEARN_GRID,
-                   help="spacing of the learning goals [m] (default 0.10: the paper's grid; larger for quick runs)")
-    p.add_argument("--sequence-reaches", type=int, default=None,
-                   help="reaches per sequence (default 9 each: three objects three times, nine arc targets)")
-    p.add_argument("--jobs", type=int, default=None,
-                   help="robot runs at a time after learning (default: one per two cores, at least one)")
+    p.add_argument(
+        "--test-grid",
+        type=float,
+        default=0.05,
+        help="spacing of the reaching test grid [m], offset by half a cell from the nodes (default 0.05)",
+    )
+    p.add_argument(
+        "--learn-grid",
+        type=float,
+        default=LEARN_GRID,
+        help="spacing of the learning goals [m] (default 0.10: the paper's grid; larger for quick runs)",
+    )
+    p.add_argument(
+        "--sequence-reaches",
+        type=int,
+        default=None,
+        help="reaches per sequence (default 9 each: three objects three times, nine arc targets)",
+    )
+    p.add_argument(
+        "--jobs",
+        type=int,
+        default=None,
+        help="robot runs at a time after learning (default: one per two cores, at least one)",
+    )
     p.add_argument("--in-process", action="store_true", help="brain and body in this process (no bus), one at a time")
     p.add_argument("--fields-only", action="store_true", help="only the field-regime figure (seconds, no robot)")
     p.set_defaults(func=_run)
@@ -134,15 +150,15 @@ def _fields(out: Path, seed: int) -> dict:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    fig, axes = plt.subplots(1, len(REGIMES), figsize=(4.2 * len(REGIMES), 3.6), sharey=True,
-                             layout="constrained")
+    fig, axes = plt.subplots(1, len(REGIMES), figsize=(4.2 * len(REGIMES), 3.6), sharey=True, layout="constrained")
     summary = {}
     for ax, name in zip(axes, REGIMES, strict=True):
         rows, counts = simulate_regime(name, seed)
         summary[name] = counts
         t_on = REGIMES[name][2]
-        im = ax.imshow(rows, aspect="auto", origin="lower", cmap="RdBu_r", vmin=-8, vmax=8,
-                       extent=(0, N, 0, rows.shape[0] * 0.01))
+        im = ax.imshow(
+            rows, aspect="auto", origin="lower", cmap="RdBu_r", vmin=-8, vmax=8, extent=(0, N, 0, rows.shape[0] * 0.01)
+        )
         ax.axhline(t_on, color="k", lw=0.8, ls="--")
         ax.set_title(f"{name}: {counts['peaks_with_input']} peak(s) on, {counts['peaks_after_removal']} off")
         ax.set_xlabel("field position [cells]")
@@ -240,12 +256,20 @@ def _merge_reach(parts: list[dict]) -> dict:
     err = np.array([r["error_m"] for r in rows if r["reached"]])
     config = dict(parts[0]["config"])
     config["targets"] = [list(r["target"].values()) for r in rows]
-    return {"experiment": "reach", "config": config, "targets": rows,
-            "parts": [{"targets": len(p["targets"]), "wall_s": p.get("wall_s")} for p in parts],
-            "summary": {"n": len(rows), "reached": int(err.size),
-                        "mean_error_m": float(err.mean()) if err.size else None,
-                        "max_error_m": float(err.max()) if err.size else None,
-                        "within_5cm": int(np.sum(err < 0.05)), "within_2cm": int(np.sum(err < 0.02))}}
+    return {
+        "experiment": "reach",
+        "config": config,
+        "targets": rows,
+        "parts": [{"targets": len(p["targets"]), "wall_s": p.get("wall_s")} for p in parts],
+        "summary": {
+            "n": len(rows),
+            "reached": int(err.size),
+            "mean_error_m": float(err.mean()) if err.size else None,
+            "max_error_m": float(err.max()) if err.size else None,
+            "within_5cm": int(np.sum(err < 0.05)),
+            "within_2cm": int(np.sum(err < 0.02)),
+        },
+    }
 
 
 def _after_learning(args, maps: Path, reaching: Path, stages: dict) -> dict:
@@ -258,15 +282,36 @@ def _after_learning(args, maps: Path, reaching: Path, stages: dict) -> dict:
     bounds = np.linspace(0, len(targets), n_parts + 1).round().astype(int)
     work = []  # (name, units, callable(progress))
     for k in range(n_parts):
-        part = targets[bounds[k]:bounds[k + 1]]
-        work.append((f"reach{k}", len(part), lambda prog, part=part, k=k: _reach_part(
-            part, args.in_process, args.seed, maps, f"caren/demo{os.getpid()}/reach{k}", prog)))
+        part = targets[bounds[k] : bounds[k + 1]]
+        work.append(
+            (
+                f"reach{k}",
+                len(part),
+                lambda prog, part=part, k=k: _reach_part(
+                    part, args.in_process, args.seed, maps, f"caren/demo{os.getpid()}/reach{k}", prog
+                ),
+            )
+        )
     for scene, n in _sequences(args).items():
-        work.append((f"sequence_{scene}", n, lambda prog, scene=scene, n=n: _sequence_run(
-            scene, n, args.in_process, args.seed, maps, f"caren/demo{os.getpid()}/{scene}", prog)))
+        work.append(
+            (
+                f"sequence_{scene}",
+                n,
+                lambda prog, scene=scene, n=n: _sequence_run(
+                    scene, n, args.in_process, args.seed, maps, f"caren/demo{os.getpid()}/{scene}", prog
+                ),
+            )
+        )
     for name, declare in OBSTACLE_RUNS.items():
-        work.append((name, 1, lambda prog, name=name, declare=declare: _obstacle_part(
-            declare, args.in_process, args.seed, maps, f"caren/demo{os.getpid()}/{name}", prog)))
+        work.append(
+            (
+                name,
+                1,
+                lambda prog, name=name, declare=declare: _obstacle_part(
+                    declare, args.in_process, args.seed, maps, f"caren/demo{os.getpid()}/{name}", prog
+                ),
+            )
+        )
     work.sort(key=lambda w: -w[1])  # longest first: the pool ends together
     lock = threading.Lock()
     done = {name: 0 for name, _, _ in work}
@@ -316,8 +361,7 @@ def _reach_outputs(runs: dict, reaching: Path, learn_grid: float, sequences: dic
         report = _merge_reach(parts)
         report["figures"] = {
             "errors": str(reach_figures.reach_errors(report, reaching / "reach_errors.png")),
-            "error_map": str(reach_figures.error_map(report, reaching / "reach_error_map.png",
-                                                     grid_goals(learn_grid))),
+            "error_map": str(reach_figures.error_map(report, reaching / "reach_error_map.png", grid_goals(learn_grid))),
             "precision": str(reach_figures.precision_scatter(report, reaching / "reach_precision.png")),
         }
         write_json(reaching / "reach.json", report)
@@ -364,13 +408,19 @@ def _checks(summary: dict) -> dict:
     three = summary.get("sequence_three")
     if three:
         out["three: each object reached 3 times, error < 5 cm"] = (
-            three["n"] == 9 and all(v == 3 for v in three["per_object"].values())
-            and three["max_error_m"] is not None and three["max_error_m"] < 0.05)
+            three["n"] == 9
+            and all(v == 3 for v in three["per_object"].values())
+            and three["max_error_m"] is not None
+            and three["max_error_m"] < 0.05
+        )
     arc = summary.get("sequence_arc")
     if arc:
         out["arc: all nine targets reached, error < 5 cm"] = (
-            arc["n"] == 9 and all(v == 1 for v in arc["per_object"].values())
-            and arc["max_error_m"] is not None and arc["max_error_m"] < 0.05)
+            arc["n"] == 9
+            and all(v == 1 for v in arc["per_object"].values())
+            and arc["max_error_m"] is not None
+            and arc["max_error_m"] < 0.05
+        )
     ob = summary.get("obstacle")
     if ob:
         from experiments.obstacle import keeps_clear_and_reaches
@@ -387,50 +437,90 @@ def _cm(x) -> str:
 
 def _write_index(out: Path, summary: dict | None = None, timing: dict | None = None) -> None:
     esc = html.escape
-    parts = ["<!doctype html><meta charset=utf-8><title>lookreach results</title>",
-             "<style>body{font-family:sans-serif;max-width:1000px}td,th{padding:2px 8px;text-align:left}"
-             "img{max-width:950px}</style><h1>lookreach results</h1>"]
+    parts = [
+        "<!doctype html><meta charset=utf-8><title>lookreach results</title>",
+        "<style>body{font-family:sans-serif;max-width:1000px}td,th{padding:2px 8px;text-align:left}"
+        "img{max-width:950px}</style><h1>lookreach results</h1>",
+    ]
     if summary:
         rows = []
         look = summary.get("looking") or {}
         if look.get("n"):
-            rows.append(("learning to look", f"{look['n']} saccades: median error "
-                         f"{look['initial_median_error_deg']:.2f} deg (first {look['window']}) -> "
-                         f"{look['final_median_error_deg']:.2f} deg (last {look['window']})"
-                         + (" (gain map reused from an earlier run)" if look.get("reused") else "")))
+            rows.append(
+                (
+                    "learning to look",
+                    f"{look['n']} saccades: median error "
+                    f"{look['initial_median_error_deg']:.2f} deg (first {look['window']}) -> "
+                    f"{look['final_median_error_deg']:.2f} deg (last {look['window']})"
+                    + (" (gain map reused from an earlier run)" if look.get("reused") else ""),
+                )
+            )
         learn = summary.get("learn")
         if learn:
-            rows.append(("look and learn (10 cm grid)", f"{learn['n']} learning acts, {learn['acts_in_order']} with "
-                         f"the intentions in the paper's order, {learn['sim_time_s']:.0f} s of robot time"))
+            rows.append(
+                (
+                    "look and learn (10 cm grid)",
+                    f"{learn['n']} learning acts, {learn['acts_in_order']} with "
+                    f"the intentions in the paper's order, {learn['sim_time_s']:.0f} s of robot time",
+                )
+            )
         reach = summary.get("reach")
         if reach:
-            rows.append(("reaching (5 cm test grid)", f"{reach['reached']}/{reach['n']} reached; error mean "
-                         f"{_cm(reach['mean_error_m'])}, max {_cm(reach['max_error_m'])}; {reach['within_5cm']} "
-                         f"within 5 cm, {reach['within_2cm']} within 2 cm"))
+            rows.append(
+                (
+                    "reaching (5 cm test grid)",
+                    f"{reach['reached']}/{reach['n']} reached; error mean "
+                    f"{_cm(reach['mean_error_m'])}, max {_cm(reach['max_error_m'])}; {reach['within_5cm']} "
+                    f"within 5 cm, {reach['within_2cm']} within 2 cm",
+                )
+            )
         for scene in SEQUENCES:
             s = summary.get(f"sequence_{scene}")
             if s:
-                rows.append((f"sequence {scene}", f"{s['n']} reaches, order {' '.join(s['order'])}; per object "
-                             f"{s['per_object']}; error mean {_cm(s['mean_error_m'])}, max {_cm(s['max_error_m'])}"))
+                rows.append(
+                    (
+                        f"sequence {scene}",
+                        f"{s['n']} reaches, order {' '.join(s['order'])}; per object "
+                        f"{s['per_object']}; error mean {_cm(s['mean_error_m'])}, max {_cm(s['max_error_m'])}",
+                    )
+                )
         ob = summary.get("obstacle")
         if ob:
-            rows.append(("obstacle run", f"min clearance {_cm(ob['min_clearance_m'])} with the post declared, "
-                         f"{_cm(ob['control_min_clearance_m'])} without (control; < 0: through the post); "
-                         f"{'reached' if ob['reached'] else 'NOT reached'}, error {_cm(ob['error_m'])}, "
-                         f"{ob['time_s']:.1f} s"))
+            rows.append(
+                (
+                    "obstacle run",
+                    f"min clearance {_cm(ob['min_clearance_m'])} with the post declared, "
+                    f"{_cm(ob['control_min_clearance_m'])} without (control; < 0: through the post); "
+                    f"{'reached' if ob['reached'] else 'NOT reached'}, error {_cm(ob['error_m'])}, "
+                    f"{ob['time_s']:.1f} s",
+                )
+            )
         for name, err in summary.get("failures", {}).items():
             rows.append((f"FAILED: {name}", str(err)))
         if timing:
             stages = ", ".join(f"{k} {v:.0f} s" for k, v in timing["stages_s"].items())
-            rows.append(("wall time", f"{timing['wall_s']:.0f} s ({stages}); {timing['cpus']} cores, load average "
-                         f"{timing['load_average_start'][0]:.1f} at the start; rig: {timing['rig']}"))
-        parts.append("<h2>Summary</h2><table>" + "".join(
-            f"<tr><th>{esc(k)}</th><td>{esc(v)}</td></tr>" for k, v in rows) + "</table>")
+            rows.append(
+                (
+                    "wall time",
+                    f"{timing['wall_s']:.0f} s ({stages}); {timing['cpus']} cores, load average "
+                    f"{timing['load_average_start'][0]:.1f} at the start; rig: {timing['rig']}",
+                )
+            )
+        parts.append(
+            "<h2>Summary</h2><table>"
+            + "".join(f"<tr><th>{esc(k)}</th><td>{esc(v)}</td></tr>" for k, v in rows)
+            + "</table>"
+        )
         checks = summary.get("checks", {})
         if checks:
-            parts.append("<h2>Checks (issue 6, must show)</h2><table>" + "".join(
-                f"<tr><th>{esc(k)}</th><td>{'met' if v else ('not run' if v is None else 'NOT met')}</td></tr>"
-                for k, v in checks.items()) + "</table>")
+            parts.append(
+                "<h2>Checks (issue 6, must show)</h2><table>"
+                + "".join(
+                    f"<tr><th>{esc(k)}</th><td>{'met' if v else ('not run' if v is None else 'NOT met')}</td></tr>"
+                    for k, v in checks.items()
+                )
+                + "</table>"
+            )
     figures, files = [], []
     for path in sorted(out.rglob("*")):
         if path.is_file() and path.suffix in (".png", ".json", ".npz") and not path.name.startswith("."):
@@ -446,8 +536,9 @@ def _write_index(out: Path, summary: dict | None = None, timing: dict | None = N
 def _git_commit() -> str | None:
     try:
         root = Path(__file__).resolve().parent.parent
-        rev = subprocess.run(["git", "-C", str(root), "rev-parse", "--short", "HEAD"], capture_output=True,
-                             text=True, timeout=5)
+        rev = subprocess.run(
+            ["git", "-C", str(root), "rev-parse", "--short", "HEAD"], capture_output=True, text=True, timeout=5
+        )
         return rev.stdout.strip() or None
     except (OSError, subprocess.SubprocessError):
         return None
@@ -488,8 +579,20 @@ def _run(args: argparse.Namespace) -> int:
     if reused:
         print(f"learn-look: reusing the gain map {gains} (--relearn-look runs it again)")
     else:
-        status = _command(["learn-look", "--saccades", str(args.saccades), "--seed", str(args.seed),
-                           "--report", str(looking / "report.json"), "--out", str(looking), *inproc])
+        status = _command(
+            [
+                "learn-look",
+                "--saccades",
+                str(args.saccades),
+                "--seed",
+                str(args.seed),
+                "--report",
+                str(looking / "report.json"),
+                "--out",
+                str(looking),
+                *inproc,
+            ]
+        )
         if status:
             summary["failures"]["learn-look"] = f"exit status {status}"
     stages["learn_look"] = time.monotonic() - t
@@ -500,8 +603,22 @@ def _run(args: argparse.Namespace) -> int:
     maps = reaching / "maps.npz"
     if not summary["failures"]:
         t = time.monotonic()
-        status = _command(["learn", "--grid", str(args.learn_grid), "--gains", str(gains), "--seed", str(args.seed),
-                           "--out", str(maps), "--report", str(reaching / "learn.json"), *inproc])
+        status = _command(
+            [
+                "learn",
+                "--grid",
+                str(args.learn_grid),
+                "--gains",
+                str(gains),
+                "--seed",
+                str(args.seed),
+                "--out",
+                str(maps),
+                "--report",
+                str(reaching / "learn.json"),
+                *inproc,
+            ]
+        )
         stages["learn"] = time.monotonic() - t
         learn = _read(reaching / "learn.json")
         if status or learn is None:
@@ -518,15 +635,25 @@ def _run(args: argparse.Namespace) -> int:
     summary["checks"] = _checks(summary)
     (args.out / "summary.json").write_text(json.dumps(summary, indent=1) + "\n")
 
-    timing = {"wall_s": time.monotonic() - t_start, "date": started.isoformat(timespec="seconds"),
-              "stages_s": stages, "complete": not summary["failures"], "gains_reused": reused,
-              "rig": "in-process" if args.in_process else "bus (BusRig: brain and body processes, lockstep)",
-              "jobs": 1 if args.in_process else args.jobs, "learn_grid": args.learn_grid,
-              "test_targets": len(offset_grid(args.test_grid)),
-              "cpus": os.cpu_count(), "load_average_start": list(load_start),
-              "load_average_end": list(os.getloadavg()), "commit": commit}
+    timing = {
+        "wall_s": time.monotonic() - t_start,
+        "date": started.isoformat(timespec="seconds"),
+        "stages_s": stages,
+        "complete": not summary["failures"],
+        "gains_reused": reused,
+        "rig": "in-process" if args.in_process else "bus (BusRig: brain and body processes, lockstep)",
+        "jobs": 1 if args.in_process else args.jobs,
+        "learn_grid": args.learn_grid,
+        "test_targets": len(offset_grid(args.test_grid)),
+        "cpus": os.cpu_count(),
+        "load_average_start": list(load_start),
+        "load_average_end": list(os.getloadavg()),
+        "commit": commit,
+    }
     (args.out / "demo_timing.json").write_text(json.dumps(timing, indent=1) + "\n")
     _write_index(args.out, summary, timing)
-    print(f"demo: {timing['wall_s']:.0f} s wall ({', '.join(f'{k} {v:.0f} s' for k, v in stages.items())}); "
-          f"checks {summary['checks']}; failures {summary['failures'] or 'none'}; index {args.out / 'index.html'}")
+    print(
+        f"demo: {timing['wall_s']:.0f} s wall ({', '.join(f'{k} {v:.0f} s' for k, v in stages.items())}); "
+        f"checks {summary['checks']}; failures {summary['failures'] or 'none'}; index {args.out / 'index.html'}"
+    )
     return 1 if summary["failures"] else 0

@@ -28,7 +28,10 @@ def test_bad_argument_is_a_clear_error(capsys):
 def test_bench_json_has_the_documented_shape():
     proc = subprocess.run(
         [sys.executable, "-m", "lookreach.cli", "bench", "--json", "--quick", "--only", "dnf"],
-        capture_output=True, text=True, timeout=300, check=True,
+        capture_output=True,
+        text=True,
+        timeout=300,
+        check=True,
     )
     result = json.loads(proc.stdout)
     figs = result["figures"]

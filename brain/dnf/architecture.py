@@ -201,8 +201,9 @@ class Architecture:
         if conn.pattern is not None:
             pat = self._need(conn.pattern, where, "pattern")
             if not isinstance(pat, GaussInput | ExternalInput) or self.shape_of(conn.pattern) != src_shape:
-                raise ArchitectureError(f"{where}: pattern '{conn.pattern}' must be an input of the source's shape "
-                                        f"{src_shape}")
+                raise ArchitectureError(
+                    f"{where}: pattern '{conn.pattern}' must be an input of the source's shape {src_shape}"
+                )
         if conn.projection is not None:
             projected_shape(conn.projection, src_shape, tgt_shape, where)
         elif src_shape != tgt_shape and src_shape != ():

@@ -124,8 +124,12 @@ class FftConvolver:
         # FFTW_ESTIMATE: the same plan in every process, hence bit-identical results for a seed.
         self._fwd = pyfftw.FFTW(self._in, self._spec, axes=axes, flags=("FFTW_ESTIMATE",), threads=1)
         self._bwd = pyfftw.FFTW(
-            self._spec, self._out, axes=axes, direction="FFTW_BACKWARD",
-            flags=("FFTW_ESTIMATE", "FFTW_DESTROY_INPUT"), threads=1,
+            self._spec,
+            self._out,
+            axes=axes,
+            direction="FFTW_BACKWARD",
+            flags=("FFTW_ESTIMATE", "FFTW_DESTROY_INPUT"),
+            threads=1,
         )
         self._spec_pairs = self._spec.view(real).reshape(spec_shape + (2,))
         window = tuple(slice(0, n) for n in shape)
@@ -150,17 +154,21 @@ def estimated_cost(method: str, shape: tuple[int, ...], kernel: Kernel, borders:
     if method == "direct":
         per_comp = sum(n_total * n for n in shape)
         return len(kernel.components) * (per_comp * _DIRECT_PER_MAC + len(shape) * _DIRECT_PER_CALL)
-    rmax = [max(math.ceil(kernel.cutoff * max(c.sigmas(len(shape))[k] for c in kernel.components)), 0)
-            for k in range(len(shape))]
-    padded = [n if b == "cyclic" else fast_length(n + min(r, n - 1)) for n, b, r in zip(shape, borders, rmax,
-                                                                                            strict=True)]
+    rmax = [
+        max(math.ceil(kernel.cutoff * max(c.sigmas(len(shape))[k] for c in kernel.components)), 0)
+        for k in range(len(shape))
+    ]
+    padded = [
+        n if b == "cyclic" else fast_length(n + min(r, n - 1)) for n, b, r in zip(shape, borders, rmax, strict=True)
+    ]
     n_pad = math.prod(padded)
     per = _FFT_PER_NLOGN_SMALL if n_pad <= _FFT_CACHE_POINTS else _FFT_PER_NLOGN_LARGE
     return n_pad * math.log2(max(n_pad, 2)) * per + _FFT_PER_CALL
 
 
-def make_convolver(shape: tuple[int, ...], kernel: Kernel, borders: Sequence[str], method: str = "auto",
-                   dtype=np.float64):
+def make_convolver(
+    shape: tuple[int, ...], kernel: Kernel, borders: Sequence[str], method: str = "auto", dtype=np.float64
+):
     """A callable ``conv(src, out)``; ``method`` is "direct", "fft" or "auto" (the cheaper by the cost model);
     ``dtype`` float64 or float32 (the field's precision)."""
     if method not in METHODS:

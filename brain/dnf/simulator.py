@@ -83,7 +83,8 @@ class _FieldRT:
         self.rate = dt / spec.tau
         self.noise_scale = spec.noise * math.sqrt(dt) / spec.tau
         self.conv = (
-            make_convolver(spec.shape, spec.kernel, spec.border_list(), spec.convolution, dtype) if spec.kernel
+            make_convolver(spec.shape, spec.kernel, spec.border_list(), spec.convolution, dtype)
+            if spec.kernel
             else None
         )
         if hasattr(self.conv, "in_view"):  # FFT: the output lives in the transform's input, the sum in its output
@@ -159,8 +160,13 @@ class _NodesRT:
             rank[t] = k + 1
             if k == len(layers):
                 layers.append(([], []))
-            plain = (conn.spec.source in self.index and conn.gate_out is None and conn.pattern is None
-                     and conn.conv is None and conn.contraction is None)
+            plain = (
+                conn.spec.source in self.index
+                and conn.gate_out is None
+                and conn.pattern is None
+                and conn.conv is None
+                and conn.contraction is None
+            )
             if plain:
                 layers[k][0].append((t, self.index[conn.spec.source], conn.weight))
             else:
@@ -220,8 +226,17 @@ class _Contraction:
 class _ConnectionRT:
     """A compiled connection: contraction (shared), permutation and expansion planned once, buffers preallocated."""
 
-    def __init__(self, spec: Connection, source_out: np.ndarray, target_acc: np.ndarray, gate_out, tgt_shape,
-                 contractions: dict, clock: list[int], pattern: np.ndarray | None = None):
+    def __init__(
+        self,
+        spec: Connection,
+        source_out: np.ndarray,
+        target_acc: np.ndarray,
+        gate_out,
+        tgt_shape,
+        contractions: dict,
+        clock: list[int],
+        pattern: np.ndarray | None = None,
+    ):
         self.spec = spec
         self.pattern = pattern
         self.raw = source_out
@@ -461,9 +476,7 @@ class Simulator:
         self.time = 0.0
         self.steps = 0
         els = network.elements
-        self._fields: dict[str, _FieldRT] = {
-            n: _FieldRT(e, self.dt) for n, e in els.items() if isinstance(e, Field)
-        }
+        self._fields: dict[str, _FieldRT] = {n: _FieldRT(e, self.dt) for n, e in els.items() if isinstance(e, Field)}
         self._nodes = _NodesRT([e for e in els.values() if isinstance(e, Node)], self.dt)
         self._inputs: dict[str, np.ndarray] = {}
         self._gauss: dict[str, tuple] = {}
@@ -499,8 +512,9 @@ class Simulator:
             pattern = self.output(spec.pattern) if spec.pattern else None
             coupling = self._couplings.get(spec.source)
             source = coupling.out if coupling is not None else self.output(spec.source)  # not read out yet
-            conn = _ConnectionRT(spec, source, acc, gate, network.shape_of(spec.target),
-                                 contractions, self._clock, pattern)
+            conn = _ConnectionRT(
+                spec, source, acc, gate, network.shape_of(spec.target), contractions, self._clock, pattern
+            )
             conn.coupling = coupling
             conn.gate_coupling = self._couplings.get(spec.gate) if spec.gate else None
             rt.incoming.append(conn)

@@ -46,33 +46,33 @@ class LookingParams:
     """Sizes, couplings and time constants of the looking system (defaults tuned on CAREN, documented in README)."""
 
     retina: RetinaParams = field(default_factory=RetinaParams)
-    pan: Axis = Axis(-1.0, 1.0, 48)        # gaze space [rad], 48 x 30 cells: the table and the hand with margin
+    pan: Axis = Axis(-1.0, 1.0, 48)  # gaze space [rad], 48 x 30 cells: the table and the hand with margin
     tilt: Axis = Axis(0.3, 1.4, 30)
-    gain_blocks_retina: tuple[int, int] = (8, 8)   # pooling of the target field onto the gain map
-    gain_blocks_gaze: tuple[int, int] = (8, 5)     # pooling of the motor memory onto the gain map
+    gain_blocks_retina: tuple[int, int] = (8, 8)  # pooling of the target field onto the gain map
+    gain_blocks_gaze: tuple[int, int] = (8, 5)  # pooling of the motor memory onto the gain map
     motor_sign: tuple[float, float] = (-1.0, 1.0)  # sign of the naive pan/tilt gains (turn towards +x / +y)
-    naive_gain_factor: float = 0.5                 # naive gains: this fraction of one image cell's angle per cell
-    burst_integral: float = 0.24                   # integral of f(ebn) over one burst of these nodes [s]
-    tau_adapt: float = 0.15                        # gain adaptation time constant [s]
+    naive_gain_factor: float = 0.5  # naive gains: this fraction of one image cell's angle per cell
+    burst_integral: float = 0.24  # integral of f(ebn) over one burst of these nodes [s]
+    tau_adapt: float = 0.15  # gain adaptation time constant [s]
     gain_spread: tuple[float, float] = (2.0, 1.0)  # smoothing of an adaptation along retina / gaze [map cells]
     # The gain map's quadratic terms x^2/s, xy/s, y^2/s of the retinal offset (brain.gain_map), s in cells; None: a
     # linear map. With them a wider smoothing helps (the terms vary slowly over the map); without, it hurt.
     gain_quadratic_scale: float | None = 16.0
-    error_offset: float = 2.0                      # r0: offsets below it say little about the gain [cells]
+    error_offset: float = 2.0  # r0: offsets below it say little about the gain [cells]
     camera_weight: float = 5.0
     cue_weight: float = 3.0
     fovea_inhibition: float = -8.0
-    fovea_sigma: float = 1.5                       # [cells]
-    ior_weight: float = -8.0                       # inhibition of a just-fixated colour (free looking)
-    ior_decay: float = 4.0                         # [s] how long a fixated colour stays inhibited
+    fovea_sigma: float = 1.5  # [cells]
+    ior_weight: float = -8.0  # inhibition of a just-fixated colour (free looking)
+    ior_decay: float = 4.0  # [s] how long a fixated colour stays inhibited
     # Fixation correction: after a saccade, while the error field holds the target, the gaze is pulled towards it,
     # dq/dt = centring_rate * M e exp(-|e|^2 / (2 centring_range^2)) f(centre) (M the gain map, e the retinal error):
     # e relaxes to zero at this rate. Slow against the perceptual field's time constant, so that the lagging percept
     # of the landing hardly counts; a small basin (a 5 cm ball is ~4 cells wide), so that a landing on another object
     # (neighbours ~6 cells apart) is not pulled away from.
-    centring_rate: float = 8.0                     # [1/s]
-    centring_range: float = 2.0                    # [cells]
-    error_inhibition: float = -0.5                 # global inhibition of the error field: it selects one percept
+    centring_rate: float = 8.0  # [1/s]
+    centring_range: float = 2.0  # [cells]
+    error_inhibition: float = -0.5  # global inhibition of the error field: it selects one percept
     # With centre_on the error field prefers the percept nearest the fovea among neighbours (objects a few cells
     # apart): a Gaussian bias this wide [cells] and this strong, beside the broad one every saccade has.
     fixation_bias_sigma: float = 4.0
@@ -104,8 +104,9 @@ def add_looking(arch: Architecture, p: LookingParams = LookingParams()) -> None:
     arch.add(GaussInput("fovea", (X, Y), amplitude=1.0, center=centre, sigma=p.fovea_sigma))
     arch.add(GaussInput("fovea_bias", (X, Y), amplitude=1.0, center=centre, sigma=12.0))
     arch.add(GaussInput("fixation_bias", (X, Y), amplitude=1.0, center=centre, sigma=p.fixation_bias_sigma))
-    arch.add(GaussInput("fovea_weights", (X, Y, H), amplitude=1.0, center=(*centre, 0.0),
-                        sigma=(5.0, 5.0, 1e3)))  # flat along hue
+    arch.add(
+        GaussInput("fovea_weights", (X, Y, H), amplitude=1.0, center=(*centre, 0.0), sigma=(5.0, 5.0, 1e3))
+    )  # flat along hue
     arch.add(ExternalInput("ior_on", ()))  # inhibition of return (free looking); off while a colour is cued
     # Foveal inhibition of the target field: on while looking (the next saccade goes elsewhere); off while a task of
     # the behavioural organisation cues one thing (the hand, an object), so that a cued object the gaze is already on
@@ -117,17 +118,26 @@ def add_looking(arch: Architecture, p: LookingParams = LookingParams()) -> None:
     # -- fields -----------------------------------------------------------------------------------------------------
     # Detection regime: local excitation only (one separable component keeps this 49k-cell field cheap), in single
     # precision (the brain's largest field by far: its step takes about half the time of double precision).
-    arch.add(Field("perceptual", (X, Y, H), tau=p.tau_field, h=-5.0, borders=("zero", "zero", "cyclic"),
-                   kernel=Kernel.gauss(3.0, (1.5, 1.5, 1.0)), global_inhibition=-0.002,
-                   precision=p.perceptual_precision))
+    arch.add(
+        Field(
+            "perceptual",
+            (X, Y, H),
+            tau=p.tau_field,
+            h=-5.0,
+            borders=("zero", "zero", "cyclic"),
+            kernel=Kernel.gauss(3.0, (1.5, 1.5, 1.0)),
+            global_inhibition=-0.002,
+            precision=p.perceptual_precision,
+        )
+    )
     arch.connect("camera", "perceptual", p.camera_weight)
     arch.connect("colour_cue", "perceptual", p.cue_weight, projection=Projection((2,)))
 
     # Target selection (selective: strong global inhibition, no memory) feeds the target memory (self-sustained).
-    arch.add(Field("target", (X, Y), tau=p.tau_field, h=-5.0, kernel=Kernel.gauss(30.0, 1.5),
-                   global_inhibition=-0.5))
-    arch.connect("perceptual", "target", 6.0, projection=Projection((0, 1, None)), gate="select",
-                 gate_floor=p.gate_floor)
+    arch.add(Field("target", (X, Y), tau=p.tau_field, h=-5.0, kernel=Kernel.gauss(30.0, 1.5), global_inhibition=-0.5))
+    arch.connect(
+        "perceptual", "target", 6.0, projection=Projection((0, 1, None)), gate="select", gate_floor=p.gate_floor
+    )
     arch.connect("fovea", "target", p.fovea_inhibition, gate="fovea_on")
     arch.connect("eof", "target", -15.0)
 
@@ -136,11 +146,26 @@ def add_looking(arch: Architecture, p: LookingParams = LookingParams()) -> None:
     arch.connect("target", "target_memory", 9.0)
     arch.connect("eof", "target_memory", -60.0)
 
-    arch.add(Field("error", (X, Y), tau=p.tau_field, h=-5.0, kernel=Kernel.gauss(12.0, 2.0),
-                   global_inhibition=p.error_inhibition))
+    arch.add(
+        Field(
+            "error",
+            (X, Y),
+            tau=p.tau_field,
+            h=-5.0,
+            kernel=Kernel.gauss(12.0, 2.0),
+            global_inhibition=p.error_inhibition,
+        )
+    )
     arch.add(ExternalInput("error_hues", (X, Y, H), initial=1.0, precision=p.perceptual_precision))
-    arch.connect("perceptual", "error", 6.0, projection=Projection((0, 1, None)), gate="sbg_done",
-                 pattern="error_hues" if p.error_hue_floor is not None else None, gate_floor=p.gate_floor)
+    arch.connect(
+        "perceptual",
+        "error",
+        6.0,
+        projection=Projection((0, 1, None)),
+        gate="sbg_done",
+        pattern="error_hues" if p.error_hue_floor is not None else None,
+        gate_floor=p.gate_floor,
+    )
     arch.connect("fovea_bias", "error", 2.0, gate="sbg_done", gate_floor=p.gate_floor)
     arch.connect("fixation_bias", "error", p.fixation_bias, gate="centre_on", gate_floor=0.5)
     arch.connect("eof", "error", -15.0)
@@ -157,8 +182,15 @@ def add_looking(arch: Architecture, p: LookingParams = LookingParams()) -> None:
     # (a memory trace over hue) and lowers the perceptual field for that colour, so that in free looking the next
     # saccade goes to another object instead of back to the most salient one.
     arch.add(Field("foveal_hue", (H,), tau=p.tau_field, h=-5.0, kernel=Kernel.gauss(2.0, 1.0), borders="cyclic"))
-    arch.connect("perceptual", "foveal_hue", 4.0, projection=Projection((None, None, 0)), pattern="fovea_weights",
-                 gate="adapt", gate_floor=p.gate_floor)
+    arch.connect(
+        "perceptual",
+        "foveal_hue",
+        4.0,
+        projection=Projection((None, None, 0)),
+        pattern="fovea_weights",
+        gate="adapt",
+        gate_floor=p.gate_floor,
+    )
     arch.add(MemoryTrace("visited_hue", "foveal_hue", tau_build=0.2, tau_decay=p.ior_decay))
     arch.connect("visited_hue", "perceptual", p.ior_weight, projection=Projection((2,)), gate="ior_on")
 
@@ -210,5 +242,11 @@ def add_looking(arch: Architecture, p: LookingParams = LookingParams()) -> None:
     # short (it switches off its own input, sbg_done), and a memory driven harder than usual (a target field that
     # stayed on through the fixation) outlived it, re-triggered a saccade to the stale offset and taught the gain
     # map that saccade's error (measured: the tilt gain halved in one such cycle).
-    arch.connect("target_memory", "eof", p.eof_hold, projection=Projection((None, None), "max"), gate="eof",
-                 gate_floor=p.gate_floor)
+    arch.connect(
+        "target_memory",
+        "eof",
+        p.eof_hold,
+        projection=Projection((None, None), "max"),
+        gate="eof",
+        gate_floor=p.gate_floor,
+    )

@@ -41,8 +41,9 @@ class LookingSystem:
         br, bg = params.gain_blocks_retina, params.gain_blocks_gaze
         self._retina_cells = (X // br[0], Y // br[1])
         self._gaze_cells = (params.pan.cells // bg[0], params.tilt.cells // bg[1])
-        self.gain = AdaptiveGainMap(self._retina_cells, self._gaze_cells, params.tau_adapt, params.gain_spread,
-                                    params.gain_quadratic_scale)
+        self.gain = AdaptiveGainMap(
+            self._retina_cells, self._gaze_cells, params.tau_adapt, params.gain_spread, params.gain_quadratic_scale
+        )
         self.gain_loaded = False  # a learned map was loaded: keep it when the camera's intrinsics arrive
         self.intrinsics: CameraIntrinsics | None = None
         self.integrated = np.zeros(2)
@@ -70,8 +71,10 @@ class LookingSystem:
         the sign that turns the head towards a target at +x / +y (``motor_sign``); no cross-coupling."""
         X, Y, _ = self.p.retina.shape
         s = self.p.motor_sign
-        return (s[0] * self.p.naive_gain_factor * (intrinsics.width / X) / intrinsics.fx,
-                s[1] * self.p.naive_gain_factor * (intrinsics.height / Y) / intrinsics.fy)
+        return (
+            s[0] * self.p.naive_gain_factor * (intrinsics.width / X) / intrinsics.fx,
+            s[1] * self.p.naive_gain_factor * (intrinsics.height / Y) / intrinsics.fy,
+        )
 
     def configure(self, intrinsics: CameraIntrinsics) -> None:
         """Take the camera's intrinsics; the first time (and unless a learned map was loaded) the map goes naive."""
@@ -105,8 +108,17 @@ class LookingSystem:
         """The intention to look (input of the behavioural organisation)."""
         self.sim.set_input("look_task", 1.0 if on else 0.0)
 
-    _STATE = ("integrated", "command", "predicted_gaze", "memory_gaze", "target_offset", "error", "gain_in_use",
-              "gain_at_saccade", "corrected")
+    _STATE = (
+        "integrated",
+        "command",
+        "predicted_gaze",
+        "memory_gaze",
+        "target_offset",
+        "error",
+        "gain_in_use",
+        "gain_at_saccade",
+        "corrected",
+    )
 
     def reset(self) -> None:
         """Forget the current saccade (the gain map, which is learned, is kept)."""
@@ -121,8 +133,14 @@ class LookingSystem:
     def snapshot(self) -> dict:
         state = {k: getattr(self, k).copy() for k in self._STATE}
         flags = (self._trigger_was_on, self._eof_was_on, self._done_was_on, self.fixations, self.saccades)
-        state.update(W=self.gain.W.copy(), naive=self.gain.naive, loaded=self.gain_loaded,
-                     intrinsics=self.intrinsics, flags=flags, hue_weights=self.hue_weights)  # never written in place
+        state.update(
+            W=self.gain.W.copy(),
+            naive=self.gain.naive,
+            loaded=self.gain_loaded,
+            intrinsics=self.intrinsics,
+            flags=flags,
+            hue_weights=self.hue_weights,
+        )  # never written in place
         return state
 
     def restore(self, state: dict) -> None:
@@ -259,4 +277,3 @@ class LookingSystem:
             "look.gain": tuple(map(float, self.gain_in_use.reshape(-1))),
         }
         return nodes, peaks, {"look.saccades": self.saccades, "look.fixations": self.fixations}
-

@@ -51,17 +51,17 @@ class ReachingParams:
     input_amplitude: float = 7.0
     sigmoid_beta: float = 1.5
     tau_field: float = 0.05
-    tau_learn: float = 0.1           # Eq. (2) [s]
-    learn_threshold: float = 0.1     # Eq. (2) runs where both outputs exceed this
+    tau_learn: float = 0.1  # Eq. (2) [s]
+    learn_threshold: float = 0.1  # Eq. (2) runs where both outputs exceed this
     # ... and while the learning window's output exceeds this: at rest (~0.001) the map would keep learning, slowly,
     # the gaze and hand of the moment (the initial posture's, the reach's), which pulled read-outs towards them by
     # up to 8 cm once the hand space reached the initial posture (y = -0.40 m).
     learn_gate_floor: float = 0.01
-    readout_weight: float = 1.5      # map read-out -> hand target (read-outs between learned nodes peak near 2.5)
+    readout_weight: float = 1.5  # map read-out -> hand target (read-outs between learned nodes peak near 2.5)
     # ... while the reach intention's output exceeds this: at rest (~0.001) it let ~0.4 % of the read-out through,
     # which no peak needs, and the read-out (a product over ~1000 x 1200 weights) is then not computed at all.
     readout_gate_floor: float = 0.01
-    goal_amplitude: float = 5.0      # internally generated goal -> hand target
+    goal_amplitude: float = 5.0  # internally generated goal -> hand target
     # Hand target: weak interactions, an input-driven read-out whose centroid averages the mixture (a selective field
     # snaps to the nearest learned node instead of interpolating).
     target_excitation: float = 1.0
@@ -73,11 +73,11 @@ class ReachingParams:
     # the 5 cm test grid + 32 on the workspace's border and corners, mean / max error 1.67 / 3.73 and 3.01 / 6.82 cm
     # with the output's centroid, 1.43 / 3.06 and 2.04 / 4.68 cm with the activation's.
     target_readout_level: float = 0.3
-    boost: float = 3.0               # move hand intention -> hand target (the field's peaks need it)
-    saturation: float = 0.03         # Eq. (2) has saturated when max |P (P - W)| is below this
-    fovea_half: int = 2              # foveal window of the "fixated" check: 2 * fovea_half retina cells per axis
-    hand_hue_deg: float = 304.0      # the hand's colour (magenta), the cue while looking at the hand
-    hand_cue_gain: float = 1.6       # the hand's cue relative to an object's (the hand covers few retina cells)
+    boost: float = 3.0  # move hand intention -> hand target (the field's peaks need it)
+    saturation: float = 0.03  # Eq. (2) has saturated when max |P (P - W)| is below this
+    fovea_half: int = 2  # foveal window of the "fixated" check: 2 * fovea_half retina cells per axis
+    hand_hue_deg: float = 304.0  # the hand's colour (magenta), the cue while looking at the hand
+    hand_cue_gain: float = 1.6  # the hand's cue relative to an object's (the hand covers few retina cells)
     # Reaching for any object: the cue is 1 - a Gaussian this many hue bins wide at the hand's hue. 0.5 keeps the hand
     # (304 deg, split over two bins) below threshold and gives hues 40 deg away (the arc's ends, 262 and 345 deg)
     # 0.99 of the cue; 1.0 gave them 0.7-0.8, and they were never chosen.
@@ -97,10 +97,14 @@ def add_reaching(arch: Architecture, p: ReachingParams | None = None) -> None:
     G = (gaze[0].cells, gaze[1].cells)
     Hs = (p.hand_x.cells, p.hand_y.cells)
     sig = Logistic(p.sigmoid_beta)
-    arch.add(GaussInput("reach.gaze_input", G, amplitude=p.input_amplitude, center=(G[0] / 2, G[1] / 2),
-                        sigma=p.gaze_sigma))
-    arch.add(GaussInput("reach.hand_input", Hs, amplitude=p.input_amplitude, center=(Hs[0] / 2, Hs[1] / 2),
-                        sigma=p.hand_sigma))
+    arch.add(
+        GaussInput("reach.gaze_input", G, amplitude=p.input_amplitude, center=(G[0] / 2, G[1] / 2), sigma=p.gaze_sigma)
+    )
+    arch.add(
+        GaussInput(
+            "reach.hand_input", Hs, amplitude=p.input_amplitude, center=(Hs[0] / 2, Hs[1] / 2), sigma=p.hand_sigma
+        )
+    )
     arch.add(GaussInput("reach.goal", Hs, amplitude=0.0, center=(Hs[0] / 2, Hs[1] / 2), sigma=p.hand_sigma))
 
     # Input-driven fields (weak local excitation, no memory): they follow the body.
@@ -109,13 +113,30 @@ def add_reaching(arch: Architecture, p: ReachingParams | None = None) -> None:
     arch.add(Field("reach.hand", Hs, tau=p.tau_field, h=-5.0, sigmoid=sig, kernel=Kernel.gauss(1.0, 1.0)))
     arch.connect("reach.hand_input", "reach.hand")
 
-    arch.add(HebbianCoupling("reach.map", pre="reach.gaze", post="reach.hand", tau_learn=p.tau_learn,
-                             gate="org.learn_window", threshold=p.learn_threshold, gate_floor=p.learn_gate_floor))
+    arch.add(
+        HebbianCoupling(
+            "reach.map",
+            pre="reach.gaze",
+            post="reach.hand",
+            tau_learn=p.tau_learn,
+            gate="org.learn_window",
+            threshold=p.learn_threshold,
+            gate_floor=p.learn_gate_floor,
+        )
+    )
 
     # The hand target: no memory either, so a new read-out or a new goal replaces the old peak.
-    arch.add(Field("reach.hand_target", Hs, tau=p.tau_field, h=-5.0, sigmoid=sig,
-                   kernel=Kernel.gauss(p.target_excitation, 2.0), global_inhibition=p.target_inhibition))
-    arch.connect("reach.map", "reach.hand_target", p.readout_weight, gate="org.reach",
-                 gate_floor=p.readout_gate_floor)
+    arch.add(
+        Field(
+            "reach.hand_target",
+            Hs,
+            tau=p.tau_field,
+            h=-5.0,
+            sigmoid=sig,
+            kernel=Kernel.gauss(p.target_excitation, 2.0),
+            global_inhibition=p.target_inhibition,
+        )
+    )
+    arch.connect("reach.map", "reach.hand_target", p.readout_weight, gate="org.reach", gate_floor=p.readout_gate_floor)
     arch.connect("reach.goal", "reach.hand_target", 1.0, gate="org.learn")
     arch.connect("org.move_hand", "reach.hand_target", p.boost)

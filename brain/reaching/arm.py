@@ -36,15 +36,15 @@ class Obstacle:
 
 @dataclass(frozen=True)
 class ArmParams:
-    tau: float = 0.05          # time constant of the heading dynamics [s]
-    lambda_tar: float = 1.0    # strength of the target attractor
-    beta1: float = 3.0         # obstacle repeller strength at contact
-    beta2: float = 0.10        # decay length of the repeller strength with distance [m] (5 cm left ~1 cm clearance)
-    dtheta: float = 0.35       # angular half-width of an obstacle as seen by the hand [rad]
+    tau: float = 0.05  # time constant of the heading dynamics [s]
+    lambda_tar: float = 1.0  # strength of the target attractor
+    beta1: float = 3.0  # obstacle repeller strength at contact
+    beta2: float = 0.10  # decay length of the repeller strength with distance [m] (5 cm left ~1 cm clearance)
+    dtheta: float = 0.35  # angular half-width of an obstacle as seen by the hand [rad]
     hand_radius: float = 0.04  # R [m]
-    v_max: float = 0.25        # [m/s]
-    tau_v: float = 0.25        # speed relaxation: v = d / tau_v near the target [s]
-    tolerance: float = 0.005   # the hand is "at the target" within this distance [m]
+    v_max: float = 0.25  # [m/s]
+    tau_v: float = 0.25  # speed relaxation: v = d / tau_v near the target [s]
+    tolerance: float = 0.005  # the hand is "at the target" within this distance [m]
     max_substep: float = 0.005  # Euler sub-step of phi [s] (keeps dt lambda / tau small)
 
 

@@ -11,8 +11,9 @@ from __future__ import annotations
 import numpy as np
 
 
-def grid_goals(spacing: float, x: tuple[float, float] = (0.40, 0.80),
-               y: tuple[float, float] = (-0.30, 0.30)) -> list[tuple[float, float]]:
+def grid_goals(
+    spacing: float, x: tuple[float, float] = (0.40, 0.80), y: tuple[float, float] = (-0.30, 0.30)
+) -> list[tuple[float, float]]:
     """Grid nodes every ``spacing`` metres over [x0, x1] x [y0, y1] (both ends included), serpentine order."""
     if not spacing > 0:
         raise ValueError(f"grid spacing must be positive, got {spacing}")

@@ -93,8 +93,10 @@ def add_organisation(arch: Architecture, p: OrganisationParams | None = None) ->
         arch.connect(n(signal), n(f"cos_{eb}"), p.signal_cos)
 
     # -- preconditions: the one node in which the two networks differ ------------------------------------------
-    for pre, task, first, second in (("head_first", "reach", "move_head", "move_hand"),
-                                     ("hand_first", "learn", "move_hand", "move_head")):
+    for pre, task, first, second in (
+        ("head_first", "reach", "move_head", "move_hand"),
+        ("hand_first", "learn", "move_hand", "move_head"),
+    ):
         # Faster than the intentions: the task switches both on at once, and the precondition must win that race.
         arch.add(Node(n(pre), tau=p.precondition_tau, h=p.h))
         arch.connect(n(task), n(pre), p.task_intention)

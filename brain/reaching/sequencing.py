@@ -50,18 +50,18 @@ from brain.dnf import Architecture, ExternalInput, Field, GaussInput, Kernel, No
 
 @dataclass(frozen=True)
 class SequencingParams:
-    store_input: float = 5.0        # perceptual output at the fovea -> reached memory, while seq.store is on
-    fovea_sigma: float = 1.5        # [retina cells] a 5 cm ball is ~4 cells wide; neighbours on the arc ~6 cells
+    store_input: float = 5.0  # perceptual output at the fovea -> reached memory, while seq.store is on
+    fovea_sigma: float = 1.5  # [retina cells] a 5 cm ball is ~4 cells wide; neighbours on the arc ~6 cells
     memory_excitation: float = 8.0  # integral of the self-excitation kernel (centre weight ~7): sustains a peak alone
-    memory_sigma: float = 0.35      # [hue bins] within one bin: the arc's nine hues are ~1.5 bins apart
-    inhibition: float = -8.0        # reached memory -> perceptual field, along hue
-    search_tau: float = 1.0         # [s] the search node crosses threshold ~1.8 s after "move head" found nothing
-    search_boost: float = 2.0       # seq.search -> target field (homogeneous)
-    clear_tau: float = 1.0          # [s] seq.clear crosses threshold ~1.8 s after the search began
-    clear: float = -30.0            # seq.clear -> reached memory
+    memory_sigma: float = 0.35  # [hue bins] within one bin: the arc's nine hues are ~1.5 bins apart
+    inhibition: float = -8.0  # reached memory -> perceptual field, along hue
+    search_tau: float = 1.0  # [s] the search node crosses threshold ~1.8 s after "move head" found nothing
+    search_boost: float = 2.0  # seq.search -> target field (homogeneous)
+    clear_tau: float = 1.0  # [s] seq.clear crosses threshold ~1.8 s after the search began
+    clear: float = -30.0  # seq.clear -> reached memory
     home_gaze: tuple[float, float] = (0.0, 0.9)  # [rad] pan, tilt overlooking CAREN's workspace (its reset gaze)
-    home_rate: float = 3.0          # [1/s] lambda of the homing dynamics (0.5 rad closes to 0.03 rad in 0.9 s)
-    home_tolerance: float = 0.03    # [rad] "at the survey gaze" (seq.at_home)
+    home_rate: float = 3.0  # [1/s] lambda of the homing dynamics (0.5 rad closes to 0.03 rad in 0.9 s)
+    home_tolerance: float = 0.03  # [rad] "at the survey gaze" (seq.at_home)
 
 
 def homing_velocity(p: SequencingParams, head_q: np.ndarray, drive: float) -> np.ndarray:
@@ -89,8 +89,15 @@ def add_sequencing(arch: Architecture, p: SequencingParams | None = None) -> Non
     p = p or SequencingParams()
     X, Y, H = arch.shape_of("camera")
     arch.add(ExternalInput("seq_on", ()))  # cue-less reaching (a sequence among the objects on the table)
-    arch.add(GaussInput("seq.fovea", (X, Y, H), amplitude=1.0, center=((X - 1) / 2, (Y - 1) / 2, 0.0),
-                        sigma=(p.fovea_sigma, p.fovea_sigma, 1e3)))  # flat along hue
+    arch.add(
+        GaussInput(
+            "seq.fovea",
+            (X, Y, H),
+            amplitude=1.0,
+            center=((X - 1) / 2, (Y - 1) / 2, 0.0),
+            sigma=(p.fovea_sigma, p.fovea_sigma, 1e3),
+        )
+    )  # flat along hue
 
     arch.add(Node("seq.store", tau=0.03, h=-5.0))
     arch.connect("org.cos_move_head", "seq.store", 3.0)
@@ -98,17 +105,33 @@ def add_sequencing(arch: Architecture, p: SequencingParams | None = None) -> Non
     arch.connect("org.move_hand", "seq.store", -6.0)
     arch.connect("org.cos_move_hand", "seq.store", -6.0)  # the hand has arrived and covers the object
 
-    arch.add(Field("seq.reached", (H,), tau=0.05, h=-5.0, kernel=Kernel.gauss(p.memory_excitation, p.memory_sigma),
-                   borders="cyclic"))
-    arch.connect("perceptual", "seq.reached", p.store_input, projection=Projection((None, None, 0)),
-                 pattern="seq.fovea", gate="seq.store", gate_floor=0.01)  # skipped while seq.store is off
+    arch.add(
+        Field(
+            "seq.reached",
+            (H,),
+            tau=0.05,
+            h=-5.0,
+            kernel=Kernel.gauss(p.memory_excitation, p.memory_sigma),
+            borders="cyclic",
+        )
+    )
+    arch.connect(
+        "perceptual",
+        "seq.reached",
+        p.store_input,
+        projection=Projection((None, None, 0)),
+        pattern="seq.fovea",
+        gate="seq.store",
+        gate_floor=0.01,
+    )  # skipped while seq.store is off
     # The memory keeps reached colours out of the choice of the next target (seq.avoid), not out of sight: while
     # the gaze rests on the chosen object and the arm reaches for it, that object stays perceived.
     arch.add(Node("seq.avoid", tau=0.05, h=-5.0))
     arch.connect("seq_on", "seq.avoid", 6.0)
     arch.connect("org.cos_move_head", "seq.avoid", -6.0)
-    arch.connect("seq.reached", "perceptual", p.inhibition, projection=Projection((2,)), gate="seq.avoid",
-                 gate_floor=0.01)
+    arch.connect(
+        "seq.reached", "perceptual", p.inhibition, projection=Projection((2,)), gate="seq.avoid", gate_floor=0.01
+    )
 
     # Survey: after each reach the head turns back to the survey gaze before the next object is chosen.
     arch.add(ExternalInput("seq.at_home", ()))

@@ -102,8 +102,14 @@ class ReachingSystem:
     _STATE = ("goal_index", "task", "learning_acts", "reaches")
 
     def snapshot(self) -> dict:
-        return {**{k: getattr(self, k) for k in self._STATE}, "edges": dict(self._edges), "phi": self.arm.phi,
-                "goals": list(self.goals), "obstacles": list(self.obstacles), "at": self.arm.at_target}
+        return {
+            **{k: getattr(self, k) for k in self._STATE},
+            "edges": dict(self._edges),
+            "phi": self.arm.phi,
+            "goals": list(self.goals),
+            "obstacles": list(self.obstacles),
+            "at": self.arm.at_target,
+        }
 
     def restore(self, state: dict) -> None:
         for k in self._STATE:
@@ -134,15 +140,15 @@ class ReachingSystem:
     def after_step(self, hand_pos: np.ndarray) -> np.ndarray:
         """Returns the hand velocity (vx, vy, 0) [m/s]."""
         sim = self.sim
-        cells, _ = activation_centroid(sim.activation("reach.hand_target"), self._target_sigmoid,
-                                       self.p.target_readout_level)
+        cells, _ = activation_centroid(
+            sim.activation("reach.hand_target"), self._target_sigmoid, self.p.target_readout_level
+        )
         self.hand_target = _values(self.hand_axes, cells)
         g, _ = centroid(sim.output("reach.gaze"))
         self.gaze = _values(self.gaze_axes, g)
         h, _ = centroid(sim.output("reach.hand"))
         self.hand = _values(self.hand_axes, h)
-        velocity = self.arm.step(sim.dt, hand_pos[:2], self.hand_target, sim.node(name("move_hand")),
-                                 self.obstacles)
+        velocity = self.arm.step(sim.dt, hand_pos[:2], self.hand_target, sim.node(name("move_hand")), self.obstacles)
         if self._rising("cos_learn"):
             self.learning_acts += 1
             self.goal_index += 1
@@ -171,6 +177,9 @@ class ReachingSystem:
             "reach.goal_m": (math.nan, math.nan) if goal is None else goal,
             "reach.heading_rad": (float(self.arm.phi),),
         }
-        counters = {"org.learning_acts": self.learning_acts, "org.reaches": self.reaches,
-                    "org.goals_left": max(0, len(self.goals) - self.goal_index)}
+        counters = {
+            "org.learning_acts": self.learning_acts,
+            "org.reaches": self.reaches,
+            "org.goals_left": max(0, len(self.goals) - self.goal_index),
+        }
         return nodes, peaks, counters

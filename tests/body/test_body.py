@@ -107,13 +107,16 @@ def test_a_hold_then_a_step_carries_on_from_the_held_posture(body):
     assert obs.hand_pos[0] - before[0] > 0.02
 
 
-@pytest.mark.parametrize("head, hand, reason", [
-    ([np.nan, 0.0], [0.0, 0.0, 0.0], "head_velocity:non_finite"),
-    ([0.0, 0.0], [0.0, np.inf, 0.0], "hand_velocity:non_finite"),
-    ([0.0, 0.0, 0.0], [0.0, 0.0, 0.0], "head_velocity:wrong_length"),
-    ([0.0, 0.0], [0.1, 0.0], "hand_velocity:wrong_length"),
-    ([0.0, 0.0], "fast", "hand_velocity:not_numeric"),
-])
+@pytest.mark.parametrize(
+    "head, hand, reason",
+    [
+        ([np.nan, 0.0], [0.0, 0.0, 0.0], "head_velocity:non_finite"),
+        ([0.0, 0.0], [0.0, np.inf, 0.0], "hand_velocity:non_finite"),
+        ([0.0, 0.0, 0.0], [0.0, 0.0, 0.0], "head_velocity:wrong_length"),
+        ([0.0, 0.0], [0.1, 0.0], "hand_velocity:wrong_length"),
+        ([0.0, 0.0], "fast", "hand_velocity:not_numeric"),
+    ],
+)
 def test_raw_commands_with_bad_values_are_rejected(body, caplog, head, hand, reason):
     body.reset()
     before = body.rejected[reason]
@@ -197,17 +200,21 @@ def test_deterministic():
 
 
 def test_body_imports_neither_brain_nor_zenoh():
-    code = ("import sys, body; from body import Body, load_scene;"
-            "Body(scene=load_scene('three')).step_raw([0,0],[0,0,0]);"
-            "import body.cli; bad = [m for m in sys.modules if m.split('.')[0] in ('brain', 'zenoh', 'bridge')];"
-            "print(bad); sys.exit(1 if bad else 0)")
+    code = (
+        "import sys, body; from body import Body, load_scene;"
+        "Body(scene=load_scene('three')).step_raw([0,0],[0,0,0]);"
+        "import body.cli; bad = [m for m in sys.modules if m.split('.')[0] in ('brain', 'zenoh', 'bridge')];"
+        "print(bad); sys.exit(1 if bad else 0)"
+    )
     r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
     assert r.returncode == 0, r.stdout + r.stderr
 
 
 def test_cli_import_is_light():
-    code = ("import sys, argparse, body.cli; p = argparse.ArgumentParser(); body.cli.register(p.add_subparsers());"
-            "heavy = [m for m in ('exudyn', 'pinocchio', 'cv2') if m in sys.modules]; print(heavy);"
-            "sys.exit(1 if heavy else 0)")
+    code = (
+        "import sys, argparse, body.cli; p = argparse.ArgumentParser(); body.cli.register(p.add_subparsers());"
+        "heavy = [m for m in ('exudyn', 'pinocchio', 'cv2') if m in sys.modules]; print(heavy);"
+        "sys.exit(1 if heavy else 0)"
+    )
     r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
     assert r.returncode == 0, r.stdout + r.stderr

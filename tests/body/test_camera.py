@@ -66,7 +66,7 @@ def test_ball_on_a_stand_is_seen_at_its_raised_centre_and_the_stand_has_no_colou
     assert mask.sum() > 20 and np.abs(centroid(mask) - raised).max() < 1.0
     assert np.hypot(*(raised - on_table)) > 10.0  # the raise is visible, so the check above can fail
     # The stand is drawn under the ball (a column of pixels darker than the table) and has no colour.
-    column = img[int(raised[1]) + 12: int(on_table[1]) - 2, int(round(on_table[0]))].astype(float)
+    column = img[int(raised[1]) + 12 : int(on_table[1]) - 2, int(round(on_table[0]))].astype(float)
     assert len(column) > 5
     sat = (column.max(axis=1) - column.min(axis=1)) / np.maximum(column.max(axis=1), 1.0)
     assert sat.max() < 0.1
@@ -94,8 +94,10 @@ def test_nearer_object_hides_the_farther_one():
     far = np.eye(4)
     far[:3, 3] = (0.0, 0.0, 2.0)
     red, blue = (220, 30, 30), (30, 60, 220)
-    for order in ([Solid("sphere", near, (0.1,), red), Solid("box", far, (0.5, 0.5, 0.5), blue)],
-                  [Solid("box", far, (0.5, 0.5, 0.5), blue), Solid("sphere", near, (0.1,), red)]):
+    for order in (
+        [Solid("sphere", near, (0.1,), red), Solid("box", far, (0.5, 0.5, 0.5), blue)],
+        [Solid("box", far, (0.5, 0.5, 0.5), blue), Solid("sphere", near, (0.1,), red)],
+    ):
         img = r.render(cam, order)
         assert tuple(img[60, 80]) == red  # the centre pixel shows the near sphere, whatever the list order
         assert hue_mask(img, hue_of(blue)).sum() > 100  # the box shows around it
@@ -109,8 +111,12 @@ def test_hand_is_the_only_magenta_thing_and_sits_where_the_hand_is(body):
     # All magenta pixels lie inside the projected bounding box of the hand's geometry (palm + fingers).
     kin = body.kinematics
     tcp = kin.frame_pose("hand_tcp")
-    pts = [tcp[:3, :3] @ np.array([dx, dy, dz]) + tcp[:3, 3]
-           for dx in (-0.05, 0.05) for dy in (-0.05, 0.05) for dz in (-0.17, 0.02)]
+    pts = [
+        tcp[:3, :3] @ np.array([dx, dy, dz]) + tcp[:3, 3]
+        for dx in (-0.05, 0.05)
+        for dy in (-0.05, 0.05)
+        for dz in (-0.17, 0.02)
+    ]
     uv = kin.project(np.array(pts))
     v, u = np.nonzero(mask)
     assert u.min() >= uv[:, 0].min() - 1 and u.max() <= uv[:, 0].max() + 1
@@ -141,9 +147,13 @@ def test_solids_that_reach_behind_the_camera():
     post[:3, 3] = (-0.3, -0.1, 1.2)
     crossing[:3, 3] = (0.0, -0.2, 0.0)
     green, red, blue, yellow = (40, 200, 60), (220, 30, 30), (30, 60, 220), (230, 200, 30)
-    solids = [Solid("box", slab, (2.0, 0.1, 2.0), green), Solid("sphere", ball, (0.08,), red),
-              Solid("cylinder", post, (0.06, 0.3), blue), Solid("cylinder", crossing, (0.05, 0.6), yellow),
-              Solid("sphere", crossing, (0.1,), yellow)]
+    solids = [
+        Solid("box", slab, (2.0, 0.1, 2.0), green),
+        Solid("sphere", ball, (0.08,), red),
+        Solid("cylinder", post, (0.06, 0.3), blue),
+        Solid("cylinder", crossing, (0.05, 0.6), yellow),
+        Solid("sphere", crossing, (0.1,), yellow),
+    ]
     img = r.render(cam, solids)
     ref = raycast(intr, cam, solids[:3])
     for rgb in (green, red, blue):

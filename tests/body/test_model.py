@@ -34,8 +34,16 @@ def test_committed_urdf_is_the_generator_output():
 
 def test_named_frames_and_aligned_joints(kin):
     m = kin.model
-    for name in ("base_link", "lwr_base_link", "lwr_flange", "hand_tcp", "camera_optical_frame", "head_pan",
-                 "head_tilt", *(f"lwr_joint_{i}" for i in range(1, 8))):
+    for name in (
+        "base_link",
+        "lwr_base_link",
+        "lwr_flange",
+        "hand_tcp",
+        "camera_optical_frame",
+        "head_pan",
+        "head_tilt",
+        *(f"lwr_joint_{i}" for i in range(1, 8)),
+    ):
         assert m.existFrame(name), name
     for j in range(1, m.njoints):
         assert m.joints[j].shortname() in ("JointModelRX", "JointModelRY", "JointModelRZ"), m.names[j]

@@ -39,13 +39,26 @@ def test_sequence_scenes_give_each_object_its_own_hue():
 
     for name in ("three", "arc"):
         hues = [360.0 * colorsys.rgb_to_hsv(*(c / 255.0 for c in o.colour))[0] for o in load_scene(name).objects]
-        gaps = [abs((a - b + 180.0) % 360.0 - 180.0) for i, a in enumerate(hues) for b in hues[i + 1:]]
+        gaps = [abs((a - b + 180.0) % 360.0 - 180.0) for i, a in enumerate(hues) for b in hues[i + 1 :]]
         assert min(gaps) > 25.0, (name, hues)
 
 
 def test_scene_by_path_round_trips(tmp_path):
-    p = write(tmp_path, [GOOD, {**GOOD, "name": "b2", "colour": [20, 200, 40], "shape": "box",
-                                "size": [0.04, 0.05, 0.03], "position": [0.5, 0.1], "yaw": 15}])
+    p = write(
+        tmp_path,
+        [
+            GOOD,
+            {
+                **GOOD,
+                "name": "b2",
+                "colour": [20, 200, 40],
+                "shape": "box",
+                "size": [0.04, 0.05, 0.03],
+                "position": [0.5, 0.1],
+                "yaw": 15,
+            },
+        ],
+    )
     scene = load_scene(p)
     assert [o.name for o in scene.objects] == ["ball", "b2"]
     scene.save(tmp_path / "again.json")

@@ -42,8 +42,9 @@ def _residual_deg(gmap: AdaptiveGainMap, curvature: float, seed: int) -> float:
     """Median angle [deg] between the needed and the given amplitude over fresh offsets."""
     rng = np.random.default_rng(seed + 1000)
     M = gmap.readout(*_region())
-    out = [np.degrees(np.linalg.norm(_needed(r, curvature) - gmap.amplitude(M, r)))
-           for r in rng.uniform(-20, 20, (200, 2))]
+    out = [
+        np.degrees(np.linalg.norm(_needed(r, curvature) - gmap.amplitude(M, r))) for r in rng.uniform(-20, 20, (200, 2))
+    ]
     return float(np.median(out))
 
 

@@ -30,8 +30,18 @@ def two_fields() -> Architecture:
 
 def coupled(tau_learn=0.5, threshold=0.01, readout="post", gate_floor=0.0):
     arch = two_fields()
-    arch.add(HebbianCoupling("map", "gaze", "hand", tau_learn=tau_learn, gate="c_learn", threshold=threshold,
-                             readout=readout, gate_floor=gate_floor))
+    arch.add(
+        HebbianCoupling(
+            "map",
+            "gaze",
+            "hand",
+            tau_learn=tau_learn,
+            gate="c_learn",
+            threshold=threshold,
+            readout=readout,
+            gate_floor=gate_floor,
+        )
+    )
     return Simulator(arch.build(dt=0.01), seed=0)
 
 

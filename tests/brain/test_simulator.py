@@ -85,11 +85,14 @@ def test_projection_sum_contraction_and_transpose():
     assert np.allclose(got, expect)
 
 
-@pytest.mark.parametrize("dims, tgt_shape, axes", [
-    ((0, 1, None), (3, 4), (2,)),        # trailing dimensions: summed by a matrix-vector product
-    ((None, None, 0), (5,), (0, 1)),     # leading ones
-    ((0, None, 1), (3, 5), (1,)),        # a middle one (numpy's sum)
-])
+@pytest.mark.parametrize(
+    "dims, tgt_shape, axes",
+    [
+        ((0, 1, None), (3, 4), (2,)),  # trailing dimensions: summed by a matrix-vector product
+        ((None, None, 0), (5,), (0, 1)),  # leading ones
+        ((0, None, 1), (3, 5), (1,)),  # a middle one (numpy's sum)
+    ],
+)
 def test_projection_sums_over_leading_trailing_and_middle_dimensions(dims, tgt_shape, axes):
     v = np.random.default_rng(2).random((3, 4, 5))
     got = projected(Projection(dims, "sum"), (3, 4, 5), tgt_shape, v)
@@ -209,8 +212,9 @@ def test_a_gauss_input_is_the_formula_on_every_cell_with_wrap_on_cyclic_dimensio
     sim = Simulator(arch.build(dt=0.01))
     i, j, k = np.meshgrid(*[np.arange(n) for n in shape], indexing="ij")
     dk = np.minimum(np.abs(k - centre[2]), 8 - np.abs(k - centre[2]))  # the shorter way round the hue circle
-    expect = 3.0 * np.exp(-0.5 * (((i - centre[0]) / sigma[0]) ** 2 + ((j - centre[1]) / sigma[1]) ** 2
-                                  + (dk / sigma[2]) ** 2))
+    expect = 3.0 * np.exp(
+        -0.5 * (((i - centre[0]) / sigma[0]) ** 2 + ((j - centre[1]) / sigma[1]) ** 2 + (dk / sigma[2]) ** 2)
+    )
     assert np.allclose(sim.output("g"), expect, rtol=1e-12, atol=0.0)
     sim.set_gauss("g", center=(5.0, 0.0, 7.5))  # moved: cell (5, 0, 7) and its wrapped neighbour 0 carry the peak
     out = sim.output("g")
@@ -237,11 +241,21 @@ def test_pattern_weights_the_source_cell_by_cell_before_projecting():
 def test_a_single_precision_field_runs_in_float32_and_follows_the_double_one():
     """The same field in both precisions, fed through a single-precision input: float32 buffers, a peak in both at
     the stimulus, and activations that differ by float32 rounding only."""
+
     def build(precision):
         arch = Architecture()
         arch.add(ExternalInput("cam", (30, 20, 8), precision=precision))
-        arch.add(Field("p", (30, 20, 8), tau=0.05, kernel=Kernel.gauss(3.0, (1.5, 1.5, 1.0)), global_inhibition=-0.01,
-                       borders=("zero", "zero", "cyclic"), precision=precision))
+        arch.add(
+            Field(
+                "p",
+                (30, 20, 8),
+                tau=0.05,
+                kernel=Kernel.gauss(3.0, (1.5, 1.5, 1.0)),
+                global_inhibition=-0.01,
+                borders=("zero", "zero", "cyclic"),
+                precision=precision,
+            )
+        )
         arch.add(Field("t", (30, 20), kernel=Kernel.gauss(8.0, 1.5)))
         arch.connect("cam", "p", 5.0)
         arch.connect("p", "t", 6.0, projection=Projection((0, 1, None)))

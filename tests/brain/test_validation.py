@@ -42,8 +42,9 @@ def test_shape_mismatch_in_a_connection():
 
 def test_projection_size_mismatch():
     with pytest.raises(ArchitectureError, match=r"connection 'a' -> 'b'.*dimension 0 has 10 cells.*has 8"):
-        build(Field("a", (10, 4)), Field("b", (8,)),
-              connections=[("a", "b", 1.0, {"projection": Projection((0, None))})])
+        build(
+            Field("a", (10, 4)), Field("b", (8,)), connections=[("a", "b", 1.0, {"projection": Projection((0, None))})]
+        )
 
 
 @pytest.mark.parametrize("floor, gate, message", [(1.5, "g", "gate_floor must be in"), (0.1, None, "needs a gate")])
@@ -114,8 +115,12 @@ def test_fields_have_one_to_four_dimensions():
 
 def test_pattern_must_be_an_input_of_the_source_shape():
     with pytest.raises(ArchitectureError, match=r"connection 'a' -> 'b'.*pattern 'p'"):
-        build(Field("a", (4,)), Field("b", (4,)), ExternalInput("p", (5,)),
-              connections=[("a", "b", 1.0, {"pattern": "p"})])
+        build(
+            Field("a", (4,)),
+            Field("b", (4,)),
+            ExternalInput("p", (5,)),
+            connections=[("a", "b", 1.0, {"pattern": "p"})],
+        )
 
 
 def test_precision_is_double_or_single():

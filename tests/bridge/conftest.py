@@ -99,8 +99,9 @@ class Procs:
         self.started.append(proc)
         return proc
 
-    def body(self, port: int, mode: str = "lockstep", *extra: str, seed: int = 0, ns: str = "caren",
-             standin: bool = False) -> Proc:
+    def body(
+        self, port: int, mode: str = "lockstep", *extra: str, seed: int = 0, ns: str = "caren", standin: bool = False
+    ) -> Proc:
         args = ["body", "--ns", ns, "--mode", mode, "--listen", f"tcp/127.0.0.1:{port}", "--seed", str(seed)]
         factory = STANDIN if standin else body_factory()
         if factory:
@@ -108,8 +109,14 @@ class Procs:
         return self.start("body", args + list(extra))
 
     def brain(
-        self, port: int, body_port: int, mode: str = "lockstep", *extra: str, controller: str = SCRIPTED,
-        seed: int = 0, ns: str = "caren",
+        self,
+        port: int,
+        body_port: int,
+        mode: str = "lockstep",
+        *extra: str,
+        controller: str = SCRIPTED,
+        seed: int = 0,
+        ns: str = "caren",
     ) -> Proc:
         args = ["brain", "--ns", ns, "--mode", mode, "--listen", f"tcp/127.0.0.1:{port}"]
         args += ["--connect", f"tcp/127.0.0.1:{body_port}", "--controller", controller, "--seed", str(seed)]

@@ -26,36 +26,62 @@ def ser(msg, typename: str) -> bytes:
 
 def image(w: int, h: int, encoding: str = "rgb8", data_len: int | None = None) -> bytes:
     n = w * h * 3 if data_len is None else data_len
-    msg = T["sensor_msgs/msg/Image"](header=rostypes.header(0, "camera_optical_frame"), height=h, width=w,
-                                     encoding=encoding, is_bigendian=0, step=3 * w, data=np.zeros(n, np.uint8))
+    msg = T["sensor_msgs/msg/Image"](
+        header=rostypes.header(0, "camera_optical_frame"),
+        height=h,
+        width=w,
+        encoding=encoding,
+        is_bigendian=0,
+        step=3 * w,
+        data=np.zeros(n, np.uint8),
+    )
     return ser(msg, "sensor_msgs/msg/Image")
 
 
 def camera_info(k) -> bytes:
     msg = T["sensor_msgs/msg/CameraInfo"](
-        header=rostypes.header(0, "camera_optical_frame"), height=240, width=320, distortion_model="plumb_bob",
-        d=np.zeros(5), k=np.asarray(k, float), r=np.eye(3).ravel(), p=np.zeros(12), binning_x=0, binning_y=0,
-        roi=T["sensor_msgs/msg/RegionOfInterest"](x_offset=0, y_offset=0, height=0, width=0, do_rectify=False))
+        header=rostypes.header(0, "camera_optical_frame"),
+        height=240,
+        width=320,
+        distortion_model="plumb_bob",
+        d=np.zeros(5),
+        k=np.asarray(k, float),
+        r=np.eye(3).ravel(),
+        p=np.zeros(12),
+        binning_x=0,
+        binning_y=0,
+        roi=T["sensor_msgs/msg/RegionOfInterest"](x_offset=0, y_offset=0, height=0, width=0, do_rectify=False),
+    )
     return ser(msg, "sensor_msgs/msg/CameraInfo")
 
 
 def joint_state(names, pos) -> bytes:
-    msg = T["sensor_msgs/msg/JointState"](header=rostypes.header(0, ""), name=list(names),
-                                          position=np.asarray(pos, float), velocity=np.empty(0), effort=np.empty(0))
+    msg = T["sensor_msgs/msg/JointState"](
+        header=rostypes.header(0, ""),
+        name=list(names),
+        position=np.asarray(pos, float),
+        velocity=np.empty(0),
+        effort=np.empty(0),
+    )
     return ser(msg, "sensor_msgs/msg/JointState")
 
 
 def pose(xyz, frame="base_link") -> bytes:
     msg = T["geometry_msgs/msg/PoseStamped"](
         header=rostypes.header(0, frame),
-        pose=T["geometry_msgs/msg/Pose"](position=T["geometry_msgs/msg/Point"](x=xyz[0], y=xyz[1], z=xyz[2]),
-                                         orientation=T["geometry_msgs/msg/Quaternion"](x=0.0, y=0.0, z=0.0, w=1.0)))
+        pose=T["geometry_msgs/msg/Pose"](
+            position=T["geometry_msgs/msg/Point"](x=xyz[0], y=xyz[1], z=xyz[2]),
+            orientation=T["geometry_msgs/msg/Quaternion"](x=0.0, y=0.0, z=0.0, w=1.0),
+        ),
+    )
     return ser(msg, "geometry_msgs/msg/PoseStamped")
 
 
 def clock() -> bytes:
-    return ser(T["rosgraph_msgs/msg/Clock"](clock=T["builtin_interfaces/msg/Time"](sec=1, nanosec=0)),
-               "rosgraph_msgs/msg/Clock")
+    return ser(
+        T["rosgraph_msgs/msg/Clock"](clock=T["builtin_interfaces/msg/Time"](sec=1, nanosec=0)),
+        "rosgraph_msgs/msg/Clock",
+    )
 
 
 NAN = float("nan")
@@ -92,8 +118,12 @@ CASES = [
     ("servo_node/delta_twist_cmds", rostypes.twist([NAN, 0.0, 0.0]), None, "non_finite"),
     ("servo_node/delta_twist_cmds", rostypes.twist([0.1, 0.0, 0.0], frame="tool0"), None, "wrong_frame"),
     ("servo_node/delta_twist_cmds", rostypes.head([0.1, 0.2]), None, "decode_error"),
-    ("servo_node/delta_twist_cmds", rostypes.twist([0.0, 0.0, 0.0]), "application/cdr;std_msgs/msg/String",
-     "wrong_type"),
+    (
+        "servo_node/delta_twist_cmds",
+        rostypes.twist([0.0, 0.0, 0.0]),
+        "application/cdr;std_msgs/msg/String",
+        "wrong_type",
+    ),
     # keys no node consumes: must simply not hurt anyone
     ("clock", GARBAGE, None, None),
     ("brain/telemetry", GARBAGE, None, None),

@@ -10,8 +10,9 @@ T = TS.types
 
 
 def header(ns: int = 0, frame: str = "base_link"):
-    return T["std_msgs/msg/Header"](stamp=T["builtin_interfaces/msg/Time"](sec=ns // 10**9, nanosec=ns % 10**9),
-                                    frame_id=frame)
+    return T["std_msgs/msg/Header"](
+        stamp=T["builtin_interfaces/msg/Time"](sec=ns // 10**9, nanosec=ns % 10**9), frame_id=frame
+    )
 
 
 def twist(v, ns: int = 0, frame: str = "base_link") -> bytes:

@@ -61,8 +61,9 @@ class StandinBody:
         self.config = config
         self.scene = scene or StandinScene()
         w, h = config.width, config.height
-        self.intrinsics = CameraIntrinsics(w, h, w / 2 / np.tan(np.radians(30)), w / 2 / np.tan(np.radians(30)),
-                                           w / 2, h / 2)
+        self.intrinsics = CameraIntrinsics(
+            w, h, w / 2 / np.tan(np.radians(30)), w / 2 / np.tan(np.radians(30)), w / 2, h / 2
+        )
         self.rejected: dict[str, int] = {}
         self._table = np.full((h, w, 3), 90, dtype=np.uint8)
         self.reset()

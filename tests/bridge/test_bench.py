@@ -11,8 +11,14 @@ from conftest import ENTRY, ROOT, env
 
 
 def test_bus_bench_quick_reports_both_figures():
-    out = subprocess.run([sys.executable, *ENTRY, "bench", "--json", "--only", "bus", "--quick"],
-                         capture_output=True, text=True, env=env(), cwd=ROOT, timeout=120)
+    out = subprocess.run(
+        [sys.executable, *ENTRY, "bench", "--json", "--only", "bus", "--quick"],
+        capture_output=True,
+        text=True,
+        env=env(),
+        cwd=ROOT,
+        timeout=120,
+    )
     assert out.returncode == 0, out.stderr[-3000:]
     figures = json.loads(out.stdout)["figures"]
     floors = {name: figures.pop(name) for name in ("bus.roundtrip", "bus.roundtrip.image")}

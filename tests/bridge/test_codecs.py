@@ -65,8 +65,9 @@ def test_round_trips_and_rosbags_reads_what_we_write():
 def test_joint_states_are_read_by_name_in_any_order():
     names = list(reversed(codecs.JOINT_NAMES)) + ["gripper"]
     pos = np.arange(10.0) * 0.1
-    msg = rostypes.T["sensor_msgs/msg/JointState"](header=rostypes.header(), name=names, position=pos,
-                                                   velocity=np.empty(0), effort=np.empty(0))
+    msg = rostypes.T["sensor_msgs/msg/JointState"](
+        header=rostypes.header(), name=names, position=pos, velocity=np.empty(0), effort=np.empty(0)
+    )
     r = codecs.decode_joint_state(bytes(rostypes.TS.serialize_cdr(msg, "sensor_msgs/msg/JointState")))
     assert r.head_q.tolist() == pytest.approx([0.8, 0.7]) and r.arm_q[0] == pytest.approx(0.6)
     assert r.head_qd is None
@@ -82,8 +83,15 @@ def test_only_non_empty_rgb_images_are_encoded(shape):
 def test_bgr_images_are_converted():
     img = np.zeros((240, 320, 3), np.uint8)
     img[..., 0] = 200  # red in RGB
-    msg = rostypes.T["sensor_msgs/msg/Image"](header=rostypes.header(), height=240, width=320, encoding="bgr8",
-                                              is_bigendian=0, step=960, data=img[:, :, ::-1].reshape(-1).copy())
+    msg = rostypes.T["sensor_msgs/msg/Image"](
+        header=rostypes.header(),
+        height=240,
+        width=320,
+        encoding="bgr8",
+        is_bigendian=0,
+        step=960,
+        data=img[:, :, ::-1].reshape(-1).copy(),
+    )
     _, out = codecs.decode_image(bytes(rostypes.TS.serialize_cdr(msg, "sensor_msgs/msg/Image")), INTR)
     assert out[0, 0].tolist() == [200, 0, 0]
 
@@ -99,8 +107,11 @@ def test_bgr_images_are_converted():
         (codecs.decode_head_command, rostypes.head([math.inf, 0.0]), "non_finite"),
         (codecs.decode_pose, rostypes.twist([0, 0, 0]), "decode_error"),
         (codecs.decode_joint_state, b"", "decode_error"),
-        (lambda d: codecs.decode_image(d, INTR), bytes(codecs.encode_image(0, np.zeros((10, 10, 3), np.uint8))),
-         "wrong_size"),
+        (
+            lambda d: codecs.decode_image(d, INTR),
+            bytes(codecs.encode_image(0, np.zeros((10, 10, 3), np.uint8))),
+            "wrong_size",
+        ),
     ],
 )
 def test_rejections(decode, payload, reason):
@@ -122,8 +133,15 @@ def test_encoding_checks():
 def test_telemetry_and_diagnostics_documents():
     tel = Telemetry(1.5, {"reach": 0.9, "bad": math.nan}, {"target": (1.0, 2.0)}, {"learn": 0.0}, {"reaches": 3})
     doc = codecs.decode_telemetry(codecs.encode_telemetry(tel, 7, {"mode": "reach"}))
-    assert doc == {"stamp_ns": 7, "time": 1.5, "nodes": {"reach": 0.9, "bad": None}, "peaks": {"target": [1.0, 2.0]},
-                   "gates": {"learn": 0.0}, "counters": {"reaches": 3}, "mode": "reach"}
+    assert doc == {
+        "stamp_ns": 7,
+        "time": 1.5,
+        "nodes": {"reach": 0.9, "bad": None},
+        "peaks": {"target": [1.0, 2.0]},
+        "gates": {"learn": 0.0},
+        "counters": {"reaches": 3},
+        "mode": "reach",
+    }
     status = codecs.Status("lookreach/body", 1, "2 rejected", "caren", {"rejected/x:y": "2"})
     assert codecs.decode_diagnostics(codecs.encode_diagnostics(3, [status])) == (3, [status])
 

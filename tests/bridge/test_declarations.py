@@ -21,6 +21,7 @@ def _declared_in_order(node) -> list[str]:
         def fn(what, *args, **kwargs):
             order.append(f"{kind}:{getattr(what, 'suffix', what)}")
             return mock.MagicMock()
+
         return fn
 
     for kind in ("publisher", "subscribe", "serve", "listen", "guard"):
@@ -29,10 +30,13 @@ def _declared_in_order(node) -> list[str]:
     return order
 
 
-@pytest.mark.parametrize("make, status", [
-    (lambda: BodyNode(mock.MagicMock(), BodyNodeConfig(), SessionConfig()), keys.CONTROL_BODY_STATUS),
-    (lambda: BrainNode(mock.MagicMock(), BrainNodeConfig(), SessionConfig()), keys.CONTROL_BRAIN_STATUS),
-])
+@pytest.mark.parametrize(
+    "make, status",
+    [
+        (lambda: BodyNode(mock.MagicMock(), BodyNodeConfig(), SessionConfig()), keys.CONTROL_BODY_STATUS),
+        (lambda: BrainNode(mock.MagicMock(), BrainNodeConfig(), SessionConfig()), keys.CONTROL_BRAIN_STATUS),
+    ],
+)
 def test_the_status_queryable_is_declared_last(make, status):
     order = _declared_in_order(make())
     assert order[-1] == f"serve:{status}", order

@@ -47,8 +47,12 @@ def test_body_killed_and_restarted_brain_survives_and_resumes(procs, probe_facto
 
     body.kill()  # SIGKILL: no goodbye, the brain learns it from the liveliness token / the closed link
     t_kill = time.monotonic()
-    wait_until(lambda: (_latest_status(diags, "lookreach/brain") or {}).get("paused") == "true", 5,
-               "the brain to pause", [brain])
+    wait_until(
+        lambda: (_latest_status(diags, "lookreach/brain") or {}).get("paused") == "true",
+        5,
+        "the brain to pause",
+        [brain],
+    )
     assert time.monotonic() - t_kill < 2.0
     steps_paused = int(_latest_status(diags, "lookreach/brain")["steps"])
     time.sleep(0.5)
@@ -58,20 +62,24 @@ def test_body_killed_and_restarted_brain_survives_and_resumes(procs, probe_facto
     clocks.clear()
     body2 = procs.body(body_port, "lockstep")
     # The new body starts at t = 0 again and only advances if the surviving brain answers it.
-    wait_until(lambda: 0 <= _clock_s(clocks) and _clock_s(clocks) > 0.3, 30, "the new body to advance",
-               [body2, brain])
-    wait_until(lambda: (_latest_status(diags, "lookreach/brain") or {}).get("paused") == "false", 5, "resume",
-               [brain])
+    wait_until(lambda: 0 <= _clock_s(clocks) and _clock_s(clocks) > 0.3, 30, "the new body to advance", [body2, brain])
+    wait_until(lambda: (_latest_status(diags, "lookreach/brain") or {}).get("paused") == "false", 5, "resume", [brain])
     # The diagnostics that report the resume can be published before the first step after it: wait for a later one.
-    wait_until(lambda: int(_latest_status(diags, "lookreach/brain")["steps"]) > steps_paused, 5,
-               "the resumed brain to step", [brain, body2])
+    wait_until(
+        lambda: int(_latest_status(diags, "lookreach/brain")["steps"]) > steps_paused,
+        5,
+        "the resumed brain to step",
+        [brain, body2],
+    )
     assert brain.alive() and body2.alive()
 
 
 def _speeds(joints, poses, t_event: float) -> list[tuple[float, float, float, float]]:
     """(receipt time - t_event, max head speed, max arm joint speed, hand speed) of every period after t_event."""
-    hands = {rostypes.stamp_ns(m): np.array([m.pose.position.x, m.pose.position.y, m.pose.position.z])
-             for _, m in list(poses)}
+    hands = {
+        rostypes.stamp_ns(m): np.array([m.pose.position.x, m.pose.position.y, m.pose.position.z])
+        for _, m in list(poses)
+    }
     out, prev = [], None
     for t, m in list(joints):
         stamp = rostypes.stamp_ns(m)
@@ -168,9 +176,19 @@ def test_garbage_on_every_key_is_rejected_counted_and_harmless(procs, probe_fact
 
     rounds = 5
     garbage = subprocess.run(
-        [sys.executable, str(HERE / "garbage_publisher.py"), "caren", str(rounds),
-         f"tcp/127.0.0.1:{body_port}", f"tcp/127.0.0.1:{brain_port}"],
-        capture_output=True, text=True, env=env(), cwd=ROOT, timeout=60,
+        [
+            sys.executable,
+            str(HERE / "garbage_publisher.py"),
+            "caren",
+            str(rounds),
+            f"tcp/127.0.0.1:{body_port}",
+            f"tcp/127.0.0.1:{brain_port}",
+        ],
+        capture_output=True,
+        text=True,
+        env=env(),
+        cwd=ROOT,
+        timeout=60,
     )
     assert garbage.returncode == 0, garbage.stderr
     report = json.loads(garbage.stdout)

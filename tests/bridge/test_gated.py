@@ -92,14 +92,17 @@ def test_a_held_body_does_not_republish_but_an_unanswered_one_does():
     assert not loop.is_alive()
 
 
-@pytest.mark.parametrize("request_, message", [
-    ({"until": -1}, "'until' must be a period count >= 0 or null, got -1"),
-    ({"until": 2.5}, "'until' must be a period count >= 0 or null, got 2.5"),
-    ({"until": True}, "'until' must be a period count >= 0 or null, got True"),
-    ({"until": "10"}, "'until' must be a period count >= 0 or null, got '10'"),
-    ({}, "takes one field 'until', got []"),
-    ({"until": 3, "steps": 3}, "takes one field 'until', got ['steps', 'until']"),
-])
+@pytest.mark.parametrize(
+    "request_, message",
+    [
+        ({"until": -1}, "'until' must be a period count >= 0 or null, got -1"),
+        ({"until": 2.5}, "'until' must be a period count >= 0 or null, got 2.5"),
+        ({"until": True}, "'until' must be a period count >= 0 or null, got True"),
+        ({"until": "10"}, "'until' must be a period count >= 0 or null, got '10'"),
+        ({}, "takes one field 'until', got []"),
+        ({"until": 3, "steps": 3}, "takes one field 'until', got ['steps', 'until']"),
+    ],
+)
 def test_malformed_limits_are_refused_and_change_nothing(request_, message):
     node, _ = _node(gated=True)
     _start(node)
@@ -138,8 +141,12 @@ def test_limits_sent_as_puts_move_a_gated_body_process_and_bad_ones_are_counted(
     wait_until(lambda: status().get("steps") == 7, 30, "seven periods", [body, brain])
     for bad in (b"not json", json.dumps({"until": -1}), json.dumps({"until": 9, "more": 1}), json.dumps([1])):
         probe.session.put(run, bad)
-    wait_until(lambda: status().get("rejected", {}).get(f"{keys.CONTROL_BODY_RUN}:bad_request") == 4, 10,
-               "four refusals counted", [body, brain])
+    wait_until(
+        lambda: status().get("rejected", {}).get(f"{keys.CONTROL_BODY_RUN}:bad_request") == 4,
+        10,
+        "four refusals counted",
+        [body, brain],
+    )
     assert status()["steps"] == 7 and status()["until"] == 7, "refused limits change nothing"
     probe.session.put(run, json.dumps({"until": 9}))
     wait_until(lambda: status().get("steps") == 9, 30, "two more periods", [body, brain])

@@ -13,8 +13,15 @@ from conftest import ENTRY, ROOT, SCRIPTED, body_factory, env, free_port, wait_u
 
 
 def _run_args(*extra: str) -> list[str]:
-    args = ["run", "--body-endpoint", f"tcp/127.0.0.1:{free_port()}",
-            "--brain-endpoint", f"tcp/127.0.0.1:{free_port()}", "--controller", SCRIPTED]
+    args = [
+        "run",
+        "--body-endpoint",
+        f"tcp/127.0.0.1:{free_port()}",
+        "--brain-endpoint",
+        f"tcp/127.0.0.1:{free_port()}",
+        "--controller",
+        SCRIPTED,
+    ]
     factory = body_factory()
     if factory:
         args += ["--body-factory", factory]
@@ -68,9 +75,11 @@ def test_ctrl_c_stops_both_cleanly(procs):
 
 
 def test_help_is_fast_and_does_not_import_zenoh():
-    code = ("import sys, time; t = time.perf_counter(); from lookreach.cli import build_parser; "
-            "p = build_parser(); h = p.format_help(); "
-            "print('zenoh' in sys.modules, all(c in h for c in ('body', 'brain', 'run')), time.perf_counter() - t)")
+    code = (
+        "import sys, time; t = time.perf_counter(); from lookreach.cli import build_parser; "
+        "p = build_parser(); h = p.format_help(); "
+        "print('zenoh' in sys.modules, all(c in h for c in ('body', 'brain', 'run')), time.perf_counter() - t)"
+    )
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env(), cwd=ROOT, timeout=60)
     zenoh_loaded, has_commands, seconds = out.stdout.split()
     assert zenoh_loaded == "False" and has_commands == "True", out.stderr
@@ -79,7 +88,13 @@ def test_help_is_fast_and_does_not_import_zenoh():
 
 def test_bad_options_exit_with_a_message():
     t = time.monotonic()
-    out = subprocess.run([sys.executable, *ENTRY, "brain", "--controller", "no_such_brain"],
-                         capture_output=True, text=True, env=env(), cwd=ROOT, timeout=60)
+    out = subprocess.run(
+        [sys.executable, *ENTRY, "brain", "--controller", "no_such_brain"],
+        capture_output=True,
+        text=True,
+        env=env(),
+        cwd=ROOT,
+        timeout=60,
+    )
     assert out.returncode == 2 and "unknown controller 'no_such_brain'" in out.stderr
     assert time.monotonic() - t < 20

@@ -14,8 +14,10 @@ def test_every_topic_decodes_with_rosbags(procs, probe_factory, rosbags_store):
     body_port, brain_port = free_port(), free_port()
     keys = Keys("caren")
     probe = probe_factory(body_port, brain_port)
-    received = {t.suffix: probe.record(keys.of(t), lambda raw, t=t: rosbags_store.deserialize_cdr(raw, t.msgtype))
-                for t in TOPICS}
+    received = {
+        t.suffix: probe.record(keys.of(t), lambda raw, t=t: rosbags_store.deserialize_cdr(raw, t.msgtype))
+        for t in TOPICS
+    }
     body = procs.body(body_port, "lockstep")
     brain = procs.brain(brain_port, body_port, "lockstep")
 
@@ -53,8 +55,9 @@ def test_every_topic_decodes_with_rosbags(procs, probe_factory, rosbags_store):
 
     # Each twist answers an observation stamp the body published (the probe may have joined a few periods late).
     js_stamps = {m.header.stamp.sec * 10**9 + m.header.stamp.nanosec for _, m in received["joint_states"]}
-    tw_stamps = {m.header.stamp.sec * 10**9 + m.header.stamp.nanosec
-                 for _, m in received["servo_node/delta_twist_cmds"]}
+    tw_stamps = {
+        m.header.stamp.sec * 10**9 + m.header.stamp.nanosec for _, m in received["servo_node/delta_twist_cmds"]
+    }
     tw_stamps = {s for s in tw_stamps if s >= min(js_stamps)}
     assert tw_stamps and tw_stamps <= js_stamps
     assert body.alive() and brain.alive()

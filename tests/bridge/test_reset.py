@@ -43,8 +43,9 @@ def test_body_reset_returns_the_hand_and_lockstep_goes_on_from_the_reset_observa
     body = procs.body(body_port, "lockstep")
     brain = procs.brain(brain_port, body_port, "lockstep")  # the scripted controller drives the hand away
     both = [body, brain]
-    wait_until(lambda: _up(probe, keys.CONTROL_BODY_STATUS) and _up(probe, keys.CONTROL_BRAIN_STATUS), 60,
-               "both nodes", both)
+    wait_until(
+        lambda: _up(probe, keys.CONTROL_BODY_STATUS) and _up(probe, keys.CONTROL_BRAIN_STATUS), 60, "both nodes", both
+    )
     hand0, head0 = _initial()
 
     def moved() -> bool:  # and long enough after t = 0 that no message of the start is still on its way
@@ -68,7 +69,7 @@ def test_body_reset_returns_the_hand_and_lockstep_goes_on_from_the_reset_observa
 
     def restarted() -> list[float]:
         times = [d["time"] for d in after()]
-        return times[times.index(0.0):] if 0.0 in times else []
+        return times[times.index(0.0) :] if 0.0 in times else []
 
     wait_until(lambda: len(restarted()) > 30, 30, "telemetry after the reset", both)
     times = restarted()
@@ -87,8 +88,12 @@ def test_body_reset_returns_the_hand_and_lockstep_goes_on_from_the_reset_observa
     steps_before = _ask(probe, keys.CONTROL_BRAIN_STATUS)["steps"]
     out = _ask(probe, keys.CONTROL_BRAIN_RESET)
     assert out["ok"] is True and out["steps"] >= steps_before
-    wait_until(lambda: _ask(probe, keys.CONTROL_BRAIN_STATUS)["steps"] > out["steps"] + 10, 30,
-               "brain steps after its reset", both)
+    wait_until(
+        lambda: _ask(probe, keys.CONTROL_BRAIN_STATUS)["steps"] > out["steps"] + 10,
+        30,
+        "brain steps after its reset",
+        both,
+    )
 
     # Malformed requests: refused with a clear error, counted, nothing reset.
     with pytest.raises(ControlError, match="takes no fields"):
@@ -112,13 +117,21 @@ def test_body_reset_in_real_time_steps_on_from_the_initial_posture(procs, probe_
     brain = procs.brain(brain_port, body_port, "realtime")
     both = [body, brain]
     hand0, _ = _initial()
-    wait_until(lambda: bool(poses) and poses[-1][1][0] > 1.2e9 and np.hypot(*(poses[-1][1][1][:2] - hand0)) > 0.03,
-               30, "the hand moving away from its initial position", both)
+    wait_until(
+        lambda: bool(poses) and poses[-1][1][0] > 1.2e9 and np.hypot(*(poses[-1][1][1][:2] - hand0)) > 0.03,
+        30,
+        "the hand moving away from its initial position",
+        both,
+    )
     reply = _ask(probe, keys.CONTROL_BODY_RESET)
     t_reply = time.monotonic()
     assert reply["time"] == 0.0 and np.hypot(*(np.array(reply["hand"][:2]) - hand0)) < 0.01, reply
-    wait_until(lambda: any(at > t_reply and 0.1 < stamp * 1e-9 < 0.5 for at, (stamp, _) in list(poses)), 10,
-               "periods after the reset, with the time from 0", both)
+    wait_until(
+        lambda: any(at > t_reply and 0.1 < stamp * 1e-9 < 0.5 for at, (stamp, _) in list(poses)),
+        10,
+        "periods after the reset, with the time from 0",
+        both,
+    )
     assert body.alive() and brain.alive()
 
 

@@ -19,8 +19,17 @@ from lookreach.cli import main
 def _reach_report(targets, errors, reached=None):
     rows = []
     for i, ((x, y), e) in enumerate(zip(targets, errors, strict=True)):
-        rows.append({"index": i, "target": {"x": x, "y": y}, "reached": True if reached is None else reached[i],
-                     "hand": [x + e, y], "error_m": e, "gaze_on_table": [x - e / 2, y + e / 2], "time_s": 2.0})
+        rows.append(
+            {
+                "index": i,
+                "target": {"x": x, "y": y},
+                "reached": True if reached is None else reached[i],
+                "hand": [x + e, y],
+                "error_m": e,
+                "gaze_on_table": [x - e / 2, y + e / 2],
+                "time_s": 2.0,
+            }
+        )
     return {"config": {"targets": [list(t) for t in targets]}, "targets": rows}
 
 
@@ -52,10 +61,12 @@ def test_merged_reach_report_counts_all_parts():
 
 def test_checks_follow_the_issue():
     objects = {"a": 3, "b": 3, "c": 3}
-    good = {"learn": {"n": 35, "acts_in_order": 35},
-            "reach": {"n": 96, "reached": 96, "mean_error_m": 0.015, "max_error_m": 0.045},
-            "sequence_three": {"n": 9, "per_object": objects, "max_error_m": 0.03},
-            "sequence_arc": {"n": 9, "per_object": {f"arc_{i}": 1 for i in range(9)}, "max_error_m": 0.04}}
+    good = {
+        "learn": {"n": 35, "acts_in_order": 35},
+        "reach": {"n": 96, "reached": 96, "mean_error_m": 0.015, "max_error_m": 0.045},
+        "sequence_three": {"n": 9, "per_object": objects, "max_error_m": 0.03},
+        "sequence_arc": {"n": 9, "per_object": {f"arc_{i}": 1 for i in range(9)}, "max_error_m": 0.04},
+    }
     assert demo._checks(good)["obstacle: hand keeps clear and reaches"] is None  # not run: never "met"
     good["obstacle"] = {"min_clearance_m": 0.012, "reached": True, "error_m": 0.03}
     checks = demo._checks(good)
@@ -84,9 +95,19 @@ def test_reach_figures_draw_error_map_precision_and_sequence(tmp_path):
     assert reach_figures.error_map(report, tmp_path / "map.png", grid_goals(0.10)).stat().st_size > 10_000
     assert reach_figures.precision_scatter(report, tmp_path / "prec.png").stat().st_size > 10_000
     objects = list(load_scene("three").objects)
-    seq = {"reaches": [{"index": i, "hand": list(o.position), "nearest": o.name, "error_m": 0.01,
-                        "gaze_on_table": None if i == 1 else list(o.position)} for i, o in enumerate(objects * 3)],
-           "summary": {"n": 9, "per_object": {o.name: 3 for o in objects}}}
+    seq = {
+        "reaches": [
+            {
+                "index": i,
+                "hand": list(o.position),
+                "nearest": o.name,
+                "error_m": 0.01,
+                "gaze_on_table": None if i == 1 else list(o.position),
+            }
+            for i, o in enumerate(objects * 3)
+        ],
+        "summary": {"n": 9, "per_object": {o.name: 3 for o in objects}},
+    }
     assert reach_figures.sequence(seq, objects, tmp_path / "seq.png").stat().st_size > 10_000
 
 
@@ -95,20 +116,51 @@ def test_index_links_every_figure_and_states_the_numbers(tmp_path):
     for name in ("reaching/reach_error_map.png", "field_regimes.png"):
         (tmp_path / name).write_bytes(b"\x89PNG")
     (tmp_path / "reaching" / "reach.json").write_text("{}")
-    summary = {"reach": {"n": 96, "reached": 95, "mean_error_m": 0.021, "max_error_m": 0.049, "within_5cm": 95,
-                         "within_2cm": 50},
-               "obstacle": {"min_clearance_m": 0.017, "control_min_clearance_m": -0.047, "reached": True,
-                            "error_m": 0.021, "time_s": 3.8},
-               "failures": {"sequence_arc": "RigError: no telemetry"},
-               "checks": {"reach mean error < 2 cm": False, "obstacle: hand keeps clear and reaches": True,
-                          "arc: all nine targets reached, error < 5 cm": None}}
-    timing = {"wall_s": 612.0, "stages_s": {"learn": 100.0}, "cpus": 2, "load_average_start": [3.0, 2.0, 1.0],
-              "rig": "bus"}
+    summary = {
+        "reach": {
+            "n": 96,
+            "reached": 95,
+            "mean_error_m": 0.021,
+            "max_error_m": 0.049,
+            "within_5cm": 95,
+            "within_2cm": 50,
+        },
+        "obstacle": {
+            "min_clearance_m": 0.017,
+            "control_min_clearance_m": -0.047,
+            "reached": True,
+            "error_m": 0.021,
+            "time_s": 3.8,
+        },
+        "failures": {"sequence_arc": "RigError: no telemetry"},
+        "checks": {
+            "reach mean error < 2 cm": False,
+            "obstacle: hand keeps clear and reaches": True,
+            "arc: all nine targets reached, error < 5 cm": None,
+        },
+    }
+    timing = {
+        "wall_s": 612.0,
+        "stages_s": {"learn": 100.0},
+        "cpus": 2,
+        "load_average_start": [3.0, 2.0, 1.0],
+        "rig": "bus",
+    }
     demo._write_index(tmp_path, summary, timing)
     page = (tmp_path / "index.html").read_text()
-    for text in ('src="reaching/reach_error_map.png"', 'href="reaching/reach.json"', "95/96 reached",
-                 "mean 2.1 cm", "min clearance 1.7 cm with the post declared, -4.7 cm without", "error 2.1 cm",
-                 "FAILED: sequence_arc", "612 s", "NOT met", "not run", ">met<"):
+    for text in (
+        'src="reaching/reach_error_map.png"',
+        'href="reaching/reach.json"',
+        "95/96 reached",
+        "mean 2.1 cm",
+        "min clearance 1.7 cm with the post declared, -4.7 cm without",
+        "error 2.1 cm",
+        "FAILED: sequence_arc",
+        "612 s",
+        "NOT met",
+        "not run",
+        ">met<",
+    ):
         assert text in page, text
 
 
@@ -127,8 +179,18 @@ def test_bench_reports_the_demo_timing_with_its_source(tmp_path, monkeypatch):
     path = tmp_path / "demo_timing.json"
     monkeypatch.setenv("LOOKREACH_DEMO_TIMING", str(path))
     assert loop.demo_wall() is None  # no demo run yet: the figure is left out, not invented
-    path.write_text(json.dumps({"wall_s": 431.5, "date": "2026-12-14T05:00:00+00:00", "gains_reused": False,
-                                "stages_s": {"learn": 120.0}, "cpus": 2, "load_average_start": [2.0, 2.0, 2.0]}))
+    path.write_text(
+        json.dumps(
+            {
+                "wall_s": 431.5,
+                "date": "2026-12-14T05:00:00+00:00",
+                "gains_reused": False,
+                "stages_s": {"learn": 120.0},
+                "cpus": 2,
+                "load_average_start": [2.0, 2.0, 2.0],
+            }
+        )
+    )
     fig = loop.demo_wall().as_dict()
     assert fig["median"] == 431.5 and fig["unit"] == "s" and fig["n"] == 1 and fig["target"] == 180.0
     assert fig["source"]["file"] == str(path) and fig["source"]["date"].startswith("2026-12-14")
@@ -169,10 +231,19 @@ def _obstacle_run(path, declare: bool) -> dict:
     path = np.asarray(path, float)
     clear = clearances(path, cfg.obstacle, cfg.radius, 0.04)
     k = int(np.argmin(clear))
-    return {"declared": declare, "reached": True, "time_s": 3.0, "steps": len(path), "start": path[0].tolist(),
-            "hand": path[-1].tolist(), "error_m": float(np.hypot(*(path[-1] - cfg.target))),
-            "hand_target_m": path[-1].tolist(), "min_clearance_m": float(clear[k]),
-            "closest_point": path[k].tolist(), "path": path.tolist()}
+    return {
+        "declared": declare,
+        "reached": True,
+        "time_s": 3.0,
+        "steps": len(path),
+        "start": path[0].tolist(),
+        "hand": path[-1].tolist(),
+        "error_m": float(np.hypot(*(path[-1] - cfg.target))),
+        "hand_target_m": path[-1].tolist(),
+        "min_clearance_m": float(clear[k]),
+        "closest_point": path[k].tolist(),
+        "path": path.tolist(),
+    }
 
 
 def test_the_obstacle_runs_become_a_report_a_figure_and_a_check(tmp_path):
@@ -183,9 +254,14 @@ def test_the_obstacle_runs_become_a_report_a_figure_and_a_check(tmp_path):
     straight = np.asarray(cfg.start) + s * (np.subtract(cfg.target, cfg.start))
     around = straight + np.sin(np.pi * s) * np.array([-0.12, 0.0])  # bulges away from the post, towards the robot
     t = demo.offset_grid(0.10)[:2]
-    runs = {"n_parts": 1, "results": {"reach0": _reach_report(t, [0.01, 0.02]),
-                                      "obstacle_declared": _obstacle_run(around, True),
-                                      "obstacle_control": _obstacle_run(straight, False)}}
+    runs = {
+        "n_parts": 1,
+        "results": {
+            "reach0": _reach_report(t, [0.01, 0.02]),
+            "obstacle_declared": _obstacle_run(around, True),
+            "obstacle_control": _obstacle_run(straight, False),
+        },
+    }
     summary, failures = demo._reach_outputs(runs, tmp_path, 0.10, {})
     assert not failures
     ob = summary["obstacle"]

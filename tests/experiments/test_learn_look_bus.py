@@ -13,9 +13,23 @@ from brain.maps import load_maps
 def test_learn_look_over_the_bus_writes_report_figures_and_gain_map(tmp_path):
     out = tmp_path / "looking"
     proc = subprocess.run(
-        [sys.executable, "-m", "lookreach", "learn-look", "--saccades", "3", "--seed", "2",
-         "--report", str(out / "report.json"), "--out", str(out)],
-        capture_output=True, text=True, timeout=300,
+        [
+            sys.executable,
+            "-m",
+            "lookreach",
+            "learn-look",
+            "--saccades",
+            "3",
+            "--seed",
+            "2",
+            "--report",
+            str(out / "report.json"),
+            "--out",
+            str(out),
+        ],
+        capture_output=True,
+        text=True,
+        timeout=300,
     )
     assert proc.returncode == 0, proc.stderr[-2000:]
     report = json.loads((out / "report.json").read_text())
@@ -31,14 +45,41 @@ def test_learn_look_over_the_bus_writes_report_figures_and_gain_map(tmp_path):
 
 def test_learn_look_rejects_bad_arguments_with_a_clear_message(tmp_path):
     proc = subprocess.run(
-        [sys.executable, "-m", "lookreach", "learn-look", "--saccades", "0", "--report", str(tmp_path / "r.json"),
-         "--out", str(tmp_path)], capture_output=True, text=True, timeout=60,
+        [
+            sys.executable,
+            "-m",
+            "lookreach",
+            "learn-look",
+            "--saccades",
+            "0",
+            "--report",
+            str(tmp_path / "r.json"),
+            "--out",
+            str(tmp_path),
+        ],
+        capture_output=True,
+        text=True,
+        timeout=60,
     )
     assert proc.returncode == 2
     assert "--saccades" in proc.stderr and "positive integer" in proc.stderr
     proc = subprocess.run(
-        [sys.executable, "-m", "lookreach", "learn-look", "--colour", "magenta", "--report", str(tmp_path / "r.json"),
-         "--out", str(tmp_path), "--in-process"], capture_output=True, text=True, timeout=120,
+        [
+            sys.executable,
+            "-m",
+            "lookreach",
+            "learn-look",
+            "--colour",
+            "magenta",
+            "--report",
+            str(tmp_path / "r.json"),
+            "--out",
+            str(tmp_path),
+            "--in-process",
+        ],
+        capture_output=True,
+        text=True,
+        timeout=120,
     )
     assert proc.returncode == 2
     assert "--colour" in proc.stderr and "unknown colour 'magenta'" in proc.stderr

@@ -83,8 +83,9 @@ class _FakeRig:
     def step(self) -> Telemetry:
         self.t += 0.01
         self.reaches += 1
-        return Telemetry(self.t, {}, {"hand_pos": (*self.target, 0.1), "head_q": (0.0, 0.9)}, {},
-                         {"org.reaches": self.reaches})
+        return Telemetry(
+            self.t, {}, {"hand_pos": (*self.target, 0.1), "head_q": (0.0, 0.9)}, {}, {"org.reaches": self.reaches}
+        )
 
 
 @pytest.mark.parametrize("restart", [True, False])
@@ -92,8 +93,11 @@ def test_run_reach_resets_the_rig_before_each_target_after_the_first(restart):
     rig = _FakeRig()
     report = run_reach(rig, ReachConfig(targets=((0.6, 0.0), (0.65, 0.05), (0.5, -0.1)), restart=restart))
     assert report["summary"]["reached"] == 3
-    expected = (["add", "reset", "remove", "add", "reset", "remove", "add"] if restart
-                else ["add", "remove", "add", "remove", "add"])
+    expected = (
+        ["add", "reset", "remove", "add", "reset", "remove", "add"]
+        if restart
+        else ["add", "remove", "add", "remove", "add"]
+    )
     assert rig.calls == expected
 
 

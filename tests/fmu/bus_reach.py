@@ -83,8 +83,9 @@ def main(maps: str, out: str) -> int:
             sight.close()
     import brain
 
-    Path(out).write_text(json.dumps({"report": report, "first_ns": first, "exact": exact,
-                                     "brain_from": brain.__file__}))
+    Path(out).write_text(
+        json.dumps({"report": report, "first_ns": first, "exact": exact, "brain_from": brain.__file__})
+    )
     return 0
 
 

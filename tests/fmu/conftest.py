@@ -53,8 +53,14 @@ def host_env(host: str) -> dict[str, str]:
 
 def start_host(host: str, unit: Path, out: Path, *args: str) -> subprocess.Popen:
     """``python -P fmu/hosts.py HOST UNIT OUT ...`` in a scratch folder (-P: the script folder is not on sys.path)."""
-    return subprocess.Popen([sys.executable, "-P", str(HOSTS), host, str(unit), str(out), *args], cwd=out.parent,
-                            env=host_env(host), stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    return subprocess.Popen(
+        [sys.executable, "-P", str(HOSTS), host, str(unit), str(out), *args],
+        cwd=out.parent,
+        env=host_env(host),
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
 
 
 def finish_host(proc: subprocess.Popen, out: Path, timeout: float = 180) -> tuple[dict, str]:

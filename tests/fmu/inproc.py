@@ -21,14 +21,20 @@ class Unit2:
         self.vars = {v.name: v for v in md.modelVariables}
         self.vr = {n: v.valueReference for n, v in self.vars.items()}
         self._dir = extract(str(path))
-        self.slave = FMU2Slave(guid=md.guid, unzipDirectory=self._dir, modelIdentifier="LookReachBrain",
-                               instanceName=name)
+        self.slave = FMU2Slave(
+            guid=md.guid, unzipDirectory=self._dir, modelIdentifier="LookReachBrain", instanceName=name
+        )
         self.slave.instantiate(loggingOn=True)
-        self.retina_shape = tuple(int(x) for x in max((n for n in self.vr if n.startswith("retina[")),
-                                                      key=lambda n: self.vr[n])[7:-1].split(","))
-        self.real_inputs = ([f"head_q[{i}]" for i in (1, 2)] + [f"arm_q[{i}]" for i in range(1, 8)]
-                            + [f"hand_pos[{i}]" for i in (1, 2, 3)]
-                            + [f"retina[{r + 1},{c + 1},{k + 1}]" for r, c, k in np.ndindex(*self.retina_shape)])
+        self.retina_shape = tuple(
+            int(x)
+            for x in max((n for n in self.vr if n.startswith("retina[")), key=lambda n: self.vr[n])[7:-1].split(",")
+        )
+        self.real_inputs = (
+            [f"head_q[{i}]" for i in (1, 2)]
+            + [f"arm_q[{i}]" for i in range(1, 8)]
+            + [f"hand_pos[{i}]" for i in (1, 2, 3)]
+            + [f"retina[{r + 1},{c + 1},{k + 1}]" for r, c, k in np.ndindex(*self.retina_shape)]
+        )
         self.out_names = [n for n, v in self.vars.items() if v.causality == "output" and v.type == "Real"]
         self._in = BulkReals(self.slave, [self.vr[n] for n in self.real_inputs])
         self._out = BulkReals(self.slave, [self.vr[n] for n in self.out_names])
@@ -43,14 +49,22 @@ class Unit2:
 
     def set(self, name: str, value) -> None:
         kind = self.vars[name].type
-        fn = {"Real": self.slave.setReal, "Integer": self.slave.setInteger, "Boolean": self.slave.setBoolean,
-              "String": self.slave.setString}[kind]
+        fn = {
+            "Real": self.slave.setReal,
+            "Integer": self.slave.setInteger,
+            "Boolean": self.slave.setBoolean,
+            "String": self.slave.setString,
+        }[kind]
         fn([self.vr[name]], [value])
 
     def get(self, name: str):
         kind = self.vars[name].type
-        fn = {"Real": self.slave.getReal, "Integer": self.slave.getInteger, "Boolean": self.slave.getBoolean,
-              "String": self.slave.getString}[kind]
+        fn = {
+            "Real": self.slave.getReal,
+            "Integer": self.slave.getInteger,
+            "Boolean": self.slave.getBoolean,
+            "String": self.slave.getString,
+        }[kind]
         return fn([self.vr[name]])[0]
 
     def set_inputs(self, k: int, steps: int = 100, shift: int = 0) -> dict:

@@ -28,8 +28,11 @@ def scaled_maps(tmp_path_factory):
     """A maps file whose gain map is 1.5 x the naive one (naive: what a brain that saw one image starts with)."""
     brain = Brain(BrainConfig())
     retina = retina_of(brain.config)
-    brain.step(Observation(0.0, np.zeros(retina.shape, np.uint8), retina.intrinsics(np.pi / 3), np.zeros(2),
-                           np.zeros(7), np.zeros(3)))
+    brain.step(
+        Observation(
+            0.0, np.zeros(retina.shape, np.uint8), retina.intrinsics(np.pi / 3), np.zeros(2), np.zeros(7), np.zeros(3)
+        )
+    )
     path = tmp_path_factory.mktemp("maps") / "scaled.npz"
     save_maps(path, {"gain_map": 1.5 * brain.maps()["gain_map"]}, {})
     return path
@@ -107,10 +110,13 @@ def test_the_discard_unit_is_pythonfmus_alone(fmu2_discard):
     assert not any("_pythonfmu" in n for n in names)
 
 
-@pytest.mark.parametrize("args, message", [
-    (["--fmi", "3", "--bad-input", "discard"], "--bad-input discard is for FMI 2 only"),
-    (["--bad-input", "ignore"], "invalid choice: 'ignore'"),
-])
+@pytest.mark.parametrize(
+    "args, message",
+    [
+        (["--fmi", "3", "--bad-input", "discard"], "--bad-input discard is for FMI 2 only"),
+        (["--bad-input", "ignore"], "invalid choice: 'ignore'"),
+    ],
+)
 def test_cli_rejects_bad_status_choices(tmp_path, capsys, args, message):
     with pytest.raises(SystemExit) as exc:
         main(["fmu", "build", "--out", str(tmp_path), *args])
@@ -140,15 +146,23 @@ def test_maps_save_path_writes_the_learned_maps_at_terminate(fmu2, tmp_path):
     brain.load_maps(target)  # the brain accepts it
     naive = Brain(BrainConfig())
     retina = retina_of(naive.config)
-    naive.step(Observation(0.0, np.zeros(retina.shape, np.uint8), retina.intrinsics(np.pi / 3), np.zeros(2),
-                           np.zeros(7), np.zeros(3)))
+    naive.step(
+        Observation(
+            0.0, np.zeros(retina.shape, np.uint8), retina.intrinsics(np.pi / 3), np.zeros(2), np.zeros(7), np.zeros(3)
+        )
+    )
     # the gains adapted after the saccade's post-saccadic error
     assert not np.allclose(maps["gain_map"], naive.maps()["gain_map"])
 
 
 def test_bench_reports_the_step_overhead():
-    out = subprocess.run([sys.executable, "-m", "lookreach.cli", "bench", "--json", "--quick", "--only", "fmu"],
-                         capture_output=True, text=True, cwd=ROOT, timeout=240)
+    out = subprocess.run(
+        [sys.executable, "-m", "lookreach.cli", "bench", "--json", "--quick", "--only", "fmu"],
+        capture_output=True,
+        text=True,
+        cwd=ROOT,
+        timeout=240,
+    )
     assert out.returncode == 0, out.stderr[-3000:]
     figures = json.loads(out.stdout)["figures"]
     assert {"fmu.step_overhead", "fmu.do_step", "fmu.set_inputs", "fmu.host_period"} <= set(figures)

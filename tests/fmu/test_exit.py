@@ -21,10 +21,24 @@ def test_no_host_touches_freed_memory_at_exit(units, tmp_path):
     for host, fmi in (("fmpy", 2), ("fmpy3", 3)):
         log = tmp_path / f"{host}.valgrind"
         env = host_env(host) | {"PYTHONMALLOC": "malloc"}  # valgrind sees every Python allocation
-        cmd = ["valgrind", "--tool=memcheck", "--num-callers=30", f"--log-file={log}", sys.executable, "-P",
-               str(HOSTS), host, str(units[fmi]), str(tmp_path / f"{host}.json"), "--steps", "0"]
-        jobs[host] = (subprocess.Popen(cmd, cwd=tmp_path, env=env, stdout=subprocess.DEVNULL,
-                                       stderr=subprocess.PIPE, text=True), log)
+        cmd = [
+            "valgrind",
+            "--tool=memcheck",
+            "--num-callers=30",
+            f"--log-file={log}",
+            sys.executable,
+            "-P",
+            str(HOSTS),
+            host,
+            str(units[fmi]),
+            str(tmp_path / f"{host}.json"),
+            "--steps",
+            "0",
+        ]
+        jobs[host] = (
+            subprocess.Popen(cmd, cwd=tmp_path, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True),
+            log,
+        )
     try:
         for host, (proc, log) in jobs.items():
             _, stderr = proc.communicate(timeout=600)

@@ -58,16 +58,19 @@ def faults_ecos(fmu2, tmp_path_factory):
 # -- fmpy, FMI 2.0 ---------------------------------------------------------------------------------------------------
 
 
-@pytest.mark.parametrize("call, message", [
-    ("set dt=-1", "dt = -1.0 rejected: must be within [0.0001, inf]; it keeps its previous value 0.01"),
-    ("set dt=nan", "dt = nan rejected: not a finite number"),
-    ("exit init with missing maps", "maps_path: /nonexistent/maps.npz: no such maps file"),
-    ("set head_q[1]=nan", "head_q[1] = nan rejected: not a finite number; it keeps its previous value"),
-    ("set retina[1,1,1]=inf", "retina[1,1,1] = inf rejected: not a finite number"),
-    ("set mode=99", "mode = 99 rejected: allowed 0..3"),
-    ("set output head_velocity[1]", "head_velocity is an output variable and cannot be set"),
-    ("set fixed parameter dt after init", "dt is a fixed parameter"),
-])
+@pytest.mark.parametrize(
+    "call, message",
+    [
+        ("set dt=-1", "dt = -1.0 rejected: must be within [0.0001, inf]; it keeps its previous value 0.01"),
+        ("set dt=nan", "dt = nan rejected: not a finite number"),
+        ("exit init with missing maps", "maps_path: /nonexistent/maps.npz: no such maps file"),
+        ("set head_q[1]=nan", "head_q[1] = nan rejected: not a finite number; it keeps its previous value"),
+        ("set retina[1,1,1]=inf", "retina[1,1,1] = inf rejected: not a finite number"),
+        ("set mode=99", "mode = 99 rejected: allowed 0..3"),
+        ("set output head_velocity[1]", "head_velocity is an output variable and cannot be set"),
+        ("set fixed parameter dt after init", "dt is a fixed parameter"),
+    ],
+)
 def test_bad_call_is_logged_as_an_error(faults, call, message):
     calls, _, lines = faults
     assert call in calls
@@ -75,9 +78,17 @@ def test_bad_call_is_logged_as_an_error(faults, call, message):
     assert any(line.startswith("[ERROR]") and message in line for line in lines), "\n".join(lines[-40:])
 
 
-@pytest.mark.parametrize("call", ["set head_q[1]=nan", "set retina[1,1,1]=inf", "set mode=99",
-                                  "set output head_velocity[1]", "set fixed parameter dt after init",
-                                  "set head_q[1]=nan, head_q[2]=0.5 in one call"])
+@pytest.mark.parametrize(
+    "call",
+    [
+        "set head_q[1]=nan",
+        "set retina[1,1,1]=inf",
+        "set mode=99",
+        "set output head_velocity[1]",
+        "set fixed parameter dt after init",
+        "set head_q[1]=nan, head_q[2]=0.5 in one call",
+    ],
+)
 def test_the_step_after_a_bad_call_fails_and_the_next_one_runs(faults, call):
     calls, _, lines = faults
     setter = "fmi2SetInteger" if "mode" in call else "fmi2SetReal"
@@ -103,8 +114,9 @@ def test_the_good_values_of_a_partly_bad_call_are_stored(faults):
 def test_a_unit_whose_initialisation_failed_refuses_every_step(faults):
     calls, _, lines = faults
     assert calls["set maps_path"] == "ok"  # the file is looked for at initialisation
-    assert calls["exit init with missing maps"] == ("FMICallException: fmi2ExitInitializationMode failed with "
-                                                    "status 3 (error).")
+    assert calls["exit init with missing maps"] == (
+        "FMICallException: fmi2ExitInitializationMode failed with status 3 (error)."
+    )
     assert ERROR2 in calls["step after failed init"] and ERROR2 in calls["step again after failed init"]
     assert any("the unit is not initialised: maps_path: /nonexistent/maps.npz" in line for line in lines)
 

@@ -23,8 +23,9 @@ def unit3(fmu3):
     vr = {v.name: v.valueReference for v in md.modelVariables}
     shape = tuple(int(d.start) for d in next(v for v in md.modelVariables if v.name == "retina").dimensions)
     tmp = extract(str(fmu3))
-    slave = FMU3Slave(guid=md.instantiationToken, unzipDirectory=tmp, modelIdentifier="LookReachBrain",
-                      instanceName="u3")
+    slave = FMU3Slave(
+        guid=md.instantiationToken, unzipDirectory=tmp, modelIdentifier="LookReachBrain", instanceName="u3"
+    )
     slave.instantiate(loggingOn=True)
     slave.enterInitializationMode(startTime=0.0)
     slave.exitInitializationMode()

@@ -42,8 +42,12 @@ def test_fmi2_key_variables(md2):
     assert cs.canGetAndSetFMUstate and cs.canSerializeFMUstate and cs.canHandleVariableCommunicationStepSize
     # inputs
     for name, unit in (("head_q[1]", "rad"), ("head_q[2]", "rad"), ("hand_pos[3]", "m"), ("arm_q[7]", "rad")):
-        assert (v[name].causality, v[name].variability, v[name].type, v[name].unit) == \
-            ("input", "continuous", "Real", unit), name
+        assert (v[name].causality, v[name].variability, v[name].type, v[name].unit) == (
+            "input",
+            "continuous",
+            "Real",
+            unit,
+        ), name
     mode = v["mode"]
     assert (mode.causality, mode.type, int(mode.min), int(mode.max)) == ("input", "Integer", 0, len(MODES) - 1)
     assert all(f"{i} = {m}" in mode.description for i, m in enumerate(MODES))
@@ -51,8 +55,11 @@ def test_fmi2_key_variables(md2):
     assert set(MODES) == set(Brain.modes) and MODES[:4] == ("idle", "look", "learn", "reach")
     # the brain's event counters are Integer outputs (a master waits for a reach with them)
     assert v["counters.org.reaches"].type == "Integer" and v["counters.org.reaches"].causality == "output"
-    assert (v["learn_grid"].causality, v["learn_grid"].unit, float(v["learn_grid"].start)) == \
-        ("parameter", "m", BrainConfig().learn_grid)
+    assert (v["learn_grid"].causality, v["learn_grid"].unit, float(v["learn_grid"].start)) == (
+        "parameter",
+        "m",
+        BrainConfig().learn_grid,
+    )
     retina = [n for n in v if n.startswith("retina[")]
     assert len(retina) == RETINA.height * RETINA.width * 3
     assert f"retina[{RETINA.height},{RETINA.width},3]" in v
@@ -60,8 +67,13 @@ def test_fmi2_key_variables(md2):
     # outputs: exact start values, units
     for name, unit in (("head_velocity[1]", "rad/s"), ("head_velocity[2]", "rad/s"), ("hand_velocity[1]", "m/s")):
         o = v[name]
-        assert (o.causality, o.variability, o.initial, o.unit, float(o.start)) == \
-            ("output", "discrete", "exact", unit, 0.0), name
+        assert (o.causality, o.variability, o.initial, o.unit, float(o.start)) == (
+            "output",
+            "discrete",
+            "exact",
+            unit,
+            0.0,
+        ), name
     nodes = [n for n in v if n.startswith("nodes.")]
     assert "nodes.look.select" in nodes and "nodes.look.eof" in nodes
     assert all(v[n].causality == "output" and v[n].initial == "exact" for n in nodes)
@@ -92,8 +104,11 @@ def test_fmi3_arrays_and_units(md3):
     assert retina.type == "Float64" and [int(d.start) for d in retina.dimensions] == [RETINA.height, RETINA.width, 3]
     assert len(str(retina.start).split()) in (1, RETINA.height * RETINA.width * 3)
     assert [int(d.start) for d in v["head_velocity"].dimensions] == [2]
-    assert (v["head_velocity"].causality, v["head_velocity"].initial, v["head_velocity"].unit) == \
-        ("output", "exact", "rad/s")
+    assert (v["head_velocity"].causality, v["head_velocity"].initial, v["head_velocity"].unit) == (
+        "output",
+        "exact",
+        "rad/s",
+    )
     assert [int(d.start) for d in v["hand_pos"].dimensions] == [3] and v["hand_pos"].unit == "m"
     assert v["mode"].type == "Int32" and v["time"].causality == "independent"
     assert md3.coSimulation.canGetAndSetFMUstate and md3.coSimulation.canHandleVariableCommunicationStepSize
@@ -104,7 +119,12 @@ def test_units_carry_the_project_packages(units):
     for path in units.values():
         with zipfile.ZipFile(path) as z:
             names = set(z.namelist())
-        for module in ("brain/controller.py", "brain/dnf/simulator.py", "lookreach/interfaces.py",
-                       "fmu/brain_unit.py", "fmu/variables.py"):
+        for module in (
+            "brain/controller.py",
+            "brain/dnf/simulator.py",
+            "lookreach/interfaces.py",
+            "fmu/brain_unit.py",
+            "fmu/variables.py",
+        ):
             assert f"resources/{module}" in names, (path.name, module)
         assert not any("__pycache__" in n for n in names)

@@ -62,8 +62,14 @@ def bus_reach(fmu2, maps, tmp_path_factory):
     out = work / "bus.json"
     env = dict(os.environ, PYTHONPATH=os.pathsep.join([str(work / "unit" / "resources"), str(ROOT)]))
     # cwd: a folder without packages (the body and brain processes put their cwd first on sys.path)
-    proc = subprocess.Popen([sys.executable, str(Path(__file__).with_name("bus_reach.py")), str(maps), str(out)],
-                            cwd=work, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    proc = subprocess.Popen(
+        [sys.executable, str(Path(__file__).with_name("bus_reach.py")), str(maps), str(out)],
+        cwd=work,
+        env=env,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
     try:
         _, stderr = proc.communicate(timeout=300)
     finally:
@@ -99,8 +105,10 @@ def test_the_master_reaches_where_the_bus_run_reaches(bus_reach, master_reach):
     # a real reach: from the object's appearance to the reach's CoS the hand moved from its start to the object
     assert master_t["time_s"] > 0.5
     difference = float(np.hypot(*(np.subtract(bus_t["hand"], master_t["hand"]))))
-    print(f"bus vs master final hand: {difference:.3g} m apart (object first seen at {first_ns * 1e-9:.2f} s, "
-          f"exact: {exact}); to the target {bus_t['error_m']:.3f} m")
+    print(
+        f"bus vs master final hand: {difference:.3g} m apart (object first seen at {first_ns * 1e-9:.2f} s, "
+        f"exact: {exact}); to the target {bus_t['error_m']:.3f} m"
+    )
     assert difference < 0.01, (bus_t, master_t)
     if exact:  # the object's first period is known exactly: lockstep gives the very same reach
         for key in ("hand", "hand_target_m", "gaze_on_table"):

@@ -85,8 +85,14 @@ def test_internal_dt_is_a_parameter_and_matches_the_brain_stepped_as_often(fmu2)
             ours.append([u.output("head_velocity[1]"), u.output("head_velocity[2]"), u.output("nodes.look.ebn")])
             image = np.rint(inputs["retina"] * 255).astype(np.uint8).reshape(retina.shape)
             for j in range(2):
-                obs = Observation(time=k * DT + j * 0.005, image=image, intrinsics=retina.intrinsics(math.pi / 3),
-                                  head_q=inputs["head_q"], arm_q=inputs["arm_q"], hand_pos=inputs["hand_pos"])
+                obs = Observation(
+                    time=k * DT + j * 0.005,
+                    image=image,
+                    intrinsics=retina.intrinsics(math.pi / 3),
+                    head_q=inputs["head_q"],
+                    arm_q=inputs["arm_q"],
+                    hand_pos=inputs["hand_pos"],
+                )
                 cmd, tel = brain.step(obs)
             theirs.append([*cmd.head_velocity, tel.nodes["look.ebn"]])
         assert u.get("steps") == 140

@@ -10,8 +10,7 @@ from experiments.learn_look import LearnLookConfig, run_learn_look
 from experiments.reach import run_learn
 from experiments.rig import InProcessRig
 
-GOALS = [(0.5, -0.1), (0.5, 0.0), (0.5, 0.1), (0.6, 0.1), (0.6, 0.0), (0.6, -0.1), (0.7, -0.1), (0.7, 0.0),
-         (0.7, 0.1)]
+GOALS = [(0.5, -0.1), (0.5, 0.0), (0.5, 0.1), (0.6, 0.1), (0.6, 0.0), (0.6, -0.1), (0.7, -0.1), (0.7, 0.0), (0.7, 0.1)]
 
 
 @pytest.fixture(scope="session")

@@ -19,26 +19,60 @@ def _fails(argv, capsys) -> str:
 def test_reach_without_a_maps_file_is_an_error(tmp_path, capsys):
     targets = tmp_path / "t.json"
     targets.write_text(json.dumps([{"x": 0.6, "y": 0.0}]))
-    err = _fails(["reach", "--maps", str(tmp_path / "none.npz"), "--targets", str(targets), "--report",
-                  str(tmp_path / "r.json"), "--in-process"], capsys)
+    err = _fails(
+        [
+            "reach",
+            "--maps",
+            str(tmp_path / "none.npz"),
+            "--targets",
+            str(targets),
+            "--report",
+            str(tmp_path / "r.json"),
+            "--in-process",
+        ],
+        capsys,
+    )
     assert "no such maps file" in err
 
 
 def test_reach_with_malformed_targets_is_an_error(tmp_path, capsys):
     targets = tmp_path / "t.json"
     targets.write_text(json.dumps([{"x": 0.6}]))
-    err = _fails(["reach", "--maps", str(tmp_path / "m.npz"), "--targets", str(targets), "--report",
-                  str(tmp_path / "r.json"), "--in-process"], capsys)
+    err = _fails(
+        [
+            "reach",
+            "--maps",
+            str(tmp_path / "m.npz"),
+            "--targets",
+            str(targets),
+            "--report",
+            str(tmp_path / "r.json"),
+            "--in-process",
+        ],
+        capsys,
+    )
     assert "--targets" in err
 
 
 def test_learn_grid_must_be_positive(tmp_path, capsys):
-    err = _fails(["learn", "--grid", "0", "--out", str(tmp_path / "m.npz"), "--report", str(tmp_path / "r.json")],
-                 capsys)
+    err = _fails(
+        ["learn", "--grid", "0", "--out", str(tmp_path / "m.npz"), "--report", str(tmp_path / "r.json")], capsys
+    )
     assert "--grid" in err
 
 
 def test_sequence_with_an_unknown_scene_is_an_error(tmp_path, capsys):
-    err = _fails(["sequence", "--scene", "no-such-scene", "--maps", str(tmp_path / "m.npz"), "--report",
-                  str(tmp_path / "r.json"), "--in-process"], capsys)
+    err = _fails(
+        [
+            "sequence",
+            "--scene",
+            "no-such-scene",
+            "--maps",
+            str(tmp_path / "m.npz"),
+            "--report",
+            str(tmp_path / "r.json"),
+            "--in-process",
+        ],
+        capsys,
+    )
     assert "--scene" in err

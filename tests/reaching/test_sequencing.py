@@ -17,11 +17,14 @@ from brain.reaching.sequencing import SequencingParams
 from experiments.reach import SequenceConfig, run_sequence
 from experiments.rig import InProcessRig
 
-BALLS = [SceneObject(name, rgb, "sphere", 0.05, pos, stand=0.129) for name, rgb, pos in (
-    ("yellow", (230, 200, 30), (0.5, -0.1)),
-    ("cyan", (30, 200, 220), (0.7, 0.0)),
-    ("red", (230, 40, 40), (0.5, 0.1)),
-)]
+BALLS = [
+    SceneObject(name, rgb, "sphere", 0.05, pos, stand=0.129)
+    for name, rgb, pos in (
+        ("yellow", (230, 200, 30), (0.5, -0.1)),
+        ("cyan", (30, 200, 220), (0.7, 0.0)),
+        ("red", (230, 40, 40), (0.5, 0.1)),
+    )
+]
 REACHES = 6
 
 
@@ -101,8 +104,14 @@ def test_the_colour_memory_reads_where_the_error_field_selected_the_target():
     brain = Brain(BrainConfig(seed=0))
     brain.set_mode("reach", None)  # no cue: a sequence
     retina = retina_of(brain.config)
-    obs = Observation(0.0, np.zeros(retina.shape, np.uint8), retina.intrinsics(np.pi / 3), np.array([0.0, 0.9]),
-                      np.zeros(7), np.array([0.55, -0.4, 0.15]))
+    obs = Observation(
+        0.0,
+        np.zeros(retina.shape, np.uint8),
+        retina.intrinsics(np.pi / 3),
+        np.array([0.0, 0.9]),
+        np.zeros(7),
+        np.array([0.55, -0.4, 0.15]),
+    )
 
     def peak_of_store_pattern():
         pattern = brain.sim.output("seq.fovea")[..., 0]
