@@ -17,6 +17,7 @@ from brain.dnf import Architecture, Simulator
 from brain.looking import LookingParams, LookingSystem, add_looking
 from brain.maps import MapsError, load_maps, save_maps
 from brain.reaching import (
+    HeadingDynamics,
     Obstacle,
     OrganisationParams,
     ReachingParams,
@@ -82,6 +83,9 @@ class Brain:
         self.mode = "idle"
         self.cue: float | None = None
         self._pending = Command.zero()  # latency 1: the answer to the next observation
+        # In a sequence the hand returns home after each reach by the arm's heading dynamics (its own phi).
+        self._return = HeadingDynamics(config.reaching.arm)
+        self._hand_home: np.ndarray | None = None
         self.set_mode("idle")
 
     # -- tasks -----------------------------------------------------------------------------------------------------
@@ -94,6 +98,7 @@ class Brain:
             raise ValueError(f"unknown brain mode {mode!r} (known: {', '.join(ALL_MODES)})")
         self.mode = mode
         self.cue = cue_hue
+        self._hand_home = None  # a sequence takes its hand home from its first observation
         sequence = self.in_sequence
         self.sim.set_input("seq_on", 1.0 if sequence else 0.0)
         if mode == "learn":
@@ -165,6 +170,8 @@ class Brain:
             "reaching": self.reaching.snapshot(),
             "mode": (self.mode, self.cue),
             "pending": self._pending,
+            "hand_home": None if self._hand_home is None else self._hand_home.copy(),
+            "return_phi": self._return.phi,
         }
 
     def restore(self, state: dict) -> None:
@@ -174,6 +181,9 @@ class Brain:
         self.looking.restore(state["looking"])
         self.reaching.restore(state["reaching"])
         self._pending = state["pending"]  # a Command is immutable: no copy needed
+        home = state.get("hand_home")
+        self._hand_home = None if home is None else np.array(home, float)
+        self._return.phi = state.get("return_phi", 0.0)
 
     # -- stepping --------------------------------------------------------------------------------------------------
 
@@ -199,7 +209,11 @@ class Brain:
         reaching.before_step(obs.head_q, obs.hand_pos)
         sequence = self.in_sequence
         if sequence:
-            self.sim.set_input("seq.at_home", 1.0 if at_home(self.config.sequencing, obs.head_q) else 0.0)
+            if self._hand_home is None:
+                home = self.config.sequencing.home_hand
+                self._hand_home = np.array(obs.hand_pos[:2] if home is None else home, float)
+            home_now = at_home(self.config.sequencing, obs.head_q, obs.hand_pos, self._hand_home)
+            self.sim.set_input("seq.at_home", 1.0 if home_now else 0.0)
             self.sim.set_gauss("seq.fovea", center=store_centre(self.looking.error, self.looking.centre))
         self.sim.step()
         head = self.looking.after_step()
@@ -207,6 +221,9 @@ class Brain:
             drive = self.sim.node("seq.survey") + self.sim.node("seq.search")
             head = head + homing_velocity(self.config.sequencing, obs.head_q, drive)
         hand = reaching.after_step(obs.hand_pos)
+        if sequence:  # the hand goes home with the head (survey, search): out of the camera's view of the table
+            back = self._return.step(self.sim.dt, obs.hand_pos[:2], self._hand_home, drive, reaching.obstacles)
+            hand = hand + back
         nodes, peaks, counters = self.looking.telemetry()
         r_nodes, r_peaks, r_counters = reaching.telemetry()
         nodes.update(r_nodes)

@@ -25,8 +25,12 @@ active in cue-less reaching only (input ``seq_on``; every coupling from them int
   there), which would also take the object out of the perceptual field before it is stored.
 - ``seq.survey`` (node): switched on by ``org.cos_reach`` (a reach is done) and self-sustained until the sensor
   input ``seq.at_home`` (:func:`at_home`) says the head is back at the survey gaze (``home_gaze``, from where the
-  whole workspace is in view), driven there by :func:`homing_velocity`; meanwhile it inhibits "move head", so the
-  next object is chosen from the survey gaze, where every saccade starts in the well-learned middle of the gain map.
+  whole workspace is in view), driven there by :func:`homing_velocity`, and the hand back at its home
+  (``home_hand``), driven there by the arm's heading dynamics with the home as target (Eq. (3), declared obstacles
+  included; ``brain.controller``); meanwhile it inhibits "move head", so the next object is chosen from the survey
+  gaze, where every saccade starts in the well-learned middle of the gain map, and with the arm out of the view: a
+  hand left on the object just reached hid an object behind it from the camera (yellow at (0.45, -0.10) and orange
+  at (0.75, -0.20)), the search found nothing, cleared the memory, and orange was reached once in nine.
 - ``seq.search`` (node): the "move head" intention is on but no target is being looked at (no peak in the target
   memory, no saccade): it integrates slowly (``search_tau``). When it is on, the head turns back to the survey gaze
   (an object not yet reached may only have been out of view) and the target field is lifted (with many equally
@@ -41,6 +45,7 @@ The memory is over colour, so objects of one colour count as one; scenes for seq
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -62,6 +67,10 @@ class SequencingParams:
     home_gaze: tuple[float, float] = (0.0, 0.9)  # [rad] pan, tilt overlooking CAREN's workspace (its reset gaze)
     home_rate: float = 3.0  # [1/s] lambda of the homing dynamics (0.5 rad closes to 0.03 rad in 0.9 s)
     home_tolerance: float = 0.03  # [rad] "at the survey gaze" (seq.at_home)
+    # Where the hand returns to after each reach [m] (base_link, table plane); None: where it was when the sequence
+    # began (CAREN: its reset posture beside the workspace, out of the camera's way).
+    home_hand: tuple[float, float] | None = None
+    hand_tolerance: float = 0.02  # [m] "the hand is back" (part of seq.at_home)
 
 
 def homing_velocity(p: SequencingParams, head_q: np.ndarray, drive: float) -> np.ndarray:
@@ -70,9 +79,14 @@ def homing_velocity(p: SequencingParams, head_q: np.ndarray, drive: float) -> np
     return p.home_rate * (np.asarray(p.home_gaze, float) - np.asarray(head_q, float)[:2]) * min(1.0, float(drive))
 
 
-def at_home(p: SequencingParams, head_q: np.ndarray) -> bool:
-    """The sensor signal of ``seq.at_home``: the head is within ``home_tolerance`` of the survey gaze."""
-    return bool(np.max(np.abs(np.asarray(p.home_gaze, float) - np.asarray(head_q, float)[:2])) < p.home_tolerance)
+def at_home(p: SequencingParams, head_q: np.ndarray, hand_xy=None, hand_home=None) -> bool:
+    """The sensor signal of ``seq.at_home``: the head is within ``home_tolerance`` of the survey gaze and, when a
+    ``hand_home`` is given, the hand (x, y) within ``hand_tolerance`` of it."""
+    head_ok = np.max(np.abs(np.asarray(p.home_gaze, float) - np.asarray(head_q, float)[:2])) < p.home_tolerance
+    if hand_home is None:
+        return bool(head_ok)
+    d = np.asarray(hand_home, float) - np.asarray(hand_xy, float)[:2]
+    return bool(head_ok and math.hypot(d[0], d[1]) < p.hand_tolerance)
 
 
 def store_centre(error: np.ndarray, centre: np.ndarray) -> tuple[float, float, float]:

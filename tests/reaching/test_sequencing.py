@@ -13,7 +13,7 @@ import pytest
 from body.scene import SceneObject
 from brain.controller import Brain, BrainConfig
 from brain.perception import hue_bin, hue_of_rgb
-from brain.reaching.sequencing import SequencingParams
+from brain.reaching.sequencing import SequencingParams, at_home
 from experiments.reach import SequenceConfig, run_sequence
 from experiments.rig import InProcessRig
 
@@ -34,17 +34,20 @@ def sequence(learned_reach):
     brain = Brain(BrainConfig(seed=7))
     brain.load_maps(path)
     rig = InProcessRig(brain)
-    trace = {"clears": [], "memory_at_reach": []}
-    step, was = rig.step, {"clear": False, "reach": False}
+    trace = {"clears": [], "memory_at_reach": [], "hand_at_store": [], "start_hand": rig.obs.hand_pos[:2].copy()}
+    step, was = rig.step, {"clear": False, "reach": False, "store": False}
 
     def recording_step():
         tel = step()
         clear, reach = tel.nodes["seq.clear"] > 0.5, tel.nodes["org.cos_reach"] > 0.5
+        store = tel.nodes["seq.store"] > 0.5
         if clear and not was["clear"]:
             trace["clears"].append((tel.time, np.array(tel.peaks["head_q"])))
         if reach and not was["reach"]:
             trace["memory_at_reach"].append(brain.sim.output("seq.reached").copy())
-        was.update(clear=clear, reach=reach)
+        if store and not was["store"]:
+            trace["hand_at_store"].append(np.array(tel.peaks["hand_pos"][:2]))
+        was.update(clear=clear, reach=reach, store=store)
         return tel
 
     rig.step = recording_step
@@ -89,6 +92,26 @@ def test_the_search_returns_the_gaze_and_clears_the_memory_once_between_rounds(s
     # and the round after it starts from an empty memory: one colour held at the fourth reach
     fourth = trace["memory_at_reach"][3]
     assert 1 <= np.count_nonzero(fourth > 0.5) <= 2
+
+
+def test_the_hand_is_back_home_before_every_choice(sequence):
+    """After a reach the hand returns to where it began (a hand left on the object just reached can hide another
+    object from the camera): every object is chosen, and its colour stored, with the hand at home."""
+    _, trace, _ = sequence
+    stores = trace["hand_at_store"]
+    assert len(stores) >= REACHES, len(stores)
+    tolerance = SequencingParams().hand_tolerance
+    for k, hand in enumerate(stores):
+        assert np.hypot(*(hand - trace["start_hand"])) < tolerance + 0.005, (k, hand, trace["start_hand"])
+
+
+def test_at_home_needs_the_head_and_the_hand():
+    p = SequencingParams()
+    home = np.array([0.55, -0.40])
+    assert at_home(p, np.array(p.home_gaze), home + 0.01, home)
+    assert not at_home(p, np.array(p.home_gaze), home + 0.05, home)  # the hand still on its way
+    assert not at_home(p, np.array(p.home_gaze) + 0.1, home, home)  # the head still on its way
+    assert at_home(p, np.array(p.home_gaze), None, None)  # no hand home given: the head alone
 
 
 def test_the_colour_memory_reads_where_the_error_field_selected_the_target():
