@@ -110,13 +110,13 @@ def write_json(path: Path, doc: dict) -> None:
 
 def make_rig(in_process: bool, seed: int, scene_name: str | None):
     from body import load_scene
-    from experiments.rig import BusRig, InProcessRig
+    from experiments.rig import InProcessRig
 
     if in_process:
         from brain.controller import Brain, BrainConfig
 
         return InProcessRig(Brain(BrainConfig(seed=seed)), scene=load_scene(scene_name) if scene_name else None)
-    rig = BusRig(seed=seed)
+    rig = _bus_rig(seed=seed)
     if scene_name:
         for obj in load_scene(scene_name).objects:
             rig.add(obj)
@@ -169,8 +169,8 @@ def _learn_look(args: argparse.Namespace) -> int:
 def _brain_rig(in_process: bool, seed: int, grid: float | None = None, maps: Path | None = None, ns: str = "caren"):
     """A rig whose brain has the learning goals of ``grid`` and, if given, the maps of ``maps`` loaded (over the bus
     under namespace ``ns``)."""
-    from brain.maps import MapsError
-    from experiments.rig import BusRig, InProcessRig
+    from brain.maps import MapsError, load_maps
+    from experiments.rig import InProcessRig
     from lookreach.cli import CliError
 
     if maps is not None and not maps.is_file():
@@ -187,8 +187,23 @@ def _brain_rig(in_process: bool, seed: int, grid: float | None = None, maps: Pat
         return InProcessRig(brain)
     options: dict = {"grid": grid or 0.10}
     if maps is not None:
+        try:  # here, before two processes start, the same check the brain process makes
+            load_maps(maps)
+        except MapsError as err:
+            raise CliError(str(err)) from None
         options["maps"] = str(maps.resolve())
-    return BusRig(ns=ns, seed=seed, brain_options=options)
+    return _bus_rig(ns=ns, seed=seed, brain_options=options)
+
+
+def _bus_rig(**kwargs):
+    """A BusRig; a process that ends while the rig starts (its own message is above) is a CLI error, not a trace."""
+    from experiments.rig import BusRig, RigError
+    from lookreach.cli import CliError
+
+    try:
+        return BusRig(**kwargs)
+    except RigError as err:
+        raise CliError(f"{err} (its message is above)") from None
 
 
 def _learn(args: argparse.Namespace) -> int:
@@ -255,13 +270,17 @@ def _reach(args: argparse.Namespace) -> int:
 
     from body.scene import NAMED_COLOURS
     from experiments import reach_figures
-    from experiments.reach import ReachConfig, run_reach
+    from experiments.reach import ReachConfig, check_targets, run_reach
     from lookreach.cli import CliError
 
     if args.colour not in NAMED_COLOURS:
         raise CliError(f"--colour: unknown colour {args.colour!r} (known: {', '.join(NAMED_COLOURS)})")
     targets = _load_targets(args.targets)
     cfg = ReachConfig(targets=tuple(targets), colour=args.colour)
+    try:
+        check_targets(cfg)
+    except ValueError as err:
+        raise CliError(f"--targets: {err}") from None
     rig = _brain_rig(args.in_process, args.seed, maps=args.maps)
     with rig, tqdm(total=len(targets), desc="reaches", unit="target") as bar:
         report = run_reach(rig, cfg, progress=lambda n: bar.update(n - bar.n))

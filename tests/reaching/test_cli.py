@@ -76,3 +76,31 @@ def test_sequence_with_an_unknown_scene_is_an_error(tmp_path, capsys):
         capsys,
     )
     assert "--scene" in err
+
+
+def test_reach_with_a_target_off_the_table_is_an_error_before_any_reach(tmp_path, capsys):
+    targets = tmp_path / "t.json"
+    targets.write_text(json.dumps([{"x": 0.6, "y": 0.0}, {"x": 5.0, "y": 0.0}]))
+    report = tmp_path / "r.json"
+    err = _fails(
+        ["reach", "--maps", str(tmp_path / "m.npz"), "--targets", str(targets), "--report", str(report)], capsys
+    )
+    assert "--targets: target 1" in err and "off the table" in err, err
+    assert not report.exists()
+
+
+@pytest.mark.parametrize("command", ["reach", "sequence"])
+def test_an_unreadable_maps_file_is_an_error_before_the_bus_processes_start(tmp_path, capsys, monkeypatch, command):
+    import experiments.rig
+
+    def no_rig(*args, **kwargs):
+        raise AssertionError("a rig was started")
+
+    monkeypatch.setattr(experiments.rig, "BusRig", no_rig)
+    maps = tmp_path / "m.npz"
+    maps.write_bytes(b"not a maps file")
+    targets = tmp_path / "t.json"
+    targets.write_text(json.dumps([{"x": 0.6, "y": 0.0}]))
+    extra = ["--targets", str(targets)] if command == "reach" else ["--scene", "three"]
+    err = _fails([command, "--maps", str(maps), *extra, "--report", str(tmp_path / "r.json")], capsys)
+    assert "not a readable lookreach maps file" in err, err
