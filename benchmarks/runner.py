@@ -17,6 +17,8 @@ def area_modules() -> list[str]:
 def run_all(quick: bool = False, only: str | None = None) -> dict:
     """``{"figures": {name: {...}}}`` for every area (or the areas whose name starts with ``only``)."""
     figures: dict = {}
+    if only and not any(area.startswith(only) for area in area_modules()):
+        raise ValueError(f"no benchmark area starts with {only!r} (areas: {', '.join(area_modules())})")
     for area in area_modules():
         if only and not area.startswith(only):
             continue

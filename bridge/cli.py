@@ -27,18 +27,40 @@ def register(sub: argparse._SubParsersAction) -> None:
     run = sub.add_parser("run", help="launch a body and a brain process on this machine and supervise them")
     run.add_argument("--ns", default=DEFAULT_NAMESPACE, help="key namespace (default: %(default)s)")
     run.add_argument("--mode", choices=("lockstep", "realtime"), default="lockstep")
-    run.add_argument("--body-endpoint", default=None, help="where the body listens (default tcp/127.0.0.1:7447)")
-    run.add_argument("--brain-endpoint", default=None, help="where the brain listens (default tcp/127.0.0.1:7448)")
+    run.add_argument(
+        "--body-endpoint", default=None, type=endpoint, help="where the body listens (default tcp/127.0.0.1:7447)"
+    )
+    run.add_argument(
+        "--brain-endpoint", default=None, type=endpoint, help="where the brain listens (default tcp/127.0.0.1:7448)"
+    )
     run.add_argument("--log-level", default="INFO")
     _body_args(run, for_run=True)
     _brain_args(run, for_run=True)
     run.set_defaults(func=_run_both)
 
 
+def endpoint(text: str) -> str:
+    """An argparse type for Zenoh endpoints: ``<protocol>/<address>[?<metadata>][#<config>]``; for the IP
+    protocols (tcp, udp, tls, quic, ws) the address is ``host:port`` with a port in 0..65535."""
+    proto, sep, rest = text.partition("/")
+    address = rest.split("?", 1)[0].split("#", 1)[0]
+    if not sep or not proto or not address or not proto.replace("-", "").isalnum():
+        raise argparse.ArgumentTypeError(f"expected <protocol>/<address>, e.g. tcp/127.0.0.1:7447, got {text!r}")
+    if proto in ("tcp", "udp", "tls", "quic", "ws"):
+        host, colon, port = address.rpartition(":")
+        if not colon or not host or not port.isdigit() or int(port) > 65535:
+            raise argparse.ArgumentTypeError(f"expected {proto}/<host>:<port> (port 0..65535), got {text!r}")
+    return text
+
+
 def _session_args(p: argparse.ArgumentParser) -> None:
     p.add_argument("--ns", default=DEFAULT_NAMESPACE, help="key namespace (default: %(default)s)")
-    p.add_argument("--listen", action="append", default=[], metavar="ENDPOINT", help="e.g. tcp/0.0.0.0:7447")
-    p.add_argument("--connect", action="append", default=[], metavar="ENDPOINT", help="e.g. tcp/robot.local:7447")
+    p.add_argument(
+        "--listen", action="append", default=[], type=endpoint, metavar="ENDPOINT", help="e.g. tcp/0.0.0.0:7447"
+    )
+    p.add_argument(
+        "--connect", action="append", default=[], type=endpoint, metavar="ENDPOINT", help="e.g. tcp/robot.local:7447"
+    )
     p.add_argument("--mode", choices=("lockstep", "realtime"), default="lockstep")
     p.add_argument("--lease-ms", type=int, default=1000, help="link lease: a silent peer is dropped after this")
     p.add_argument("--log-level", default="INFO")

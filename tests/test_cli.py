@@ -25,6 +25,30 @@ def test_bad_argument_is_a_clear_error(capsys):
     assert "--no-such-flag" in capsys.readouterr().err
 
 
+@pytest.mark.parametrize(
+    ("argv", "expected"),
+    [
+        (["body", "--listen", "garbage"], "expected <protocol>/<address>"),
+        (["body", "--listen", "tcp/127.0.0.1:99999"], "port 0..65535"),
+        (["brain", "--connect", "tcp/localhost"], "tcp/<host>:<port>"),
+        (["run", "--body-endpoint", "127.0.0.1:7447"], "expected <protocol>/<address>"),
+        (["bench", "--only", "nothing"], "no benchmark area starts with 'nothing'"),
+    ],
+)
+def test_bad_endpoints_and_areas_are_clear_errors(capsys, argv, expected):
+    with pytest.raises(SystemExit) as exc:
+        main(argv)
+    assert exc.value.code == 2
+    assert expected in capsys.readouterr().err
+
+
+def test_a_good_endpoint_passes():
+    from bridge.cli import endpoint
+
+    for text in ("tcp/127.0.0.1:7447", "tcp/[::1]:7447", "udp/0.0.0.0:0", "unixsock-stream//tmp/z.sock"):
+        assert endpoint(text) == text
+
+
 def test_bench_json_has_the_documented_shape():
     proc = subprocess.run(
         [sys.executable, "-m", "lookreach.cli", "bench", "--json", "--quick", "--only", "dnf"],
