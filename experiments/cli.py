@@ -126,8 +126,10 @@ def make_rig(in_process: bool, seed: int, scene_name: str | None):
 def _learn_look(args: argparse.Namespace) -> int:
     from tqdm import tqdm
 
+    from body import load_scene
     from body.scene import NAMED_COLOURS, SceneError
     from experiments import figures
+    from experiments.colours import check_distinct, check_visible
     from experiments.learn_look import LearnLookConfig, run_learn_look
     from experiments.replay import saccade_snapshots
     from lookreach.cli import CliError
@@ -135,12 +137,18 @@ def _learn_look(args: argparse.Namespace) -> int:
     if args.colour not in NAMED_COLOURS:
         raise CliError(f"--colour: unknown colour {args.colour!r} (known: {', '.join(NAMED_COLOURS)})")
     cfg = LearnLookConfig(saccades=args.saccades, seed=args.seed, colour=args.colour)
-    args.out.mkdir(parents=True, exist_ok=True)
-    gains = (args.out / "gains.npz").resolve()
     try:
-        rig = make_rig(args.in_process, args.seed, args.scene)
+        distractors = load_scene(args.scene).objects if args.scene else []
     except (SceneError, FileNotFoundError) as err:
         raise CliError(f"--scene: {err}") from None
+    try:
+        check_visible(args.colour, NAMED_COLOURS[args.colour])
+        check_distinct(NAMED_COLOURS[args.colour], distractors)
+    except ValueError as err:
+        raise CliError(f"--colour: {err}") from None
+    args.out.mkdir(parents=True, exist_ok=True)
+    gains = (args.out / "gains.npz").resolve()
+    rig = make_rig(args.in_process, args.seed, args.scene)
     with rig, tqdm(total=cfg.saccades, desc="saccades", unit="saccade") as bar:
         report = run_learn_look(rig, cfg, progress=lambda n: bar.update(n - bar.n))
         rig.save_maps(gains)
@@ -270,11 +278,16 @@ def _reach(args: argparse.Namespace) -> int:
 
     from body.scene import NAMED_COLOURS
     from experiments import reach_figures
+    from experiments.colours import check_visible
     from experiments.reach import ReachConfig, check_targets, run_reach
     from lookreach.cli import CliError
 
     if args.colour not in NAMED_COLOURS:
         raise CliError(f"--colour: unknown colour {args.colour!r} (known: {', '.join(NAMED_COLOURS)})")
+    try:
+        check_visible(args.colour, NAMED_COLOURS[args.colour])
+    except ValueError as err:
+        raise CliError(f"--colour: {err}") from None
     targets = _load_targets(args.targets)
     cfg = ReachConfig(targets=tuple(targets), colour=args.colour)
     try:

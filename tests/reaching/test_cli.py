@@ -104,3 +104,24 @@ def test_an_unreadable_maps_file_is_an_error_before_the_bus_processes_start(tmp_
     extra = ["--targets", str(targets)] if command == "reach" else ["--scene", "three"]
     err = _fails([command, "--maps", str(maps), *extra, "--report", str(tmp_path / "r.json")], capsys)
     assert "not a readable lookreach maps file" in err, err
+
+
+@pytest.mark.parametrize(
+    ("argv", "expected"),
+    [
+        (["learn-look", "--colour", "grey"], "cannot see it"),
+        (["learn-look", "--colour", "green", "--scene", "three"], "'green_post'"),
+        (["reach", "--colour", "white", "--maps", "m.npz", "--targets", "t.json"], "cannot see it"),
+    ],
+)
+def test_a_target_colour_the_brain_cannot_see_or_tell_apart_is_an_error(tmp_path, capsys, monkeypatch, argv, expected):
+    import experiments.cli
+
+    def no_rig(*args, **kwargs):
+        raise AssertionError("a rig was started")
+
+    monkeypatch.setattr(experiments.cli, "make_rig", no_rig)
+    monkeypatch.chdir(tmp_path)
+    extra = ["--report", "r.json"] + (["--out", "out", "--in-process"] if argv[0] == "learn-look" else [])
+    err = _fails([*argv, *extra], capsys)
+    assert "--colour" in err and expected in err, err
