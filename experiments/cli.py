@@ -313,13 +313,17 @@ def _sequence(args: argparse.Namespace) -> int:
 
     from body import load_scene
     from body.scene import SceneError
+    from experiments.colours import check_sequence_colours
     from experiments.reach import SequenceConfig, run_sequence
     from lookreach.cli import CliError
 
     try:
         objects = list(load_scene(args.scene).objects)
+        check_sequence_colours(objects)
     except (SceneError, FileNotFoundError) as err:
         raise CliError(f"--scene: {err}") from None
+    except ValueError as err:
+        raise CliError(f"--scene: {err} (a sequence tells its objects apart by colour)") from None
     rig = _brain_rig(args.in_process, args.seed, maps=args.maps)
     cfg = SequenceConfig(reaches=args.reaches)
     with rig, tqdm(total=cfg.reaches, desc="reaches", unit="reach") as bar:

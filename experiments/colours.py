@@ -29,14 +29,26 @@ def check_visible(name: str, rgb: tuple[int, int, int], retina: RetinaParams = R
         )
 
 
-def check_distinct(rgb: tuple[int, int, int], objects, retina: RetinaParams = RetinaParams()) -> None:
-    """ValueError naming the first visible object within one hue bin of ``rgb``."""
+def check_distinct(
+    rgb: tuple[int, int, int], objects, retina: RetinaParams = RetinaParams(), of: str = "the target's colour"
+) -> None:
+    """ValueError naming the first visible object within one hue bin of ``rgb`` (``of`` names ``rgb``)."""
     hue, _ = hue_and_saturation(rgb)
     width = 360.0 / retina.hue_bins
     for obj in objects:
         h, s = hue_and_saturation(obj.colour)
         if s >= retina.min_saturation and abs((h - hue + 180.0) % 360.0 - 180.0) < width:
             raise ValueError(
-                f"the scene's object {obj.name!r} {list(obj.colour)} is within one hue bin ({width:g} deg) of the "
-                f"target's colour {list(rgb)}: the brain cannot tell them apart"
+                f"the scene's object {obj.name!r} {list(obj.colour)} is within one hue bin ({width:g} deg) of "
+                f"{of} {list(rgb)}: the brain cannot tell them apart"
             )
+
+
+def check_sequence_colours(objects, retina: RetinaParams = RetinaParams()) -> None:
+    """A sequence tells objects apart by colour (brain.reaching.sequencing): ValueError if no object is visible or
+    two visible objects are within one hue bin of each other."""
+    visible = [o for o in objects if hue_and_saturation(o.colour)[1] >= retina.min_saturation]
+    if not visible:
+        raise ValueError("no object of the scene has a colour the brain can see (all grey, white or black)")
+    for i, obj in enumerate(visible):
+        check_distinct(obj.colour, visible[i + 1 :], retina, of=f"{obj.name!r}'s colour")

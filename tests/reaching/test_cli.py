@@ -125,3 +125,16 @@ def test_a_target_colour_the_brain_cannot_see_or_tell_apart_is_an_error(tmp_path
     extra = ["--report", "r.json"] + (["--out", "out", "--in-process"] if argv[0] == "learn-look" else [])
     err = _fails([*argv, *extra], capsys)
     assert "--colour" in err and expected in err, err
+
+
+def test_a_sequence_scene_whose_objects_share_a_colour_is_an_error(tmp_path, capsys):
+    ball = {"shape": "sphere", "size": 0.05, "stand": 0.129}
+    scene = tmp_path / "s.json"
+    objects = [
+        {"name": "a", "colour": "red", "position": [0.6, 0.0], **ball},
+        {"name": "b", "colour": "blue", "position": [0.5, 0.2], **ball},
+        {"name": "c", "colour": [200, 40, 30], "position": [0.5, -0.1], **ball},
+    ]
+    scene.write_text(json.dumps({"objects": objects}))
+    err = _fails(["sequence", "--maps", "m.npz", "--scene", str(scene), "--report", str(tmp_path / "r.json")], capsys)
+    assert "'c'" in err and "'a'" in err and "hue bin" in err, err
