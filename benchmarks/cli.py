@@ -17,13 +17,14 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 
 def _run(args: argparse.Namespace) -> int:
-    from benchmarks.runner import run_all
+    from benchmarks.runner import check_only, run_all
     from lookreach.cli import CliError
 
     try:
-        result = run_all(quick=args.quick, only=args.only)
+        check_only(args.only)
     except ValueError as err:
         raise CliError(f"--only: {err}") from None
+    result = run_all(quick=args.quick, only=args.only)
     result["machine"] = {"python": platform.python_version(), "processor": platform.machine()}
     if args.json:
         json.dump(result, sys.stdout)

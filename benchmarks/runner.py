@@ -14,11 +14,16 @@ def area_modules() -> list[str]:
     return sorted(m.name for m in pkgutil.iter_modules(benchmarks.__path__) if m.name not in HELPERS)
 
 
-def run_all(quick: bool = False, only: str | None = None) -> dict:
-    """``{"figures": {name: {...}}}`` for every area (or the areas whose name starts with ``only``)."""
-    figures: dict = {}
+def check_only(only: str | None) -> None:
+    """ValueError if ``only`` (a prefix of area names) names no benchmark area."""
     if only and not any(area.startswith(only) for area in area_modules()):
         raise ValueError(f"no benchmark area starts with {only!r} (areas: {', '.join(area_modules())})")
+
+
+def run_all(quick: bool = False, only: str | None = None) -> dict:
+    """``{"figures": {name: {...}}}`` for every area (or the areas whose name starts with ``only``)."""
+    check_only(only)
+    figures: dict = {}
     for area in area_modules():
         if only and not area.startswith(only):
             continue

@@ -77,9 +77,15 @@ def hand_rgb() -> tuple[int, int, int]:
     raise ValueError("the URDF has no visual on link 'sdh_hand'")
 
 
-def _hue_sat(rgb) -> tuple[float, float]:
-    h, s, _ = colorsys.rgb_to_hsv(*(c / 255.0 for c in rgb))
-    return 360.0 * h, s
+def hsv(rgb) -> tuple[float, float, float]:
+    """Hue [deg], saturation and value [0, 1] of an RGB colour (0..255 each)."""
+    h, s, v = colorsys.rgb_to_hsv(*(c / 255.0 for c in rgb))
+    return 360.0 * h, s, v
+
+
+def hue_distance(a: float, b: float) -> float:
+    """The shorter way round the hue circle between two hues [deg]."""
+    return abs((a - b + 180.0) % 360.0 - 180.0)
 
 
 def _parse_colour(value, where: str) -> tuple[int, int, int]:
@@ -96,10 +102,9 @@ def _parse_colour(value, where: str) -> tuple[int, int, int]:
     if not all(0 <= c <= 255 for c in value):
         raise SceneError(f"{where}: components must be in 0..255, got {list(value)}")
     rgb = (int(value[0]), int(value[1]), int(value[2]))
-    hue, sat = _hue_sat(rgb)
-    hand_hue, _ = _hue_sat(hand_rgb())
-    dist = abs((hue - hand_hue + 180.0) % 360.0 - 180.0)
-    if sat > 0.3 and dist < HAND_HUE_EXCLUSION_DEG:
+    hue, sat, _ = hsv(rgb)
+    hand_hue, _, _ = hsv(hand_rgb())
+    if sat > 0.3 and hue_distance(hue, hand_hue) < HAND_HUE_EXCLUSION_DEG:
         raise SceneError(
             f"{where}: {list(rgb)} is within {HAND_HUE_EXCLUSION_DEG:g} deg of hue of the hand's colour "
             f"{list(hand_rgb())}; the hand must be the only thing of its colour"

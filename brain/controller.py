@@ -159,6 +159,7 @@ class Brain:
         self.sim.reset()
         self.looking.reset()
         self.reaching.reset()
+        self._return.phi = 0.0
         self._pending = Command.zero()
         self.set_mode(self.mode, self.cue)
 
@@ -217,13 +218,11 @@ class Brain:
             self.sim.set_gauss("seq.fovea", center=store_centre(self.looking.error, self.looking.centre))
         self.sim.step()
         head = self.looking.after_step()
-        if sequence:
+        hand = reaching.after_step(obs.hand_pos)
+        if sequence:  # head and hand go home (survey, search): the hand out of the camera's view of the table
             drive = self.sim.node("seq.survey") + self.sim.node("seq.search")
             head = head + homing_velocity(self.config.sequencing, obs.head_q, drive)
-        hand = reaching.after_step(obs.hand_pos)
-        if sequence:  # the hand goes home with the head (survey, search): out of the camera's view of the table
-            back = self._return.step(self.sim.dt, obs.hand_pos[:2], self._hand_home, drive, reaching.obstacles)
-            hand = hand + back
+            hand = hand + self._return.step(self.sim.dt, obs.hand_pos[:2], self._hand_home, drive, reaching.obstacles)
         nodes, peaks, counters = self.looking.telemetry()
         r_nodes, r_peaks, r_counters = reaching.telemetry()
         nodes.update(r_nodes)

@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 import json
 import logging
+import re
 import signal
 import sys
 
@@ -39,17 +40,24 @@ def register(sub: argparse._SubParsersAction) -> None:
     run.set_defaults(func=_run_both)
 
 
+_PROTOCOL = re.compile(r"[a-z][a-z0-9-]*")
+_PORT = re.compile(r"[0-9]{1,5}")
+
+
 def endpoint(text: str) -> str:
-    """An argparse type for Zenoh endpoints: ``<protocol>/<address>[?<metadata>][#<config>]``; for the IP
-    protocols (tcp, udp, tls, quic, ws) the address is ``host:port`` with a port in 0..65535."""
+    """An argparse type for Zenoh endpoints: ``<protocol>/<address>[?<metadata>][#<config>]`` (protocol in lower
+    case); for the IP protocols (tcp, udp, tls, quic, ws) the address is ``host:port`` with a port in 0..65535 and
+    an IPv6 host in brackets."""
     proto, sep, rest = text.partition("/")
     address = rest.split("?", 1)[0].split("#", 1)[0]
-    if not sep or not proto or not address or not proto.replace("-", "").isalnum():
+    if not sep or not address or not _PROTOCOL.fullmatch(proto):
         raise argparse.ArgumentTypeError(f"expected <protocol>/<address>, e.g. tcp/127.0.0.1:7447, got {text!r}")
     if proto in ("tcp", "udp", "tls", "quic", "ws"):
         host, colon, port = address.rpartition(":")
-        if not colon or not host or not port.isdigit() or int(port) > 65535:
+        if not colon or not host or not _PORT.fullmatch(port) or int(port) > 65535:
             raise argparse.ArgumentTypeError(f"expected {proto}/<host>:<port> (port 0..65535), got {text!r}")
+        if ":" in host and not (host.startswith("[") and host.endswith("]")):
+            raise argparse.ArgumentTypeError(f"an IPv6 host goes in brackets, e.g. {proto}/[::1]:7447, got {text!r}")
     return text
 
 

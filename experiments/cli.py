@@ -195,7 +195,7 @@ def _brain_rig(in_process: bool, seed: int, grid: float | None = None, maps: Pat
         return InProcessRig(brain)
     options: dict = {"grid": grid or 0.10}
     if maps is not None:
-        try:  # here, before two processes start, the same check the brain process makes
+        try:  # the file's format here, before two processes start (the brain process checks its shapes)
             load_maps(maps)
         except MapsError as err:
             raise CliError(str(err)) from None
@@ -204,14 +204,16 @@ def _brain_rig(in_process: bool, seed: int, grid: float | None = None, maps: Pat
 
 
 def _bus_rig(**kwargs):
-    """A BusRig; a process that ends while the rig starts (its own message is above) is a CLI error, not a trace."""
-    from experiments.rig import BusRig, RigError
+    """A BusRig; a rig that cannot start (a process ended: its own message is above) is a CLI error, not a trace."""
+    from experiments.rig import BusRig, ProcessExited, RigError
     from lookreach.cli import CliError
 
     try:
         return BusRig(**kwargs)
-    except RigError as err:
+    except ProcessExited as err:
         raise CliError(f"{err} (its message is above)") from None
+    except RigError as err:
+        raise CliError(str(err)) from None
 
 
 def _learn(args: argparse.Namespace) -> int:
@@ -323,7 +325,7 @@ def _sequence(args: argparse.Namespace) -> int:
     except (SceneError, FileNotFoundError) as err:
         raise CliError(f"--scene: {err}") from None
     except ValueError as err:
-        raise CliError(f"--scene: {err} (a sequence tells its objects apart by colour)") from None
+        raise CliError(f"--scene: {err}") from None
     rig = _brain_rig(args.in_process, args.seed, maps=args.maps)
     cfg = SequenceConfig(reaches=args.reaches)
     with rig, tqdm(total=cfg.reaches, desc="reaches", unit="reach") as bar:

@@ -234,7 +234,9 @@ class SequenceConfig:
 def run_sequence(rig, objects, cfg: SequenceConfig = SequenceConfig(), progress=None) -> dict:
     """Autonomous sequence (the paper's Fig. 9): the objects stay on the table, the brain in mode ``reach`` with no
     colour cue picks one after the other (the target field's foveal inhibition keeps it from picking the object it
-    already looks at), looks and reaches; per reach the hand is compared with the nearest object."""
+    already looks at), looks and reaches; per reach the hand is compared with the nearest object. After each reach
+    the hand returns to where it was when the sequence began (``SequencingParams.home_hand``), so start from the
+    initial posture (a fresh or reset rig), where the arm hides none of the objects."""
     kin = rig.kinematics
     for obj in objects:
         rig.add(obj)

@@ -25,6 +25,10 @@ class RigError(RuntimeError):
     """The rig cannot go on (a process died, the bus stopped answering)."""
 
 
+class ProcessExited(RigError):
+    """One of the rig's processes has ended (what it printed tells why)."""
+
+
 class InProcessRig:
     """Brain and body in this process, stepped alternately (deterministic for a seed, no bus)."""
 
@@ -198,7 +202,7 @@ class BusRig:
     def _check_alive(self) -> None:
         for name, proc in self.procs.items():
             if proc.poll() is not None:
-                raise RigError(f"the {name} process exited with status {proc.returncode}")
+                raise ProcessExited(f"the {name} process exited with status {proc.returncode}")
 
     def control(self, what: str, payload: dict | None = None, timeout: float = 10.0, attempts: int = 3) -> dict:
         """A control request, sent at once (reads; the rig's edit methods first wait for the held body); a request

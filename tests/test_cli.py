@@ -33,6 +33,9 @@ def test_bad_argument_is_a_clear_error(capsys):
         (["brain", "--connect", "tcp/localhost"], "tcp/<host>:<port>"),
         (["run", "--body-endpoint", "127.0.0.1:7447"], "expected <protocol>/<address>"),
         (["bench", "--only", "nothing"], "no benchmark area starts with 'nothing'"),
+        (["body", "--listen", "tcp/::1:7447"], "IPv6 host goes in brackets"),
+        (["body", "--listen", "TCP/127.0.0.1:7447"], "expected <protocol>/<address>"),
+        (["body", "--listen", "tcp/localhost:\u0663"], "port 0..65535"),
     ],
 )
 def test_bad_endpoints_and_areas_are_clear_errors(capsys, argv, expected):
@@ -45,7 +48,13 @@ def test_bad_endpoints_and_areas_are_clear_errors(capsys, argv, expected):
 def test_a_good_endpoint_passes():
     from bridge.cli import endpoint
 
-    for text in ("tcp/127.0.0.1:7447", "tcp/[::1]:7447", "udp/0.0.0.0:0", "unixsock-stream//tmp/z.sock"):
+    for text in (
+        "tcp/127.0.0.1:7447",
+        "tcp/[::1]:7447",
+        "udp/0.0.0.0:0",
+        "unixsock-stream//tmp/z.sock",
+        "tcp/localhost:7447?iface=lo",
+    ):
         assert endpoint(text) == text
 
 

@@ -121,6 +121,7 @@ def test_a_target_colour_the_brain_cannot_see_or_tell_apart_is_an_error(tmp_path
         raise AssertionError("a rig was started")
 
     monkeypatch.setattr(experiments.cli, "make_rig", no_rig)
+    monkeypatch.setattr(experiments.cli, "_brain_rig", no_rig)
     monkeypatch.chdir(tmp_path)
     extra = ["--report", "r.json"] + (["--out", "out", "--in-process"] if argv[0] == "learn-look" else [])
     err = _fails([*argv, *extra], capsys)
@@ -138,3 +139,20 @@ def test_a_sequence_scene_whose_objects_share_a_colour_is_an_error(tmp_path, cap
     scene.write_text(json.dumps({"objects": objects}))
     err = _fails(["sequence", "--maps", "m.npz", "--scene", str(scene), "--report", str(tmp_path / "r.json")], capsys)
     assert "'c'" in err and "'a'" in err and "hue bin" in err, err
+
+
+def test_colour_checks_follow_the_retina():
+    from body.scene import SceneObject
+    from experiments.colours import check_sequence_colours, check_visible, visible
+
+    assert visible((220, 30, 30)) and not visible((128, 128, 128)) and not visible((30, 0, 0))  # dark: value 0.12
+    with pytest.raises(ValueError, match="cannot see"):
+        check_visible("dark red", (30, 0, 0))
+    ball = {"shape": "sphere", "size": 0.05}
+    dark = SceneObject("dark", (30, 0, 0), position=(0.5, 0.1), **ball)
+    red = SceneObject("red", (220, 30, 30), position=(0.6, 0.0), **ball)
+    check_sequence_colours([dark, red])  # the dark one is no colour to the brain: nothing to tell apart
+    with pytest.raises(ValueError, match="no objects"):
+        check_sequence_colours([])
+    with pytest.raises(ValueError, match="no object of the scene has a colour the brain can see"):
+        check_sequence_colours([dark])

@@ -145,3 +145,13 @@ def test_the_colour_memory_reads_where_the_error_field_selected_the_target():
     assert peak_of_store_pattern() in {(37, 20), (38, 20), (37, 21), (38, 21)}
     brain.step(obs)  # no saccade in a blank image: no error, the pattern back at the centre
     assert peak_of_store_pattern() in {(31, 23), (32, 23), (31, 24), (32, 24)}
+
+
+def test_a_reset_brain_returns_its_hand_as_a_new_one_does():
+    brain = Brain(BrainConfig(seed=0))
+    fresh = brain.snapshot()
+    brain._return.phi, brain._hand_home = 1.5, np.array([0.6, 0.1])
+    brain.reset()
+    after = brain.snapshot()
+    assert after["return_phi"] == fresh["return_phi"] == 0.0
+    assert after["hand_home"] is None
