@@ -132,7 +132,7 @@ def _learn_look(args: argparse.Namespace) -> int:
     from experiments.colours import check_distinct, check_visible
     from experiments.learn_look import LearnLookConfig, run_learn_look
     from experiments.replay import saccade_snapshots
-    from lookreach.cli import CliError
+    from lookreach.cli import CliError, output_file, output_folder
 
     if args.colour not in NAMED_COLOURS:
         raise CliError(f"--colour: unknown colour {args.colour!r} (known: {', '.join(NAMED_COLOURS)})")
@@ -146,7 +146,8 @@ def _learn_look(args: argparse.Namespace) -> int:
         check_distinct(NAMED_COLOURS[args.colour], distractors)
     except ValueError as err:
         raise CliError(f"--colour: {err}") from None
-    args.out.mkdir(parents=True, exist_ok=True)
+    output_file(args.report, "--report")
+    output_folder(args.out, "--out")
     gains = (args.out / "gains.npz").resolve()
     rig = make_rig(args.in_process, args.seed, args.scene)
     with rig, tqdm(total=cfg.saccades, desc="saccades", unit="saccade") as bar:
@@ -224,8 +225,11 @@ def _learn(args: argparse.Namespace) -> int:
     from experiments import reach_figures
     from experiments.learn_look import LearnLookConfig, run_learn_look
     from experiments.reach import LearnConfig, run_learn
+    from lookreach.cli import output_file
 
     n_goals = len(grid_goals(args.grid))
+    output_file(args.out, "--out")
+    output_file(args.report, "--report")
     rig = _brain_rig(args.in_process, args.seed, args.grid, args.gains)
     with rig:
         look = None
@@ -282,7 +286,7 @@ def _reach(args: argparse.Namespace) -> int:
     from experiments import reach_figures
     from experiments.colours import check_visible
     from experiments.reach import ReachConfig, check_targets, run_reach
-    from lookreach.cli import CliError
+    from lookreach.cli import CliError, output_file
 
     if args.colour not in NAMED_COLOURS:
         raise CliError(f"--colour: unknown colour {args.colour!r} (known: {', '.join(NAMED_COLOURS)})")
@@ -296,6 +300,7 @@ def _reach(args: argparse.Namespace) -> int:
         check_targets(cfg)
     except ValueError as err:
         raise CliError(f"--targets: {err}") from None
+    output_file(args.report, "--report")
     rig = _brain_rig(args.in_process, args.seed, maps=args.maps)
     with rig, tqdm(total=len(targets), desc="reaches", unit="target") as bar:
         report = run_reach(rig, cfg, progress=lambda n: bar.update(n - bar.n))
@@ -317,7 +322,7 @@ def _sequence(args: argparse.Namespace) -> int:
     from body.scene import SceneError
     from experiments.colours import check_sequence_colours
     from experiments.reach import SequenceConfig, run_sequence
-    from lookreach.cli import CliError
+    from lookreach.cli import CliError, output_file
 
     try:
         objects = list(load_scene(args.scene).objects)
@@ -326,6 +331,7 @@ def _sequence(args: argparse.Namespace) -> int:
         raise CliError(f"--scene: {err}") from None
     except ValueError as err:
         raise CliError(f"--scene: {err}") from None
+    output_file(args.report, "--report")
     rig = _brain_rig(args.in_process, args.seed, maps=args.maps)
     cfg = SequenceConfig(reaches=args.reaches)
     with rig, tqdm(total=cfg.reaches, desc="reaches", unit="reach") as bar:
@@ -368,7 +374,7 @@ def _obstacle(args: argparse.Namespace) -> int:
     from tqdm import tqdm
 
     from experiments.obstacle import ObstacleConfig, figure, scene_objects
-    from lookreach.cli import CliError
+    from lookreach.cli import CliError, output_file
 
     if args.target is not None and not all(math.isfinite(v) for v in args.target):
         raise CliError("--target: expected finite coordinates")
@@ -379,6 +385,7 @@ def _obstacle(args: argparse.Namespace) -> int:
         raise CliError(f"--target: {err}") from None
     if not args.maps.is_file():
         raise CliError(f"{args.maps}: no such maps file")
+    output_file(args.report, "--report")
     ns = f"caren/obstacle{os.getpid()}"
     lock = threading.Lock()
     done = {True: 0, False: 0}

@@ -10,6 +10,8 @@ import argparse
 import importlib
 import importlib.util
 import sys
+import tempfile
+from pathlib import Path
 
 from lookreach import __version__
 
@@ -27,6 +29,28 @@ COMMAND_MODULES = (
 
 class CliError(Exception):
     """A user error: printed as ``lookreach: error: ...`` with exit status 2, no traceback."""
+
+
+def output_folder(path: Path, flag: str) -> Path:
+    """Make an output folder now, before a run that may take minutes, and check it can be written (a run must not
+    fail only when its results are written); CliError naming ``flag`` if not."""
+    if path.exists() and not path.is_dir():
+        raise CliError(f"{flag}: {path} exists and is not a folder")
+    try:
+        path.mkdir(parents=True, exist_ok=True)
+        with tempfile.NamedTemporaryFile(dir=path, prefix=".lookreach-write-check-"):
+            pass
+    except OSError as err:
+        raise CliError(f"{flag}: cannot write into {path} ({err.strerror or err})") from None
+    return path
+
+
+def output_file(path: Path, flag: str) -> Path:
+    """The same for an output file (and the figures written beside it): its folder is made and checked now."""
+    if path.is_dir():
+        raise CliError(f"{flag}: {path} is a folder, not a file")
+    output_folder(path.parent, flag)
+    return path
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -545,7 +545,7 @@ def _git_commit() -> str | None:
 
 
 def _run(args: argparse.Namespace) -> int:
-    from lookreach.cli import CliError
+    from lookreach.cli import CliError, output_folder
 
     if not 0.01 <= args.test_grid <= 0.2:
         raise CliError(f"--test-grid: expected a spacing in [0.01, 0.2] m, got {args.test_grid}")
@@ -557,10 +557,10 @@ def _run(args: argparse.Namespace) -> int:
         args.jobs = default_jobs()
     elif args.jobs < 1:
         raise CliError(f"--jobs: expected a positive integer, got {args.jobs}")
+    output_folder(args.out, "--out")
     t_start, load_start = time.monotonic(), os.getloadavg()
     started, commit = datetime.datetime.now(datetime.UTC), _git_commit()
     stages: dict[str, float] = {}
-    args.out.mkdir(parents=True, exist_ok=True)
     t = time.monotonic()
     _fields(args.out, args.seed)
     stages["fields"] = time.monotonic() - t

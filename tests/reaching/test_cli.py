@@ -156,3 +156,34 @@ def test_colour_checks_follow_the_retina():
         check_sequence_colours([])
     with pytest.raises(ValueError, match="no object of the scene has a colour the brain can see"):
         check_sequence_colours([dark])
+
+
+@pytest.mark.parametrize("command", ["reach", "sequence", "learn", "obstacle"])
+def test_a_report_that_cannot_be_written_is_an_error_before_the_run(tmp_path, capsys, monkeypatch, command):
+    """The report's folder is made and checked first: a run of minutes must not fail only when it writes."""
+    import experiments.cli
+
+    def no_rig(*args, **kwargs):
+        raise AssertionError("a rig was started")
+
+    monkeypatch.setattr(experiments.cli, "_brain_rig", no_rig)
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "a_file").write_text("")
+    (tmp_path / "m.npz").write_text("")  # exists (obstacle checks that); no rig reads it
+    (tmp_path / "t.json").write_text(json.dumps([{"x": 0.6, "y": 0.0}]))
+    extra = {
+        "reach": ["--maps", "m.npz", "--targets", "t.json"],
+        "sequence": ["--maps", "m.npz", "--scene", "three"],
+        "learn": ["--out", "maps.npz", "--gains", "m.npz"],
+        "obstacle": ["--maps", "m.npz"],
+    }[command]
+    err = _fails([command, *extra, "--report", "a_file/r.json", "--in-process"], capsys)
+    assert "--report: a_file exists and is not a folder" in err, err
+
+
+def test_demo_refuses_an_output_folder_that_is_a_file(tmp_path, capsys):
+    target = tmp_path / "results"
+    target.write_text("not a folder")
+    err = _fails(["demo", "--out", str(target)], capsys)
+    assert "--out:" in err and "is not a folder" in err, err
+    assert target.read_text() == "not a folder"
