@@ -108,18 +108,17 @@ def write_json(path: Path, doc: dict) -> None:
     tmp.replace(path)
 
 
-def make_rig(in_process: bool, seed: int, scene_name: str | None):
-    from body import load_scene
+def make_rig(in_process: bool, seed: int, scene=None):
+    """A rig with a fresh brain whose body's table holds the objects of ``scene`` (a loaded body.Scene, or None)."""
     from experiments.rig import InProcessRig
 
     if in_process:
         from brain.controller import Brain, BrainConfig
 
-        return InProcessRig(Brain(BrainConfig(seed=seed)), scene=load_scene(scene_name) if scene_name else None)
+        return InProcessRig(Brain(BrainConfig(seed=seed)), scene=scene)
     rig = _bus_rig(seed=seed)
-    if scene_name:
-        for obj in load_scene(scene_name).objects:
-            rig.add(obj)
+    for obj in scene.objects if scene is not None else ():
+        rig.add(obj)
     return rig
 
 
@@ -138,18 +137,18 @@ def _learn_look(args: argparse.Namespace) -> int:
         raise CliError(f"--colour: unknown colour {args.colour!r} (known: {', '.join(NAMED_COLOURS)})")
     cfg = LearnLookConfig(saccades=args.saccades, seed=args.seed, colour=args.colour)
     try:
-        distractors = load_scene(args.scene).objects if args.scene else []
+        scene = load_scene(args.scene) if args.scene else None
     except (SceneError, FileNotFoundError) as err:
         raise CliError(f"--scene: {err}") from None
     try:
         check_visible(args.colour, NAMED_COLOURS[args.colour])
-        check_distinct(NAMED_COLOURS[args.colour], distractors)
+        check_distinct(NAMED_COLOURS[args.colour], scene.objects if scene is not None else [])
     except ValueError as err:
         raise CliError(f"--colour: {err}") from None
     output_file(args.report, "--report")
     output_folder(args.out, "--out")
     gains = (args.out / "gains.npz").resolve()
-    rig = make_rig(args.in_process, args.seed, args.scene)
+    rig = make_rig(args.in_process, args.seed, scene)
     with rig, tqdm(total=cfg.saccades, desc="saccades", unit="saccade") as bar:
         report = run_learn_look(rig, cfg, progress=lambda n: bar.update(n - bar.n))
         rig.save_maps(gains)
@@ -285,7 +284,7 @@ def _reach(args: argparse.Namespace) -> int:
     from body.scene import NAMED_COLOURS
     from experiments import reach_figures
     from experiments.colours import check_visible
-    from experiments.reach import ReachConfig, check_targets, run_reach
+    from experiments.reach import ReachConfig, run_reach
     from lookreach.cli import CliError, output_file
 
     if args.colour not in NAMED_COLOURS:
@@ -295,9 +294,8 @@ def _reach(args: argparse.Namespace) -> int:
     except ValueError as err:
         raise CliError(f"--colour: {err}") from None
     targets = _load_targets(args.targets)
-    cfg = ReachConfig(targets=tuple(targets), colour=args.colour)
     try:
-        check_targets(cfg)
+        cfg = ReachConfig(targets=tuple(targets), colour=args.colour)
     except ValueError as err:
         raise CliError(f"--targets: {err}") from None
     output_file(args.report, "--report")

@@ -154,25 +154,22 @@ class ReachConfig:
     max_steps_per_target: int = 3000
     restart: bool = True  # body and brain state (not the maps) back to the start before each target (rig.reset())
 
+    def __post_init__(self) -> None:
+        # Every target can be placed, checked here so that a bad one costs no run: ValueError naming the first.
+        for i, (x, y) in enumerate(self.targets):
+            try:
+                target_object(self, x, y)
+            except ValueError as err:
+                raise ValueError(f"target {i} ({x}, {y}): {err}") from None
+
 
 def target_object(cfg: ReachConfig, x: float, y: float) -> SceneObject:
     """The object placed for the target (x, y); a position off the table raises SceneError (a ValueError)."""
     return SceneObject(OBJECT, cfg.colour, "sphere", cfg.size, (float(x), float(y)), stand=cfg.stand)
 
 
-def check_targets(cfg: ReachConfig) -> None:
-    """Every target can be placed (before the first reach, so that a bad one costs no run); ValueError naming the
-    first that cannot."""
-    for i, (x, y) in enumerate(cfg.targets):
-        try:
-            target_object(cfg, x, y)
-        except ValueError as err:
-            raise ValueError(f"target {i} ({x}, {y}): {err}") from None
-
-
 def run_reach(rig, cfg: ReachConfig, progress=None) -> dict:
     """Reach for one object at each target in turn, each from the initial posture (``cfg.restart``)."""
-    check_targets(cfg)
     kin = rig.kinematics
     rig.set_mode("reach", hue_of_rgb(NAMED_COLOURS[cfg.colour]))
     results = []
