@@ -6,6 +6,7 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import sys
 from pathlib import Path
 
 
@@ -319,7 +320,7 @@ def _sequence(args: argparse.Namespace) -> int:
     from body import load_scene
     from body.scene import SceneError
     from experiments.colours import check_sequence_colours
-    from experiments.reach import SequenceConfig, run_sequence
+    from experiments.reach import SequenceConfig, parallax_warnings, run_sequence
     from lookreach.cli import CliError, output_file
 
     try:
@@ -330,11 +331,15 @@ def _sequence(args: argparse.Namespace) -> int:
     except ValueError as err:
         raise CliError(f"--scene: {err}") from None
     output_file(args.report, "--report")
+    warnings = parallax_warnings(objects)
+    for text in warnings:
+        print(f"lookreach sequence: warning: {text}", file=sys.stderr)
     rig = _brain_rig(args.in_process, args.seed, maps=args.maps)
     cfg = SequenceConfig(reaches=args.reaches)
     with rig, tqdm(total=cfg.reaches, desc="reaches", unit="reach") as bar:
         report = run_sequence(rig, objects, cfg, progress=lambda n: bar.update(n - bar.n))
     report["scene"] = args.scene
+    report["warnings"] = warnings
     write_json(args.report, report)
     s = report["summary"]
     mean = "-" if s["mean_error_m"] is None else f"{100 * s['mean_error_m']:.1f} cm"

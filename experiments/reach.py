@@ -222,6 +222,29 @@ def run_reach(rig, cfg: ReachConfig, progress=None) -> dict:
     return {"experiment": "reach", "config": asdict(cfg), "targets": results, "summary": summary}
 
 
+#: An object's centre further than this from HAND_GAZE_HEIGHT gets a parallax warning before a sequence [m].
+PARALLAX_TOLERANCE = 0.03
+
+
+def parallax_warnings(objects, height: float = HAND_GAZE_HEIGHT, tolerance: float = PARALLAX_TOLERANCE) -> list[str]:
+    """One message per object whose centre lies more than ``tolerance`` above or below ``height``, where the map
+    relates gaze to the hand: the brain reaches where its gaze line meets that height (the module docstring), so such
+    an object is reached short or long by up to ~1 cm per cm of the difference (balls lying on the table top, 13 cm
+    below it: 9.6-13.2 cm off in a sequence)."""
+    out = []
+    for obj in objects:
+        dz = obj.centre[2] - height
+        if abs(dz) > tolerance:
+            where = "below" if dz < 0 else "above"
+            out.append(
+                f"object {obj.name!r}: its centre is {100 * abs(dz):.1f} cm {where} the height the maps relate gaze "
+                f"to the hand at ({100 * height:.1f} cm above the table): expect it to be reached up to about "
+                f"{100 * abs(dz):.0f} cm short or long (a stand of {max(0.0, height - 0.5 * obj.own_height):.3f} m "
+                "puts its centre there)"
+            )
+    return out
+
+
 @dataclass(frozen=True)
 class SequenceConfig:
     reaches: int = 9

@@ -187,3 +187,34 @@ def test_demo_refuses_an_output_folder_that_is_a_file(tmp_path, capsys):
     err = _fails(["demo", "--out", str(target)], capsys)
     assert "--out:" in err and "is not a folder" in err, err
     assert target.read_text() == "not a folder"
+
+
+def test_a_sequence_warns_of_objects_off_the_height_the_map_was_learned_at(tmp_path, capsys):
+    # A ball lying on the table is seen 13 cm below where the gaze met the hand while learning: it is reached short by
+    # parallax, and the user is told so before the run (the run itself would start after the warning; here the
+    # unreadable maps file stops it right after).
+    scene = tmp_path / "low.json"
+    low = {"name": "low", "colour": "red", "shape": "sphere", "size": 0.05, "position": [0.6, 0.1]}
+    raised = {**low, "name": "raised", "colour": "blue", "position": [0.6, -0.1], "stand": 0.129}
+    scene.write_text(json.dumps({"objects": [low, raised]}))
+    maps = tmp_path / "m.npz"
+    maps.write_bytes(b"not a maps file")
+    err = _fails(["sequence", "--maps", str(maps), "--scene", str(scene), "--report", str(tmp_path / "r.json")], capsys)
+    assert "warning: object 'low': its centre is 12.9 cm below" in err, err
+    assert "'raised'" not in err, err
+    err = _fails(["sequence", "--maps", str(maps), "--scene", "three", "--report", str(tmp_path / "r.json")], capsys)
+    assert "warning" not in err, err
+
+
+def test_parallax_warnings_name_the_stand_that_fixes_them():
+    from body import SceneObject, load_scene
+    from experiments.reach import parallax_warnings
+
+    assert parallax_warnings(load_scene("three").objects) == []
+    assert parallax_warnings(load_scene("arc").objects) == []
+    box = SceneObject("box", "green", "box", (0.06, 0.06, 0.04), (0.5, 0.0))  # centre 2 cm above the table
+    (text,) = parallax_warnings([box])
+    assert "13.4 cm below" in text and "a stand of 0.134 m" in text, text
+    tall = SceneObject("tall", "green", "cylinder", (0.05, 0.30), (0.5, 0.0), stand=0.1)  # centre at 25 cm
+    (text,) = parallax_warnings([tall])
+    assert "9.6 cm above" in text and "a stand of 0.004 m" in text, text
