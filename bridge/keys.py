@@ -45,7 +45,7 @@ HAND_POSE = Topic("hand/pose", "geometry_msgs/msg/PoseStamped", Lane.STATE, "bod
 CLOCK = Topic("clock", "rosgraph_msgs/msg/Clock", Lane.STATE, "body")
 HEAD_COMMAND = Topic("head_controller/commands", "std_msgs/msg/Float64MultiArray", Lane.COMMAND, "brain")
 HAND_TWIST = Topic("servo_node/delta_twist_cmds", "geometry_msgs/msg/TwistStamped", Lane.COMMAND, "brain")
-# Telemetry is a std_msgs/String holding one JSON document, so `ros2 topic echo` shows it too (format: README).
+# Telemetry: a std_msgs/String holding one JSON document, so `ros2 topic echo` shows it too (bridge/README.md).
 TELEMETRY = Topic("brain/telemetry", "std_msgs/msg/String", Lane.INFO, "brain")
 DIAGNOSTICS = Topic("diagnostics", "diagnostic_msgs/msg/DiagnosticArray", Lane.INFO, "any")
 

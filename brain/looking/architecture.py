@@ -43,7 +43,7 @@ from brain.rate_code import Axis
 
 @dataclass(frozen=True)
 class LookingParams:
-    """Sizes, couplings and time constants of the looking system (defaults tuned on CAREN, documented in README)."""
+    """Sizes, couplings and time constants of the looking system (defaults tuned on CAREN; see docs/history.md)."""
 
     retina: RetinaParams = field(default_factory=RetinaParams)
     pan: Axis = Axis(-1.0, 1.0, 48)  # gaze space [rad], 48 x 30 cells: the table and the hand with margin
