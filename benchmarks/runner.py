@@ -16,7 +16,7 @@ def area_modules() -> list[str]:
 
 def check_only(only: str | None) -> None:
     """ValueError if ``only`` (a prefix of area names) names no benchmark area."""
-    if only and not any(area.startswith(only) for area in area_modules()):
+    if only is not None and not (only and any(area.startswith(only) for area in area_modules())):
         raise ValueError(f"no benchmark area starts with {only!r} (areas: {', '.join(area_modules())})")
 
 

@@ -8,6 +8,8 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
+from lookreach.argtypes import finite_float
+
 
 def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("scene", help="scenes on CAREN's table (render, list)")
@@ -23,11 +25,11 @@ def register(sub: argparse._SubParsersAction) -> None:
     r.add_argument(
         "--look-at",
         nargs=2,
-        type=float,
+        type=finite_float,
         metavar=("X", "Y"),
         help="point the camera at this table point first (default: the initial head posture)",
     )
-    r.add_argument("--hand", nargs=2, type=float, metavar=("X", "Y"), help="initial hand position on the table")
+    r.add_argument("--hand", nargs=2, type=finite_float, metavar=("X", "Y"), help="initial hand position on the table")
     r.set_defaults(func=_render)
     ls = scene_sub.add_parser("list", help="list the shipped scenes")
     ls.set_defaults(func=_list)

@@ -355,4 +355,8 @@ def load_scene(name_or_path: str | Path) -> Scene:
         raise SceneError(f"scene: no such file {path}") from None
     except json.JSONDecodeError as err:
         raise SceneError(f"scene: {path} is not valid JSON: {err}") from None
+    except UnicodeDecodeError as err:
+        raise SceneError(f"scene: {path} is not UTF-8 text: {err}") from None
+    except OSError as err:  # a folder, no permission, ...
+        raise SceneError(f"scene: cannot read {path}: {err.strerror or err}") from None
     return scene_from_dict(data, str(path))

@@ -10,6 +10,7 @@ import signal
 import sys
 
 from bridge.keys import DEFAULT_NAMESPACE
+from lookreach.argtypes import non_negative_int, positive_float, positive_int, seed
 
 LOG_FORMAT = "%(asctime)s %(name)s %(levelname)s: %(message)s"
 
@@ -70,15 +71,17 @@ def _session_args(p: argparse.ArgumentParser) -> None:
         "--connect", action="append", default=[], type=endpoint, metavar="ENDPOINT", help="e.g. tcp/robot.local:7447"
     )
     p.add_argument("--mode", choices=("lockstep", "realtime"), default="lockstep")
-    p.add_argument("--lease-ms", type=int, default=1000, help="link lease: a silent peer is dropped after this")
+    p.add_argument(
+        "--lease-ms", type=positive_int, default=1000, help="link lease: a silent peer is dropped after this"
+    )
     p.add_argument("--log-level", default="INFO")
 
 
 def _body_args(p: argparse.ArgumentParser, for_run: bool = False) -> None:
     p.add_argument("--scene", default="three", help="shipped scene name or path to a scene JSON file")
-    p.add_argument("--seed", type=int, default=0)
-    p.add_argument("--steps", type=int, default=None, help="stop after this many control periods")
-    p.add_argument("--duration", type=float, default=None, help="stop after this many wall seconds")
+    p.add_argument("--seed", type=seed, default=0)
+    p.add_argument("--steps", type=positive_int, default=None, help="stop after this many control periods")
+    p.add_argument("--duration", type=positive_float, default=None, help="stop after this many wall seconds")
     p.add_argument(
         "--body-factory",
         default=None,
@@ -86,7 +89,9 @@ def _body_args(p: argparse.ArgumentParser, for_run: bool = False) -> None:
         help="build the body with FUNCTION(scene=..., seed=...) instead of body.Body (stand-ins, other robots)",
     )
     if not for_run:
-        p.add_argument("--command-timeout", type=float, default=0.2, help="free-running: stop on older commands [s]")
+        p.add_argument(
+            "--command-timeout", type=positive_float, default=0.2, help="free-running: stop on older commands [s]"
+        )
         p.add_argument(
             "--gated",
             action="store_true",
@@ -99,11 +104,13 @@ def _brain_args(p: argparse.ArgumentParser, for_run: bool = False) -> None:
     p.add_argument(
         "--option", action="append", default=[], metavar="KEY=VALUE", help="controller option (VALUE parsed as JSON)"
     )
-    p.add_argument("--telemetry-every", type=int, default=1, help="publish telemetry every N steps (0: never)")
+    p.add_argument(
+        "--telemetry-every", type=non_negative_int, default=1, help="publish telemetry every N steps (0: never)"
+    )
     if not for_run:
-        p.add_argument("--seed", type=int, default=0)
-        p.add_argument("--steps", type=int, default=None, help="stop after this many controller steps")
-        p.add_argument("--duration", type=float, default=None, help="stop after this many wall seconds")
+        p.add_argument("--seed", type=seed, default=0)
+        p.add_argument("--steps", type=positive_int, default=None, help="stop after this many controller steps")
+        p.add_argument("--duration", type=positive_float, default=None, help="stop after this many wall seconds")
 
 
 def parse_options(items: list[str]) -> dict:
@@ -219,6 +226,14 @@ def _run_brain(args) -> int:
 
 def _run_both(args) -> int:
     from bridge.launcher import LaunchConfig, launch
+    from lookreach.cli import CliError
 
+    if not args.body_factory:  # the body would refuse it after the launch: say so before either process starts
+        from body import load_scene
+
+        try:
+            load_scene(args.scene)
+        except ValueError as err:
+            raise CliError(f"--scene: {err}") from None
     _setup_logging(args.log_level)
     return launch(LaunchConfig.from_args(args))

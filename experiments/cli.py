@@ -9,13 +9,15 @@ import math
 import sys
 from pathlib import Path
 
+from lookreach.argtypes import finite_float, positive_float, positive_int, seed
+
 
 def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("learn-look", help="saccade gain adaptation from naive gains (report, figures, gain map)")
-    p.add_argument("--saccades", type=_positive_int, default=300, help="number of saccades (default: 300)")
+    p.add_argument("--saccades", type=positive_int, default=300, help="number of saccades (default: 300)")
     p.add_argument("--scene", help="scene whose objects stay on the table as distractors (name or JSON file)")
     p.add_argument("--colour", default="red", help="colour of the target object (a named colour, default red)")
-    p.add_argument("--seed", type=int, default=0, help="seed of object placement and neural noise")
+    p.add_argument("--seed", type=seed, default=0, help="seed of object placement and neural noise")
     p.add_argument("--report", type=Path, required=True, help="JSON report to write")
     p.add_argument("--out", type=Path, required=True, help="folder for figures and the learned gain map")
     p.add_argument(
@@ -26,12 +28,12 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.set_defaults(func=_learn_look)
 
     p = sub.add_parser("learn", help="look-and-learn the gaze -> hand map over a grid of hand goals (Figs. 5, 7)")
-    p.add_argument("--grid", type=_positive_float, default=0.10, help="spacing of the hand goals [m] (default 0.10)")
+    p.add_argument("--grid", type=positive_float, default=0.10, help="spacing of the hand goals [m] (default 0.10)")
     p.add_argument("--out", type=Path, required=True, help="maps file to write (gain map and gaze -> hand map)")
     p.add_argument("--report", type=Path, required=True, help="JSON report to write (figures go beside it)")
     p.add_argument("--gains", type=Path, help="a learned gain map (maps file); without it learn-look runs first")
-    p.add_argument("--saccades", type=_positive_int, default=150, help="learn-look saccades when no --gains")
-    p.add_argument("--seed", type=int, default=0, help="seed of the neural noise and the learn-look placement")
+    p.add_argument("--saccades", type=positive_int, default=150, help="learn-look saccades when no --gains")
+    p.add_argument("--seed", type=seed, default=0, help="seed of the neural noise and the learn-look placement")
     p.add_argument("--in-process", action="store_true", help="brain and body in this process (no bus)")
     p.set_defaults(func=_learn)
 
@@ -40,16 +42,16 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--targets", type=Path, required=True, help='JSON file: [{"x": .., "y": ..}, ...] [m]')
     p.add_argument("--report", type=Path, required=True, help="JSON report to write (a figure goes beside it)")
     p.add_argument("--colour", default="red", help="colour of the objects (a named colour, default red)")
-    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--seed", type=seed, default=0)
     p.add_argument("--in-process", action="store_true", help="brain and body in this process (no bus)")
     p.set_defaults(func=_reach)
 
     p = sub.add_parser("sequence", help="autonomous looking and reaching among the objects of a scene (Fig. 9)")
     p.add_argument("--scene", required=True, help="scene with the objects (three, arc, or a JSON file)")
     p.add_argument("--maps", type=Path, required=True, help="maps file written by 'lookreach learn'")
-    p.add_argument("--reaches", type=_positive_int, default=9, help="number of reaches (default 9)")
+    p.add_argument("--reaches", type=positive_int, default=9, help="number of reaches (default 9)")
     p.add_argument("--report", type=Path, required=True, help="JSON report to write")
-    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--seed", type=seed, default=0)
     p.add_argument("--in-process", action="store_true", help="brain and body in this process (no bus)")
     p.set_defaults(func=_sequence)
 
@@ -62,34 +64,14 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--report", type=Path, required=True, help="JSON report to write (a figure goes beside it)")
     p.add_argument(
         "--target",
-        type=float,
+        type=finite_float,
         nargs=2,
         metavar=("X", "Y"),
         help="target object position [m] (default: experiments.obstacle.ObstacleConfig's, 0.60 0.15)",
     )
-    p.add_argument("--seed", type=int, default=0, help="seed of both runs' brains")
+    p.add_argument("--seed", type=seed, default=0, help="seed of both runs' brains")
     p.add_argument("--in-process", action="store_true", help="brain and body in this process (no bus)")
     p.set_defaults(func=_obstacle)
-
-
-def _positive_int(text: str) -> int:
-    try:
-        n = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a positive integer, got {text!r}") from None
-    if n <= 0:
-        raise argparse.ArgumentTypeError(f"expected a positive integer, got {n}")
-    return n
-
-
-def _positive_float(text: str) -> float:
-    try:
-        x = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a positive number, got {text!r}") from None
-    if not (math.isfinite(x) and x > 0):
-        raise argparse.ArgumentTypeError(f"expected a positive number, got {text}")
-    return x
 
 
 def _json_safe(x):
@@ -263,19 +245,29 @@ def _learn(args: argparse.Namespace) -> int:
 
 
 def _load_targets(path: Path) -> list[tuple[float, float]]:
+    """``[{"x": .., "y": ..}, ...]`` [m] (or ``{"targets": [...]}``); anything else is a CliError naming the entry."""
     from lookreach.cli import CliError
 
     try:
-        doc = json.loads(path.read_text())
+        doc = json.loads(path.read_text(encoding="utf-8"))
     except (OSError, ValueError) as err:
         raise CliError(f"--targets: {err}") from None
     items = doc.get("targets") if isinstance(doc, dict) else doc
-    try:
-        targets = [(float(t["x"]), float(t["y"])) for t in items]
-    except (TypeError, KeyError, ValueError):
+    if not isinstance(items, list):
         raise CliError('--targets: expected a JSON list of {"x": .., "y": ..} [m]') from None
-    if not targets or not all(math.isfinite(v) for t in targets for v in t):
-        raise CliError("--targets: no targets, or a non-finite coordinate")
+    if not items:
+        raise CliError("--targets: no targets")
+    targets = []
+    for i, t in enumerate(items):
+        if not isinstance(t, dict) or not {"x", "y"} <= set(t):
+            raise CliError(f'--targets: target {i}: expected {{"x": .., "y": ..}} [m], got {json.dumps(t)[:80]}')
+        unknown = sorted(set(t) - {"x", "y"})
+        if unknown:
+            raise CliError(f"--targets: target {i}: unknown key {unknown[0]!r} (a target has only x and y [m])")
+        xy = (t["x"], t["y"])
+        if not all(isinstance(v, int | float) and not isinstance(v, bool) and math.isfinite(v) for v in xy):
+            raise CliError(f"--targets: target {i}: x and y must be finite numbers [m], got {json.dumps(t)[:80]}")
+        targets.append((float(xy[0]), float(xy[1])))
     return targets
 
 
@@ -379,8 +371,6 @@ def _obstacle(args: argparse.Namespace) -> int:
     from experiments.obstacle import ObstacleConfig, figure, scene_objects
     from lookreach.cli import CliError, output_file
 
-    if args.target is not None and not all(math.isfinite(v) for v in args.target):
-        raise CliError("--target: expected finite coordinates")
     try:
         cfg = ObstacleConfig() if args.target is None else ObstacleConfig(target=tuple(args.target))
         scene_objects(cfg)  # both objects must stand on the table

@@ -92,11 +92,14 @@ def segment_clearance(a, b, centre, radius: float, hand_radius: float) -> float:
 
 
 def scene_objects(cfg: ObstacleConfig) -> tuple[SceneObject, SceneObject]:
-    """The post and the target object (a SceneError, a ValueError, if either is off the table)."""
-    return (
-        SceneObject(POST, POST_COLOUR, "cylinder", (2.0 * cfg.radius, cfg.height), cfg.obstacle),
-        SceneObject(OBJECT, cfg.colour, "sphere", cfg.size, tuple(map(float, cfg.target)), stand=cfg.stand),
-    )
+    """The post and the target object (a SceneError, a ValueError, naming the one that is off the table: the target
+    first, since the post's place follows from it)."""
+    target = SceneObject(OBJECT, cfg.colour, "sphere", cfg.size, tuple(map(float, cfg.target)), stand=cfg.stand)
+    try:
+        post = SceneObject(POST, POST_COLOUR, "cylinder", (2.0 * cfg.radius, cfg.height), cfg.obstacle)
+    except ValueError as err:
+        raise type(err)(f"the post, halfway from the hand's start to the target: {err}") from None
+    return post, target
 
 
 def _place(rig, cfg: ObstacleConfig, declare: bool) -> None:

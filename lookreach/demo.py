@@ -38,6 +38,7 @@ from pathlib import Path
 import numpy as np
 
 from brain.dnf import Architecture, Field, GaussInput, Kernel, Simulator
+from lookreach.argtypes import positive_float, positive_int, seed
 
 N = 100
 REGIMES = {
@@ -60,30 +61,30 @@ OBSTACLE_RUNS = {"obstacle_declared": True, "obstacle_control": False}  # job na
 def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("demo", help="run the main demonstration and write its figures and reports")
     p.add_argument("--out", type=Path, default=Path("results"), help="output folder (default: results)")
-    p.add_argument("--seed", type=int, default=1, help="noise seed (default: 1)")
-    p.add_argument("--saccades", type=int, default=300, help="saccades of the learn-look run (default: 300)")
+    p.add_argument("--seed", type=seed, default=1, help="noise seed (default: 1)")
+    p.add_argument("--saccades", type=positive_int, default=300, help="saccades of the learn-look run (default: 300)")
     p.add_argument("--relearn-look", action="store_true", help="run learn-look even if OUT/looking/gains.npz exists")
     p.add_argument(
         "--test-grid",
-        type=float,
+        type=positive_float,
         default=0.05,
         help="spacing of the reaching test grid [m], offset by half a cell from the nodes (default 0.05)",
     )
     p.add_argument(
         "--learn-grid",
-        type=float,
+        type=positive_float,
         default=LEARN_GRID,
         help="spacing of the learning goals [m] (default 0.10: the paper's grid; larger for quick runs)",
     )
     p.add_argument(
         "--sequence-reaches",
-        type=int,
+        type=positive_int,
         default=None,
         help="reaches per sequence (default 9 each: three objects three times, nine arc targets)",
     )
     p.add_argument(
         "--jobs",
-        type=int,
+        type=positive_int,
         default=None,
         help="robot runs at a time after learning (default: one per two cores, at least one)",
     )
@@ -551,12 +552,8 @@ def _run(args: argparse.Namespace) -> int:
         raise CliError(f"--test-grid: expected a spacing in [0.01, 0.2] m, got {args.test_grid}")
     if not 0.05 <= args.learn_grid <= 0.4:
         raise CliError(f"--learn-grid: expected a spacing in [0.05, 0.4] m, got {args.learn_grid}")
-    if args.sequence_reaches is not None and args.sequence_reaches < 1:
-        raise CliError(f"--sequence-reaches: expected a positive integer, got {args.sequence_reaches}")
     if args.jobs is None:
         args.jobs = default_jobs()
-    elif args.jobs < 1:
-        raise CliError(f"--jobs: expected a positive integer, got {args.jobs}")
     output_folder(args.out, "--out")
     t_start, load_start = time.monotonic(), os.getloadavg()
     started, commit = datetime.datetime.now(datetime.UTC), _git_commit()

@@ -81,3 +81,43 @@ def test_demo_writes_its_figure_and_measured_regimes(tmp_path):
     assert summary["detection"] == {"peaks_with_input": 1, "peaks_after_removal": 0}
     assert summary["selection"]["peaks_with_input"] == 1
     assert summary["memory"] == {"peaks_with_input": 1, "peaks_after_removal": 1}
+
+
+@pytest.mark.parametrize(
+    ("argv", "expected"),
+    [
+        (["demo", "--seed", "-1", "--fields-only"], "argument --seed: expected an integer seed in 0.."),
+        (["demo", "--saccades", "0"], "argument --saccades: expected a positive integer, got 0"),
+        (["learn-look", "--seed", "2147483648", "--out", "o", "--report", "r.json"], "argument --seed"),
+        (["reach", "--maps", "m", "--targets", "t", "--report", "r", "--seed", "x"], "argument --seed"),
+        (["body", "--duration", "nan"], "argument --duration: expected a positive number, got nan"),
+        (["body", "--steps", "-1"], "argument --steps: expected a positive integer, got -1"),
+        (["body", "--lease-ms", "0"], "argument --lease-ms: expected a positive integer, got 0"),
+        (["body", "--command-timeout", "inf"], "argument --command-timeout: expected a positive number"),
+        (["brain", "--telemetry-every", "-1"], "argument --telemetry-every: expected an integer >= 0, got -1"),
+        (["brain", "--seed", "-3"], "argument --seed"),
+        (["run", "--steps", "0"], "argument --steps: expected a positive integer, got 0"),
+        (["scene", "render", "--out", "x", "--look-at", "nan", "0"], "argument --look-at: expected a finite number"),
+        (["obstacle", "--maps", "m", "--report", "r", "--target", "0.6", "inf"], "argument --target"),
+        (["bench", "--only", ""], "no benchmark area starts with ''"),
+    ],
+)
+def test_bad_numbers_are_refused_when_the_arguments_are_parsed(capsys, argv, expected):
+    # Each of these used to start (a traceback from numpy's seeding, a body running for ever on --duration nan, a
+    # node that stopped at once on --steps -1, the whole bench on --only '').
+    with pytest.raises(SystemExit) as exc:
+        main(argv)
+    assert exc.value.code == 2
+    assert expected in capsys.readouterr().err
+
+
+def test_run_refuses_a_bad_scene_before_either_process_starts(tmp_path, capsys, monkeypatch):
+    import bridge.launcher
+
+    monkeypatch.setattr(bridge.launcher, "launch", lambda cfg: pytest.fail("the processes were launched"))
+    scene = tmp_path / "bad.json"
+    scene.write_bytes(b"\xff\xfe not text")
+    with pytest.raises(SystemExit) as exc:
+        main(["run", "--scene", str(scene), "--steps", "1"])
+    assert exc.value.code == 2
+    assert "is not UTF-8 text" in capsys.readouterr().err

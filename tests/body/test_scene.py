@@ -112,6 +112,11 @@ def test_bad_file_level(tmp_path):
         load_scene(p)
     with pytest.raises(SceneError, match="no shipped scene"):
         load_scene("no_such_scene")
+    p.write_bytes(b"\xff\xfe{}")  # not UTF-8 (was a UnicodeDecodeError traceback from every command)
+    with pytest.raises(SceneError, match="is not UTF-8 text"):
+        load_scene(p)
+    with pytest.raises(SceneError, match="cannot read"):
+        load_scene(tmp_path)  # a folder
 
 
 def test_live_edits(body):

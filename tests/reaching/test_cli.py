@@ -218,3 +218,28 @@ def test_parallax_warnings_name_the_stand_that_fixes_them():
     tall = SceneObject("tall", "green", "cylinder", (0.05, 0.30), (0.5, 0.0), stand=0.1)  # centre at 25 cm
     (text,) = parallax_warnings([tall])
     assert "9.6 cm above" in text and "a stand of 0.004 m" in text, text
+
+
+@pytest.mark.parametrize(
+    ("doc", "expected"),
+    [
+        ([{"x": 0.5, "y": 0.0, "z": 0.2}], "target 0: unknown key 'z'"),
+        ([{"x": 0.5, "y": 0.0}, {"x": 0.5, "y": True}], "target 1: x and y must be finite numbers"),
+        ([{"x": 0.5, "y": 0.0}, [0.5, 0.0]], 'target 1: expected {"x": .., "y": ..}'),
+        ([{"x": "0.5", "y": 0.0}], "target 0: x and y must be finite numbers"),
+        ([], "--targets: no targets"),
+        ({"x": 0.5, "y": 0.0}, "expected a JSON list"),
+    ],
+)
+def test_reach_targets_are_checked_entry_by_entry(tmp_path, capsys, doc, expected):
+    # An unknown key was ignored (a user's "z" silently dropped) and a string or a boolean taken as a number.
+    targets = tmp_path / "t.json"
+    targets.write_text(json.dumps(doc))
+    err = _fails(["reach", "--maps", "m.npz", "--targets", str(targets), "--report", str(tmp_path / "r.json")], capsys)
+    assert expected in err, err
+
+
+def test_an_obstacle_target_off_the_table_is_named_as_the_target(tmp_path, capsys):
+    report = str(tmp_path / "r.json")
+    err = _fails(["obstacle", "--maps", "m.npz", "--report", report, "--target", "5", "5"], capsys)
+    assert "--target: position: (5.000, 5.000)" in err, err  # was the post's place halfway to it, (2.775, 2.300)
