@@ -227,12 +227,14 @@ PARALLAX_TOLERANCE = 0.03
 
 
 def parallax_warnings(objects, height: float = HAND_GAZE_HEIGHT, tolerance: float = PARALLAX_TOLERANCE) -> list[str]:
-    """One message per object whose centre lies more than ``tolerance`` above or below ``height``, where the map
-    relates gaze to the hand: the brain reaches where its gaze line meets that height (the module docstring), so such
-    an object is reached short or long by up to ~1 cm per cm of the difference (balls lying on the table top, 13 cm
-    below it: 9.6-13.2 cm off in a sequence)."""
+    """One message per visible object whose centre lies more than ``tolerance`` above or below ``height``, where
+    the map relates gaze to the hand: the brain reaches where its gaze line meets that height (the module docstring),
+    so such an object is reached short or long by up to ~1 cm per cm of the difference (balls lying on the table top,
+    13 cm below it: 9.6-13.2 cm off in a sequence). Grey, white and black objects are never targets: no message."""
+    from experiments.colours import visible
+
     out = []
-    for obj in objects:
+    for obj in (o for o in objects if visible(o.colour)):
         dz = obj.centre[2] - height
         if abs(dz) > tolerance:
             where = "below" if dz < 0 else "above"

@@ -218,6 +218,8 @@ def test_parallax_warnings_name_the_stand_that_fixes_them():
     tall = SceneObject("tall", "green", "cylinder", (0.05, 0.30), (0.5, 0.0), stand=0.1)  # centre at 25 cm
     (text,) = parallax_warnings([tall])
     assert "9.6 cm above" in text and "a stand of 0.004 m" in text, text
+    post = SceneObject("post", "grey", "cylinder", (0.06, 0.15), (0.6, 0.0))  # an obstacle, never a target
+    assert parallax_warnings([post]) == []
 
 
 @pytest.mark.parametrize(
