@@ -15,6 +15,17 @@ from dataclasses import dataclass
 
 from bridge.keys import Lane, Topic
 
+#: Zenoh's transmission priorities, each with its own queue (transport/link/tx/queue/size).
+_QUEUE_LANES = (
+    "control",
+    "real_time",
+    "interactive_high",
+    "interactive_low",
+    "data_high",
+    "data",
+    "data_low",
+    "background",
+)
 DEFAULT_BODY_ENDPOINT = "tcp/127.0.0.1:7447"
 DEFAULT_BRAIN_ENDPOINT = "tcp/127.0.0.1:7448"
 
@@ -31,6 +42,13 @@ class SessionConfig:
     (1.3 MB per process that sent one, and the pools; a `make test` left 69 MB there). What it saved on this
     machine: ~0.2 ms of `bus.image.latency`, ~0.1 ms of `bus.lockstep.period`, and `loop.realtime_factor` 3.28 /
     3.36 / 3.69 without it against 3.77 / 3.61 / 3.80 with it (three interleaved rounds).
+    tx_queue_batches: how many 64 kB batches each priority's transmission queue holds (Zenoh's default is 2, the
+    control lane keeps 2). A 320 x 240 rgb8 frame is four batches, so with 2 its put waited for Zenoh's sending
+    thread to drain the queue fragment by fragment: in the lockstep loop the body's image put took 269 us (median)
+    and its camera_info and joint_state puts 65 us each, against 35 / 33 / 17 us with 8. Measured on this machine,
+    interleaved rounds: `loop.realtime_factor` 3.69 / 3.73 with 2, 3.83 / 3.85 with 4, 3.96 / 3.96 with 8;
+    `bus.lockstep.period` 0.88 / 0.83 ms with 2, 0.73 / 0.79 ms with 8. A frame that cannot be queued is still
+    dropped under congestion (the image lane's policy); the queue now holds up to two.
     """
 
     listen: tuple[str, ...] = ()
@@ -41,6 +59,11 @@ class SessionConfig:
     retry_max_ms: int = 500
     multicast: bool = False
     shared_memory: bool = False
+    tx_queue_batches: int = 8
+
+    def __post_init__(self) -> None:
+        if isinstance(self.tx_queue_batches, bool) or not 1 <= int(self.tx_queue_batches) <= 16:
+            raise ValueError(f"tx_queue_batches must be a whole number in 1..16, got {self.tx_queue_batches!r}")
 
     def zenoh_config(self):
         import zenoh
@@ -58,6 +81,9 @@ class SessionConfig:
         conf.insert_json5("transport/link/tx/lease", str(int(self.lease_ms)))
         conf.insert_json5("transport/link/tx/keep_alive", str(int(self.keep_alive)))
         conf.insert_json5("transport/shared_memory/enabled", json.dumps(bool(self.shared_memory)))
+        sizes = {lane: int(self.tx_queue_batches) for lane in _QUEUE_LANES}
+        sizes["control"] = 2
+        conf.insert_json5("transport/link/tx/queue/size", json.dumps(sizes))
         return conf
 
 
