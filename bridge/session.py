@@ -46,9 +46,11 @@ class SessionConfig:
     control lane keeps 2). A 320 x 240 rgb8 frame is four batches, so with 2 its put waited for Zenoh's sending
     thread to drain the queue fragment by fragment: in the lockstep loop the body's image put took 269 us (median)
     and its camera_info and joint_state puts 65 us each, against 35 / 33 / 17 us with 8. Measured on this machine,
-    interleaved rounds: `loop.realtime_factor` 3.69 / 3.73 with 2, 3.83 / 3.85 with 4, 3.96 / 3.96 with 8;
-    `bus.lockstep.period` 0.88 / 0.83 ms with 2, 0.73 / 0.79 ms with 8. A frame that cannot be queued is still
-    dropped under congestion (the image lane's policy); the queue now holds up to two.
+    clones of the code with 2 and with 8 in alternating rounds: `bus.lockstep.period` 0.89 / 0.94 / 0.87 ms ->
+    0.73 / 0.74 / 0.73 ms (p99 1.32 / 1.48 / 1.29 -> 1.23 / 1.25 / 1.24); `loop.realtime_factor` unchanged within
+    the noise (3.70-3.89 against 3.72-4.05 over five rounds each: there the brain's step, not the body's put, sets
+    the period). A frame that cannot be queued is still dropped under congestion (the image lane's policy); the
+    queue now holds up to two.
     """
 
     listen: tuple[str, ...] = ()
