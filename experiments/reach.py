@@ -181,8 +181,7 @@ def run_reach(rig, cfg: ReachConfig, progress=None) -> dict:
             # under or behind the hand, is never selected. The reach count is read again after the reset.
             rig.reset()
             reaches = None
-        if i:  # the last target's object
-            rig.remove(OBJECT)
+        rig.remove(OBJECT)  # the last target's, or one a run before left on this rig (a no-op when absent)
         rig.add(target_object(cfg, x, y))
         tel = rig.step()
         if reaches is None:

@@ -71,7 +71,8 @@ class _FakeRig:
         pass
 
     def remove(self, name) -> None:
-        assert self.target is not None, f"removed {name}, which is not on the table"
+        if self.target is None:  # as the real rigs: removing what is not on the table does nothing
+            return
         self.calls.append("remove")
         self.target = None
 
@@ -99,6 +100,17 @@ def test_run_reach_resets_the_rig_before_each_target_after_the_first(restart):
         else ["add", "remove", "add", "remove", "add"]
     )
     assert rig.calls == expected
+
+
+def test_run_reach_can_run_again_on_the_same_rig():
+    # The second run's first target used to be added beside the first run's last object (SceneError in the rigs).
+    rig = _FakeRig()
+    cfg = ReachConfig(targets=((0.6, 0.0), (0.65, 0.05)))
+    run_reach(rig, cfg)
+    report = run_reach(rig, cfg)
+    assert report["summary"]["reached"] == 2
+    first, second = ["add", "reset", "remove", "add"], ["remove", "add", "reset", "remove", "add"]
+    assert rig.calls == first + second
 
 
 def test_a_bus_rig_that_fails_to_start_ends_its_processes(monkeypatch):
