@@ -83,8 +83,7 @@ class SessionConfig:
         conf.insert_json5("transport/link/tx/lease", str(int(self.lease_ms)))
         conf.insert_json5("transport/link/tx/keep_alive", str(int(self.keep_alive)))
         conf.insert_json5("transport/shared_memory/enabled", json.dumps(bool(self.shared_memory)))
-        sizes = {lane: int(self.tx_queue_batches) for lane in _QUEUE_LANES}
-        sizes["control"] = 2
+        sizes = {lane: 2 if lane == "control" else int(self.tx_queue_batches) for lane in _QUEUE_LANES}
         conf.insert_json5("transport/link/tx/queue/size", json.dumps(sizes))
         return conf
 

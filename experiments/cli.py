@@ -121,7 +121,7 @@ def _learn_look(args: argparse.Namespace) -> int:
     cfg = LearnLookConfig(saccades=args.saccades, seed=args.seed, colour=args.colour)
     try:
         scene = load_scene(args.scene) if args.scene else None
-    except (SceneError, FileNotFoundError) as err:
+    except SceneError as err:
         raise CliError(f"--scene: {err}") from None
     try:
         check_visible(args.colour, NAMED_COLOURS[args.colour])
@@ -310,7 +310,6 @@ def _sequence(args: argparse.Namespace) -> int:
     from tqdm import tqdm
 
     from body import load_scene
-    from body.scene import SceneError
     from experiments.colours import check_sequence_colours
     from experiments.reach import SequenceConfig, parallax_warnings, run_sequence
     from lookreach.cli import CliError, output_file
@@ -318,9 +317,7 @@ def _sequence(args: argparse.Namespace) -> int:
     try:
         objects = list(load_scene(args.scene).objects)
         check_sequence_colours(objects)
-    except (SceneError, FileNotFoundError) as err:
-        raise CliError(f"--scene: {err}") from None
-    except ValueError as err:
+    except ValueError as err:  # a SceneError, or a scene whose colours a sequence cannot tell apart
         raise CliError(f"--scene: {err}") from None
     output_file(args.report, "--report")
     warnings = parallax_warnings(objects)

@@ -29,6 +29,7 @@ import numpy as np
 from body import SceneObject
 from body.scene import NAMED_COLOURS
 from brain.perception import hue_of_rgb
+from experiments.colours import visible
 
 TRACED = (
     "org.learn",
@@ -230,8 +231,6 @@ def parallax_warnings(objects, height: float = HAND_GAZE_HEIGHT, tolerance: floa
     the map relates gaze to the hand: the brain reaches where its gaze line meets that height (the module docstring),
     so such an object is reached short or long by up to ~1 cm per cm of the difference (balls lying on the table top,
     13 cm below it: 9.6-13.2 cm off in a sequence). Grey, white and black objects are never targets: no message."""
-    from experiments.colours import visible
-
     out = []
     for obj in (o for o in objects if visible(o.colour)):
         dz = obj.centre[2] - height

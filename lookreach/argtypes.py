@@ -10,51 +10,45 @@ import math
 MAX_SEED = 2**31 - 1
 
 
-def _integer(text: str, what: str) -> int:
+def _integer(text: str, what: str, low: int, high: int | None = None) -> int:
+    """``text`` as an integer in [low, high], else an ArgumentTypeError "expected <what>"."""
     try:
-        return int(text)
+        n = int(text)
     except ValueError:
         raise argparse.ArgumentTypeError(f"expected {what}, got {text!r}") from None
+    if n < low or (high is not None and n > high):
+        raise argparse.ArgumentTypeError(f"expected {what}, got {n}")
+    return n
+
+
+def _number(text: str, what: str, positive: bool) -> float:
+    """``text`` as a finite number (> 0 if ``positive``), else an ArgumentTypeError "expected <what>"."""
+    try:
+        x = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected {what}, got {text!r}") from None
+    if not math.isfinite(x) or (positive and x <= 0):
+        raise argparse.ArgumentTypeError(f"expected {what}, got {text}")
+    return x
 
 
 def positive_int(text: str) -> int:
-    n = _integer(text, "a positive integer")
-    if n <= 0:
-        raise argparse.ArgumentTypeError(f"expected a positive integer, got {n}")
-    return n
+    return _integer(text, "a positive integer", 1)
 
 
 def non_negative_int(text: str) -> int:
-    n = _integer(text, "an integer >= 0")
-    if n < 0:
-        raise argparse.ArgumentTypeError(f"expected an integer >= 0, got {n}")
-    return n
+    return _integer(text, "an integer >= 0", 0)
 
 
 def seed(text: str) -> int:
     """A noise seed: an integer in 0 .. 2^31 - 1."""
-    n = _integer(text, f"an integer seed in 0..{MAX_SEED}")
-    if not 0 <= n <= MAX_SEED:
-        raise argparse.ArgumentTypeError(f"expected an integer seed in 0..{MAX_SEED}, got {n}")
-    return n
+    return _integer(text, f"an integer seed in 0..{MAX_SEED}", 0, MAX_SEED)
 
 
 def positive_float(text: str) -> float:
     """A finite number > 0 (NaN and infinities are refused)."""
-    try:
-        x = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a positive number, got {text!r}") from None
-    if not (math.isfinite(x) and x > 0):
-        raise argparse.ArgumentTypeError(f"expected a positive number, got {text}")
-    return x
+    return _number(text, "a positive number", positive=True)
 
 
 def finite_float(text: str) -> float:
-    try:
-        x = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
-    if not math.isfinite(x):
-        raise argparse.ArgumentTypeError(f"expected a finite number, got {text}")
-    return x
+    return _number(text, "a finite number", positive=False)

@@ -36,9 +36,26 @@ def test_bad_argument_is_a_clear_error(capsys):
         (["body", "--listen", "tcp/::1:7447"], "IPv6 host goes in brackets"),
         (["body", "--listen", "TCP/127.0.0.1:7447"], "expected <protocol>/<address>"),
         (["body", "--listen", "tcp/localhost:\u0663"], "port 0..65535"),
+        # Bad numbers, refused when the arguments are parsed; each of these used to start (a traceback from
+        # numpy's seeding, a body running for ever on --duration nan, a node that stopped at once on --steps -1,
+        # the whole bench on --only '').
+        (["demo", "--seed", "-1", "--fields-only"], "argument --seed: expected an integer seed in 0.."),
+        (["demo", "--saccades", "0"], "argument --saccades: expected a positive integer, got 0"),
+        (["learn-look", "--seed", "2147483648", "--out", "o", "--report", "r.json"], "argument --seed"),
+        (["reach", "--maps", "m", "--targets", "t", "--report", "r", "--seed", "x"], "argument --seed"),
+        (["body", "--duration", "nan"], "argument --duration: expected a positive number, got nan"),
+        (["body", "--steps", "-1"], "argument --steps: expected a positive integer, got -1"),
+        (["body", "--lease-ms", "0"], "argument --lease-ms: expected a positive integer, got 0"),
+        (["body", "--command-timeout", "inf"], "argument --command-timeout: expected a positive number"),
+        (["brain", "--telemetry-every", "-1"], "argument --telemetry-every: expected an integer >= 0, got -1"),
+        (["brain", "--seed", "-3"], "argument --seed"),
+        (["run", "--steps", "0"], "argument --steps: expected a positive integer, got 0"),
+        (["scene", "render", "--out", "x", "--look-at", "nan", "0"], "argument --look-at: expected a finite number"),
+        (["obstacle", "--maps", "m", "--report", "r", "--target", "0.6", "inf"], "argument --target"),
+        (["bench", "--only", ""], "no benchmark area starts with ''"),
     ],
 )
-def test_bad_endpoints_and_areas_are_clear_errors(capsys, argv, expected):
+def test_bad_arguments_are_clear_errors(capsys, argv, expected):
     with pytest.raises(SystemExit) as exc:
         main(argv)
     assert exc.value.code == 2
@@ -81,34 +98,6 @@ def test_demo_writes_its_figure_and_measured_regimes(tmp_path):
     assert summary["detection"] == {"peaks_with_input": 1, "peaks_after_removal": 0}
     assert summary["selection"]["peaks_with_input"] == 1
     assert summary["memory"] == {"peaks_with_input": 1, "peaks_after_removal": 1}
-
-
-@pytest.mark.parametrize(
-    ("argv", "expected"),
-    [
-        (["demo", "--seed", "-1", "--fields-only"], "argument --seed: expected an integer seed in 0.."),
-        (["demo", "--saccades", "0"], "argument --saccades: expected a positive integer, got 0"),
-        (["learn-look", "--seed", "2147483648", "--out", "o", "--report", "r.json"], "argument --seed"),
-        (["reach", "--maps", "m", "--targets", "t", "--report", "r", "--seed", "x"], "argument --seed"),
-        (["body", "--duration", "nan"], "argument --duration: expected a positive number, got nan"),
-        (["body", "--steps", "-1"], "argument --steps: expected a positive integer, got -1"),
-        (["body", "--lease-ms", "0"], "argument --lease-ms: expected a positive integer, got 0"),
-        (["body", "--command-timeout", "inf"], "argument --command-timeout: expected a positive number"),
-        (["brain", "--telemetry-every", "-1"], "argument --telemetry-every: expected an integer >= 0, got -1"),
-        (["brain", "--seed", "-3"], "argument --seed"),
-        (["run", "--steps", "0"], "argument --steps: expected a positive integer, got 0"),
-        (["scene", "render", "--out", "x", "--look-at", "nan", "0"], "argument --look-at: expected a finite number"),
-        (["obstacle", "--maps", "m", "--report", "r", "--target", "0.6", "inf"], "argument --target"),
-        (["bench", "--only", ""], "no benchmark area starts with ''"),
-    ],
-)
-def test_bad_numbers_are_refused_when_the_arguments_are_parsed(capsys, argv, expected):
-    # Each of these used to start (a traceback from numpy's seeding, a body running for ever on --duration nan, a
-    # node that stopped at once on --steps -1, the whole bench on --only '').
-    with pytest.raises(SystemExit) as exc:
-        main(argv)
-    assert exc.value.code == 2
-    assert expected in capsys.readouterr().err
 
 
 def test_run_refuses_a_bad_scene_before_either_process_starts(tmp_path, capsys, monkeypatch):
