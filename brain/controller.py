@@ -251,6 +251,7 @@ class Brain:
             "reaching": {
                 "axes": ["pan", "tilt", "x_hand", "y_hand"],
                 "gaze_axes": _axes_meta(self.reaching.gaze_axes),
+                "gaze_code": _gaze_code_meta(rp),
                 "hand_axes": _axes_meta((rp.hand_x, rp.hand_y)),
                 "tau_learn": rp.tau_learn,
                 "learning_acts": self.reaching.learning_acts,
@@ -258,10 +259,14 @@ class Brain:
         }
         return save_maps(path, self.maps(), meta)
 
-    def load_maps(self, path: str | Path) -> None:
+    def load_maps(self, path: str | Path, reach: bool = True) -> None:
         """Load maps written by :meth:`save_maps` (a gain-map-only file leaves the reach map as it is); a missing,
-        corrupted or mismatched file raises MapsError."""
+        corrupted or mismatched file raises MapsError. ``reach=False`` takes the gain map alone and ignores a reach
+        map in the file (``lookreach learn --gains``: learning starts from the learned saccades, not from another
+        run's reach map, which may even have been learned over other axes)."""
         maps, meta = load_maps(path, expect={"gain_map": self.looking.gain.W.shape})
+        if not reach:
+            maps.pop("reach_map", None)
         if "reach_map" in maps:
             need = tuple(self.sim.weights("reach.map").shape)
             if tuple(maps["reach_map"].shape) != need:
@@ -277,14 +282,29 @@ class Brain:
                     raise MapsError(
                         f"{path}: reach map learned over {key.replace('_', ' ')} {learned[key]}, this brain uses others"
                     )
+            code = _gaze_code_meta(self.config.reaching)
+            if "gaze_code" in learned and learned["gaze_code"] != code:
+                raise MapsError(
+                    f"{path}: reach map learned with the gaze code {learned['gaze_code']}, this brain's is {code}"
+                )
         self.looking.load_gain_map(maps["gain_map"])
         if "reach_map" in maps:
             self.sim.set_weights("reach.map", maps["reach_map"])
 
 
 def _axes_meta(axes) -> list[list[float]]:
-    """Rate-code axes as the maps file records them: [[low, high, cells], ...]."""
-    return [[a.low, a.high, a.cells] for a in axes]
+    """Rate-code axes as the maps file records them: [[low, high, cells], ...] (a log axis adds "log")."""
+    return [a.meta() for a in axes]
+
+
+def _gaze_code_meta(p: ReachingParams) -> dict:
+    """The gaze input's widths as the maps file records them (a map read out with other widths mixes its nodes
+    differently from how it learned them)."""
+    return {
+        "sigma": [float(v) for v in p.gaze_sigma],
+        "sigma_tilt": float(p.gaze_sigma_tilt),
+        "pan_sigma_exponent": float(p.gaze_pan_sigma_exponent),
+    }
 
 
 def make_brain(
@@ -292,18 +312,22 @@ def make_brain(
     mode: str = "idle",
     cue_hue: float | None = None,
     maps: str | None = None,
+    gains: str | None = None,
     grid: float = 0.10,
     goals: list | None = None,
     obstacles: list | None = None,
 ) -> Brain:
     """Factory for the bus's controller registry (``lookreach brain --controller dnf --option mode=look``);
-    ``grid`` / ``goals`` set the learning goals, ``obstacles`` [[x, y, r], ...] the arm's obstacles."""
+    ``grid`` / ``goals`` set the learning goals, ``obstacles`` [[x, y, r], ...] the arm's obstacles; ``maps`` loads a
+    maps file, ``gains`` only the gain map of one."""
     brain = Brain(BrainConfig(seed=seed, learn_grid=float(grid)))
     if goals:
         brain.set_learning_goals(goals)
     if obstacles:
         brain.set_obstacles(obstacles)
     brain.set_mode(mode, cue_hue)
+    if gains:
+        brain.load_maps(gains, reach=False)
     if maps:
         brain.load_maps(maps)
     return brain

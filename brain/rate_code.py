@@ -6,28 +6,61 @@ a Gaussian centred on the corresponding cell. ``Axis`` maps a physical range (e.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
 
+SCALES = ("linear", "log")
+
 
 @dataclass(frozen=True)
 class Axis:
-    """A field dimension of ``cells`` cells covering [low, high] (cell centres at low + (i + 1/2) * step)."""
+    """A field dimension of ``cells`` cells covering [low, high].
+
+    ``scale="linear"``: cell centres at low + (i + 1/2) step. ``scale="log"``: the cells are uniform in ln(value)
+    (centres at low (high / low)^((i + 1/2) / cells)), so that a cell covers a range proportional to its value, as
+    cortical maps magnify small eccentricities; it needs 0 < low. Values at or below zero map to a cell far below
+    the axis (no input reaches the field from there)."""
 
     low: float
     high: float
     cells: int
+    scale: str = "linear"
+
+    def __post_init__(self) -> None:
+        if self.scale not in SCALES:
+            raise ValueError(f"axis scale must be one of {SCALES}, got {self.scale!r}")
+        if not (math.isfinite(self.low) and math.isfinite(self.high) and self.low < self.high):
+            raise ValueError(f"axis needs finite low < high, got [{self.low}, {self.high}]")
+        if self.scale == "log" and self.low <= 0:
+            raise ValueError(f"a log-scaled axis needs low > 0, got {self.low}")
+        if isinstance(self.cells, bool) or int(self.cells) != self.cells or self.cells < 1:
+            raise ValueError(f"axis needs a whole number of cells >= 1, got {self.cells!r}")
 
     @property
     def step(self) -> float:
+        """Width of a cell: in the value (linear) or in its logarithm (log)."""
+        if self.scale == "log":
+            return math.log(self.high / self.low) / self.cells
         return (self.high - self.low) / self.cells
 
     def to_cell(self, value: float) -> float:
+        if self.scale == "log":
+            return math.log(max(value, _TINY) / self.low) / self.step - 0.5
         return (value - self.low) / self.step - 0.5
 
     def to_value(self, cell: float) -> float:
+        if self.scale == "log":
+            return self.low * math.exp((cell + 0.5) * self.step)
         return self.low + (cell + 0.5) * self.step
+
+    def meta(self) -> list:
+        """How a maps file records the axis: [low, high, cells], and the scale when it is not linear."""
+        return [self.low, self.high, self.cells] + ([self.scale] if self.scale != "linear" else [])
+
+
+_TINY = 1e-300  # ln(1e-300) ~ -690: a value at or below zero lands hundreds of cells below a log axis, finitely
 
 
 def centroid(output: np.ndarray, threshold: float = 0.1) -> tuple[np.ndarray, float]:

@@ -157,9 +157,16 @@ def _learn_look(args: argparse.Namespace) -> int:
     return 0
 
 
-def _brain_rig(in_process: bool, seed: int, grid: float | None = None, maps: Path | None = None, ns: str = "caren"):
-    """A rig whose brain has the learning goals of ``grid`` and, if given, the maps of ``maps`` loaded (over the bus
-    under namespace ``ns``)."""
+def _brain_rig(
+    in_process: bool,
+    seed: int,
+    grid: float | None = None,
+    maps: Path | None = None,
+    ns: str = "caren",
+    gains_only: bool = False,
+):
+    """A rig whose brain has the learning goals of ``grid`` and, if given, the maps of ``maps`` loaded (only its gain
+    map with ``gains_only``; over the bus under namespace ``ns``)."""
     from brain.maps import MapsError, load_maps
     from experiments.rig import InProcessRig
     from lookreach.cli import CliError
@@ -172,7 +179,7 @@ def _brain_rig(in_process: bool, seed: int, grid: float | None = None, maps: Pat
         brain = Brain(BrainConfig(seed=seed, learn_grid=grid or 0.10))
         if maps is not None:
             try:
-                brain.load_maps(maps)
+                brain.load_maps(maps, reach=not gains_only)
             except MapsError as err:
                 raise CliError(str(err)) from None
         return InProcessRig(brain)
@@ -182,7 +189,7 @@ def _brain_rig(in_process: bool, seed: int, grid: float | None = None, maps: Pat
             load_maps(maps)
         except MapsError as err:
             raise CliError(str(err)) from None
-        options["maps"] = str(maps.resolve())
+        options["gains" if gains_only else "maps"] = str(maps.resolve())
     return _bus_rig(ns=ns, seed=seed, brain_options=options)
 
 
@@ -212,7 +219,7 @@ def _learn(args: argparse.Namespace) -> int:
     n_goals = len(grid_goals(args.grid))
     output_file(args.out, "--out")
     output_file(args.report, "--report")
-    rig = _brain_rig(args.in_process, args.seed, args.grid, args.gains)
+    rig = _brain_rig(args.in_process, args.seed, args.grid, args.gains, gains_only=True)
     with rig:
         look = None
         if args.gains is None:

@@ -192,7 +192,7 @@ def _usable_gains(path: Path) -> bool:
         maps, _ = load_maps(path)
         if "gain_map" not in maps:
             return False
-        Brain(BrainConfig()).load_maps(path)
+        Brain(BrainConfig()).load_maps(path, reach=False)
     except (MapsError, ValueError) as err:
         print(f"learn-look: not reusing {path}: {err}")
         return False

@@ -37,16 +37,27 @@ class ReachingParams:
     hand_x: Axis = Axis(0.30, 0.90, 30)
     hand_y: Axis = Axis(-0.40, 0.40, 40)
     gaze_pan: Axis = Axis(-0.8, 0.8, 48)
-    gaze_tilt: Axis = Axis(0.45, 1.05, 48)
-    # Widths of the proprioceptive Gaussian gaze input [cells] (pan, tilt). Neighbouring learning nodes (10 cm) are
-    # 0.12-0.15 rad of pan and 0.06-0.10 rad of tilt apart. The read-out between two nodes mixes both by the overlap
-    # of their gaze blobs: too little overlap snaps to the nearest node, too much pulls every read-out towards the
-    # middle of the grid (reached short at its far edge, long at its near edge). Measured (48 targets 2.5 cm off the
-    # nodes, maps of the 10 cm grid, mean / max error; hand space then with 4 cm margin): (2.5, 4.5) 2.0 / 4.4-4.6
-    # cm; (2.0, 2.5) and (2.0, 4.0) snap (3.0 / 5.5, 2.5 / 6.2); (3.0, 5.5) 2.4 / 8.0; (3.0, 4.5) 2.2 / 5.7;
-    # (2.5, 5.0) 2.1 / 5.3; (2.5, 3.5) 2.2 / 4.8; the looking system's coarser gaze axes (0.042 x 0.037 rad) with
-    # (2.5, 2.5) cells 2.6 / 7.4.
-    gaze_sigma: tuple[float, float] = (2.5, 4.5)
+    # The tilt axis is log-scaled (brain.rate_code.Axis): seen from the head, the learning nodes' tilts lie closer
+    # together the further out they are (neighbours along x 4.7 linear tilt cells apart at x = 0.7-0.8 m, 7.8 at
+    # 0.4-0.5 m); cells a fixed fraction of the tilt wide make those spacings nearly even (ratio 1.66 -> 1.1).
+    gaze_tilt: Axis = Axis(0.45, 1.05, 48, "log")
+    # Widths of the proprioceptive Gaussian gaze input [cells] (pan, tilt). The read-out between two nodes mixes both
+    # by the overlap of their gaze blobs: too little overlap snaps to the nearest node, too much pulls the read-out
+    # towards the neighbours (at an edge, where they lie on one side only, inwards). The pan width grows with the
+    # tilt, gaze_sigma[0] (tilt / gaze_sigma_tilt) ** gaze_pan_sigma_exponent: neighbours along y are 6.2 pan cells
+    # apart at x = 0.4 m (tilt ~0.89 rad) and 3.4 at 0.8 m (~0.61 rad), a ratio of (0.89 / 0.61) ** 1.6 (1.45 is
+    # what was measured, below): one width then both interpolates near the robot and keeps the far corners' read-out
+    # from mixing in their neighbours.
+    # Measured in process (maps of the 10 cm grid learned on the demo's gain maps of seeds 1 and 4; 48 targets between
+    # the nodes and 40 on the workspace's border, mean / max error [cm]): uniform (2.5, 4.5) on a linear tilt axis
+    # 1.46 / 3.03 and 1.81 / 4.55 (seed 1), 1.44 / 3.20 and 1.85 / 4.95 (seed 4); log tilt axis, (2.5, 3.8) 1.73 /
+    # 3.04 and 1.58 / 3.20, 1.71 / 3.34 and 1.60 / 3.84; log axis, (2.5, 3.8), pan width growing with tilt as here
+    # 1.55 / 2.61 and 1.59 / 3.18, 1.57 / 2.84 and 1.61 / 3.31. Earlier (linear axis, 48 targets, hand space then
+    # with 4 cm margin): (2.0, 2.5) and (2.0, 4.0) snap (3.0 / 5.5, 2.5 / 6.2); (3.0, 5.5) 2.4 / 8.0; the looking
+    # system's coarser gaze axes (0.042 x 0.037 rad) with (2.5, 2.5) cells 2.6 / 7.4 (docs/history.md).
+    gaze_sigma: tuple[float, float] = (2.5, 3.8)
+    gaze_sigma_tilt: float = 0.73  # [rad] the tilt at which the pan width is gaze_sigma[0] (x ~ 0.55 m)
+    gaze_pan_sigma_exponent: float = 1.45  # 0: one pan width everywhere
     hand_sigma: float = 2.5
     input_amplitude: float = 7.0
     sigmoid_beta: float = 1.5

@@ -119,11 +119,18 @@ class ReachingSystem:
         self.goals, self.obstacles = list(state["goals"]), list(state["obstacles"])
         self._write_tasks()
 
+    def gaze_sigma(self, tilt: float) -> tuple[float, float]:
+        """Widths [cells] of the gaze input at head tilt ``tilt``: the pan width grows with the tilt (see
+        ReachingParams.gaze_pan_sigma_exponent), the tilt taken within the gaze field's tilt range."""
+        p, axis = self.p, self.gaze_axes[1]
+        t = min(max(float(tilt), axis.low), axis.high)
+        return p.gaze_sigma[0] * (t / p.gaze_sigma_tilt) ** p.gaze_pan_sigma_exponent, p.gaze_sigma[1]
+
     # -- per step --------------------------------------------------------------------------------------------------
 
     def before_step(self, head_q: np.ndarray, hand_pos: np.ndarray) -> None:
         sim, p = self.sim, self.p
-        sim.set_gauss("reach.gaze_input", center=_cells(self.gaze_axes, head_q))
+        sim.set_gauss("reach.gaze_input", center=_cells(self.gaze_axes, head_q), sigma=self.gaze_sigma(head_q[1]))
         sim.set_gauss("reach.hand_input", center=_cells(self.hand_axes, hand_pos))
         goal = self.current_goal if self.task == "learn" else None
         if goal is None:

@@ -111,6 +111,29 @@ def test_maps_round_trip_with_the_coupling(learned_reach, tmp_path):
     moved = save_maps(tmp_path / "moved.npz", {"gain_map": maps["gain_map"], "reach_map": W}, {"reaching": other})
     with pytest.raises(MapsError, match="gaze axes"):
         fresh.load_maps(moved)
+    # ... and one over the same range and cells on the other scale (a linear axis for a log one, or back)
+    toggled = [a[:3] if len(a) > 3 else [*a, "log"] for a in meta["reaching"]["gaze_axes"]]
+    rescaled = save_maps(
+        tmp_path / "rescaled.npz",
+        {"gain_map": maps["gain_map"], "reach_map": W},
+        {"reaching": {**meta["reaching"], "gaze_axes": toggled}},
+    )
+    with pytest.raises(MapsError, match="gaze axes"):
+        fresh.load_maps(rescaled)
+    # ... and one learned with other widths of the gaze input
+    wider = {**meta["reaching"]["gaze_code"], "sigma": [3.0, 4.5]}
+    rewidth = save_maps(
+        tmp_path / "rewidth.npz",
+        {"gain_map": maps["gain_map"], "reach_map": W},
+        {"reaching": {**meta["reaching"], "gaze_code": wider}},
+    )
+    with pytest.raises(MapsError, match="gaze code"):
+        fresh.load_maps(rewidth)
+    # the gain map alone (learn --gains) is taken from any of them; the coupling stays as it was
+    naive = Brain(BrainConfig(seed=9))
+    naive.load_maps(rescaled, reach=False)
+    assert np.array_equal(naive.looking.gain.W, maps["gain_map"])
+    assert naive.sim.weights("reach.map").max() == 0.0
 
 
 def test_learning_acts_leave_the_gain_map_as_learn_look_left_it(learned_reach):
