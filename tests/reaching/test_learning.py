@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from brain.controller import Brain, BrainConfig
+from brain.controller import Brain, BrainConfig, make_brain
 from brain.maps import MapsError, load_maps, save_maps
 from experiments.reach import ReachConfig, act_phases, run_reach
 from experiments.rig import InProcessRig
@@ -134,6 +134,9 @@ def test_maps_round_trip_with_the_coupling(learned_reach, tmp_path):
     naive.load_maps(rescaled, reach=False)
     assert np.array_equal(naive.looking.gain.W, maps["gain_map"])
     assert naive.sim.weights("reach.map").max() == 0.0
+    over_the_bus = make_brain(gains=str(rescaled))  # the brain process of `lookreach learn --gains`
+    assert np.array_equal(over_the_bus.looking.gain.W, maps["gain_map"])
+    assert over_the_bus.sim.weights("reach.map").max() == 0.0
 
 
 def test_learning_acts_leave_the_gain_map_as_learn_look_left_it(learned_reach):
