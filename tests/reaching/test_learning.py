@@ -106,29 +106,24 @@ def test_maps_round_trip_with_the_coupling(learned_reach, tmp_path):
     bad = save_maps(tmp_path / "bad.npz", {"gain_map": maps["gain_map"], "reach_map": W[:, :, :-1]}, {})
     with pytest.raises(MapsError, match="reach_map"):
         fresh.load_maps(bad)
-    # a coupling of the right shape learned over other gaze axes is refused too (same cells, other meaning)
-    other = {**meta["reaching"], "gaze_axes": [[-0.7, 0.7, W.shape[0]], [0.5, 1.05, W.shape[1]]]}
-    moved = save_maps(tmp_path / "moved.npz", {"gain_map": maps["gain_map"], "reach_map": W}, {"reaching": other})
-    with pytest.raises(MapsError, match="gaze axes"):
-        fresh.load_maps(moved)
-    # ... and one over the same range and cells on the other scale (a linear axis for a log one, or back)
-    toggled = [a[:3] if len(a) > 3 else [*a, "log"] for a in meta["reaching"]["gaze_axes"]]
-    rescaled = save_maps(
-        tmp_path / "rescaled.npz",
-        {"gain_map": maps["gain_map"], "reach_map": W},
-        {"reaching": {**meta["reaching"], "gaze_axes": toggled}},
-    )
-    with pytest.raises(MapsError, match="gaze axes"):
-        fresh.load_maps(rescaled)
-    # ... and one learned with other widths of the gaze input
-    wider = {**meta["reaching"]["gaze_code"], "sigma": [3.0, 4.5]}
-    rewidth = save_maps(
-        tmp_path / "rewidth.npz",
-        {"gain_map": maps["gain_map"], "reach_map": W},
-        {"reaching": {**meta["reaching"], "gaze_code": wider}},
-    )
-    with pytest.raises(MapsError, match="gaze code"):
-        fresh.load_maps(rewidth)
+
+    def learned_with(name: str, **reaching):
+        """The learned maps in a file whose metadata says they were learned with other reaching parameters."""
+        meta_out = {"reaching": {**meta["reaching"], **reaching}}
+        return save_maps(tmp_path / name, {"gain_map": maps["gain_map"], "reach_map": W}, meta_out)
+
+    # a coupling of the right shape learned over other gaze axes is refused too (same cells, other meaning) ...
+    cases = [
+        ("gaze axes", {"gaze_axes": [[-0.7, 0.7, W.shape[0]], [0.5, 1.05, W.shape[1]]]}),
+        # ... over the same range and cells on the other scale (a linear axis for a log one, or back) ...
+        ("gaze axes", {"gaze_axes": [a[:3] if len(a) > 3 else [*a, "log"] for a in meta["reaching"]["gaze_axes"]]}),
+        # ... or with other widths of the gaze input
+        ("gaze code", {"gaze_code": {**meta["reaching"]["gaze_code"], "sigma": [3.0, 4.5]}}),
+    ]
+    for i, (message, changes) in enumerate(cases):
+        with pytest.raises(MapsError, match=message):
+            fresh.load_maps(learned_with(f"other{i}.npz", **changes))
+    rescaled = tmp_path / "other1.npz"
     # the gain map alone (learn --gains) is taken from any of them; the coupling stays as it was
     naive = Brain(BrainConfig(seed=9))
     naive.load_maps(rescaled, reach=False)
