@@ -241,6 +241,20 @@ class Brain:
     def maps(self) -> dict[str, np.ndarray]:
         return {"gain_map": self.looking.gain.W.copy(), "reach_map": self.sim.weights("reach.map").copy()}
 
+    def _reach_code(self) -> dict:
+        """What a reach map's meaning depends on, as the maps file records it: both fields' axes and the gaze input's
+        widths (a map read out with other widths mixes its nodes differently from how it learned them)."""
+        rp = self.config.reaching
+        return {
+            "gaze_axes": _axes_meta(self.reaching.gaze_axes),
+            "gaze_code": {
+                "sigma": [float(v) for v in rp.gaze_sigma],
+                "sigma_tilt": float(rp.gaze_sigma_tilt),
+                "pan_sigma_exponent": float(rp.gaze_pan_sigma_exponent),
+            },
+            "hand_axes": _axes_meta((rp.hand_x, rp.hand_y)),
+        }
+
     def save_maps(self, path: str | Path) -> Path:
         """Write the learned maps atomically (see :mod:`brain.maps`)."""
         if self.looking.intrinsics is None:
@@ -250,9 +264,7 @@ class Brain:
             "looking": {"retina": list(lp.retina.shape), "naive_gains": list(self.looking.gain.naive)},
             "reaching": {
                 "axes": ["pan", "tilt", "x_hand", "y_hand"],
-                "gaze_axes": _axes_meta(self.reaching.gaze_axes),
-                "gaze_code": _gaze_code_meta(rp),
-                "hand_axes": _axes_meta((rp.hand_x, rp.hand_y)),
+                **self._reach_code(),
                 "tau_learn": rp.tau_learn,
                 "learning_acts": self.reaching.learning_acts,
             },
@@ -274,19 +286,11 @@ class Brain:
                     f"{path}: map 'reach_map' has shape {maps['reach_map'].shape}, this architecture needs {need}"
                 )
             learned = meta.get("reaching", {})
-            for key, axes in (
-                ("hand_axes", (self.config.reaching.hand_x, self.config.reaching.hand_y)),
-                ("gaze_axes", self.reaching.gaze_axes),
-            ):
-                if key in learned and learned[key] != _axes_meta(axes):
+            for key, ours in self._reach_code().items():
+                if key in learned and learned[key] != ours:
                     raise MapsError(
-                        f"{path}: reach map learned over {key.replace('_', ' ')} {learned[key]}, this brain uses others"
+                        f"{path}: reach map learned with {key.replace('_', ' ')} {learned[key]}, this brain's: {ours}"
                     )
-            code = _gaze_code_meta(self.config.reaching)
-            if "gaze_code" in learned and learned["gaze_code"] != code:
-                raise MapsError(
-                    f"{path}: reach map learned with the gaze code {learned['gaze_code']}, this brain's is {code}"
-                )
         self.looking.load_gain_map(maps["gain_map"])
         if "reach_map" in maps:
             self.sim.set_weights("reach.map", maps["reach_map"])
@@ -295,16 +299,6 @@ class Brain:
 def _axes_meta(axes) -> list[list[float]]:
     """Rate-code axes as the maps file records them: [[low, high, cells], ...] (a log axis adds "log")."""
     return [a.meta() for a in axes]
-
-
-def _gaze_code_meta(p: ReachingParams) -> dict:
-    """The gaze input's widths as the maps file records them (a map read out with other widths mixes its nodes
-    differently from how it learned them)."""
-    return {
-        "sigma": [float(v) for v in p.gaze_sigma],
-        "sigma_tilt": float(p.gaze_sigma_tilt),
-        "pan_sigma_exponent": float(p.gaze_pan_sigma_exponent),
-    }
 
 
 def make_brain(

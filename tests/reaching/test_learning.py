@@ -123,7 +123,7 @@ def test_maps_round_trip_with_the_coupling(learned_reach, tmp_path):
     for i, (message, changes) in enumerate(cases):
         with pytest.raises(MapsError, match=message):
             fresh.load_maps(learned_with(f"other{i}.npz", **changes))
-    rescaled = tmp_path / "other1.npz"
+    rescaled = learned_with("rescaled.npz", **cases[1][1])
     # the gain map alone (learn --gains) is taken from any of them; the coupling stays as it was
     naive = Brain(BrainConfig(seed=9))
     naive.load_maps(rescaled, reach=False)
