@@ -215,7 +215,8 @@ class Brain:
                 self._hand_home = np.array(obs.hand_pos[:2] if home is None else home, float)
             home_now = at_home(self.config.sequencing, obs.head_q, obs.hand_pos, self._hand_home)
             self.sim.set_input("seq.at_home", 1.0 if home_now else 0.0)
-            self.sim.set_gauss("seq.fovea", center=store_centre(self.looking.error, self.looking.centre))
+            radius = self.config.sequencing.selection_radius
+            self.sim.set_gauss("seq.fovea", center=store_centre(self.looking.error, self.looking.centre, radius))
         self.sim.step()
         head = self.looking.after_step()
         hand = reaching.after_step(obs.hand_pos)

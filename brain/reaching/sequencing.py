@@ -15,11 +15,15 @@ active in cue-less reaching only (input ``seq_on``; every coupling from them int
   not at the image centre: the store begins as soon as the gaze has landed, and a saccade to one of two objects
   ~5 retina cells apart (the arc's ends) can land between them, ~2.5 cells from each, where a centred Gaussian
   stored both hues and the neighbour was never chosen (with the hand target's activation read-out, each of three
-  learned maps); the fixation correction then moves the gaze onto the selected one. The memory keeps the hues as
-  peaks (self-excitation within a bin only, no global inhibition: several at once, and a peak does not spread to
-  the neighbouring bin, which may hold a neighbouring object's colour; an object's hue falls between two bins and
-  is detected in one or both). Its output inhibits the perceptual field at those hues,
-  so those objects are no longer candidates for the target field. Unlike the looking system's inhibition of return
+  learned maps); the fixation correction then moves the gaze onto the selected one. A selection farther from the
+  centre than ``selection_radius`` is beyond the correction's reach: the saccade landed on another object, where
+  the gaze stays and where the hand will go, so the Gaussian sits at the image centre (before, with the Gaussian
+  always on the selection, a saccade to arc_3 that landed on arc_2, 7 cells from its target, stored arc_3's
+  colour: arc_2 was reached then and again later, arc_3 never; seed 3's maps with the even gaze code). The memory
+  keeps the hues as peaks (self-excitation within a bin only, no global inhibition: several at once, and a peak
+  does not spread to the neighbouring bin, which may hold a neighbouring object's colour; an object's hue falls
+  between two bins and is detected in one or both). Its output inhibits the perceptual field at those hues, so those
+  objects are no longer candidates for the target field. Unlike the looking system's inhibition of return
   (``visited_hue``, a trace that fades in seconds), it does not fade: every object in the scene is reached once
   before any is reached again. It takes the place of that inhibition of return in a sequence (``ior_on`` is off
   there), which would also take the object out of the perceptual field before it is stored.
@@ -57,6 +61,10 @@ from brain.dnf import Architecture, ExternalInput, Field, GaussInput, Kernel, No
 class SequencingParams:
     store_input: float = 5.0  # perceptual output at the fovea -> reached memory, while seq.store is on
     fovea_sigma: float = 1.5  # [retina cells] a 5 cm ball is ~4 cells wide; neighbours on the arc ~6 cells
+    # [retina cells] seq.fovea sits on the error field's selection only this close to the image centre: twice the
+    # fixation correction's basin (LookingParams.centring_range), from where it pulls the gaze onto the selection.
+    # Farther, the gaze stays where the saccade landed, and the hand goes where the gaze rests.
+    selection_radius: float = 4.0
     memory_excitation: float = 8.0  # integral of the self-excitation kernel (centre weight ~7): sustains a peak alone
     memory_sigma: float = 0.35  # [hue bins] within one bin: the arc's nine hues are ~1.5 bins apart
     inhibition: float = -8.0  # reached memory -> perceptual field, along hue
@@ -89,10 +97,12 @@ def at_home(p: SequencingParams, head_q: np.ndarray, hand_xy=None, hand_home=Non
     return bool(head_ok and math.hypot(d[0], d[1]) < p.hand_tolerance)
 
 
-def store_centre(error: np.ndarray, centre: np.ndarray) -> tuple[float, float, float]:
+def store_centre(error: np.ndarray, centre: np.ndarray, radius: float = math.inf) -> tuple[float, float, float]:
     """Where ``seq.fovea`` is centred [retina cells, hue]: on the object the error field selected after the saccade
-    (``centre + error``), the one the gaze is settling on, or on the image centre while there is none."""
-    if np.isfinite(error).all():
+    (``centre + error``) when it lies within ``radius`` cells of the image centre, the one the gaze is settling on;
+    otherwise on the image centre, where the gaze rests (no selection yet, or a saccade that landed on another
+    object, too far from its target for the fixation correction to pull the gaze over)."""
+    if np.isfinite(error).all() and math.hypot(float(error[0]), float(error[1])) <= radius:
         return float(centre[0] + error[0]), float(centre[1] + error[1]), 0.0
     return float(centre[0]), float(centre[1]), 0.0
 

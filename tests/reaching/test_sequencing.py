@@ -14,6 +14,7 @@ from body.scene import SceneObject
 from brain.controller import Brain, BrainConfig
 from brain.perception import hue_bin, hue_of_rgb
 from brain.reaching.sequencing import SequencingParams, at_home
+from experiments.measure import gaze_error_deg
 from experiments.reach import SequenceConfig, run_sequence
 from experiments.rig import InProcessRig
 
@@ -115,14 +116,18 @@ def test_at_home_needs_the_head_and_the_hand():
 
 
 def test_the_colour_memory_reads_where_the_error_field_selected_the_target():
-    """seq.fovea follows the post-saccadic target (centre + error), and returns to the image centre without one."""
+    """seq.fovea follows the post-saccadic target (centre + error) within the selection radius, and sits at the
+    image centre without one or beyond it."""
     from brain.reaching.sequencing import store_centre
     from fmu.variables import retina_of
     from lookreach.interfaces import Observation
 
     centre = np.array([31.5, 23.5])
-    assert store_centre(np.array([6.0, -3.0]), centre) == (37.5, 20.5, 0.0)
-    assert store_centre(np.array([np.nan, np.nan]), centre) == (31.5, 23.5, 0.0)
+    radius = SequencingParams().selection_radius
+    assert store_centre(np.array([3.0, -2.0]), centre, radius) == (34.5, 21.5, 0.0)
+    assert store_centre(np.array([np.nan, np.nan]), centre, radius) == (31.5, 23.5, 0.0)
+    assert store_centre(np.array([6.0, -3.0]), centre, radius) == (31.5, 23.5, 0.0)  # beyond: where the gaze is
+    assert store_centre(np.array([6.0, -3.0]), centre) == (37.5, 20.5, 0.0)  # no radius: any selection
 
     brain = Brain(BrainConfig(seed=0))
     brain.set_mode("reach", None)  # no cue: a sequence
@@ -140,9 +145,9 @@ def test_the_colour_memory_reads_where_the_error_field_selected_the_target():
         pattern = brain.sim.output("seq.fovea")[..., 0]
         return np.unravel_index(int(np.argmax(pattern)), pattern.shape)
 
-    brain.looking.error = np.array([6.0, -3.0])  # as after a saccade that left its target off the image centre
+    brain.looking.error = np.array([3.0, -2.0])  # as after a saccade that left its target off the image centre
     brain.step(obs)
-    assert peak_of_store_pattern() in {(37, 20), (38, 20), (37, 21), (38, 21)}
+    assert peak_of_store_pattern() in {(34, 21), (35, 21), (34, 22), (35, 22)}
     brain.step(obs)  # no saccade in a blank image: no error, the pattern back at the centre
     assert peak_of_store_pattern() in {(31, 23), (32, 23), (31, 24), (32, 24)}
 
@@ -155,3 +160,56 @@ def test_a_reset_brain_returns_its_hand_as_a_new_one_does():
     after = brain.snapshot()
     assert after["return_phi"] == fresh["return_phi"] == 0.0
     assert after["hand_home"] is None
+
+
+# A saccade that lands beside its target, on another object: the naive gains (no learned gain map) take a saccade
+# about half way, and the small ball lies where a saccade to the big one from the survey gaze lands.
+NEAR = SceneObject("near", (230, 200, 30), "sphere", 0.035, (0.55, 0.08), stand=0.129)
+FAR = SceneObject("far", (30, 200, 220), "sphere", 0.07, (0.70, 0.20), stand=0.129)
+
+
+def test_the_colour_stored_is_the_one_the_gaze_rests_on_when_a_saccade_lands_on_a_neighbour():
+    """What "move head" is satisfied with, the object in the fovea, is the object whose colour the memory keeps: the
+    hand goes where the gaze rests, so storing the saccade's intended target instead marks an object reached that was
+    not (one arc object then never chosen, another reached twice)."""
+    brain = Brain(BrainConfig(seed=0))
+    rig = InProcessRig(brain)
+    kin = rig.kinematics
+    for ball in (NEAR, FAR):
+        rig.add(ball)
+    rig.set_mode("reach", None)
+    centre = brain.looking.centre
+    cells_per_pixel = brain.looking.p.retina.shape[0] / rig.obs.image.shape[1]
+    aimed = landed = at_cos = stored = None
+    was = {"trigger": False, "done": False, "cos": False, "store": False}
+    for _ in range(800):
+        tel = rig.step()
+        head = np.array(tel.peaks["head_q"])
+        on = {
+            k: tel.nodes[n] > 0.5
+            for k, n in (
+                ("trigger", "look.trigger"),
+                ("done", "look.sbg_done"),
+                ("cos", "org.cos_move_head"),
+                ("store", "seq.store"),
+            )
+        }
+        if on["trigger"] and not was["trigger"] and aimed is None:
+            # which ball the first saccade aims at: the one whose image is nearest the target offset
+            offsets = {b.name: kin.project(b.centre) * cells_per_pixel - centre for b in (NEAR, FAR)}
+            aimed = min(offsets, key=lambda n: np.hypot(*(offsets[n] - brain.looking.target_offset)))
+        if on["done"] and not was["done"] and landed is None:
+            landed = {b.name: gaze_error_deg(kin, head, b.centre) for b in (NEAR, FAR)}
+        if on["cos"] and not was["cos"] and at_cos is None:
+            at_cos = {b.name: gaze_error_deg(kin, head, b.centre) for b in (NEAR, FAR)}
+        if was["store"] and not on["store"]:
+            stored = set(np.flatnonzero(brain.sim.output("seq.reached") > 0.5))
+            break
+        was = on
+    assert aimed == "far" and landed is not None and landed["near"] < 2.5 < landed["far"], (aimed, landed)
+    assert at_cos is not None and stored, (at_cos, stored)
+    looked_at = min(at_cos, key=at_cos.get)
+    assert at_cos[looked_at] < 2.5, at_cos
+    bins = {b.name: hue_bin(hue_of_rgb(b.colour), 16) for b in (NEAR, FAR)}
+    held = {name for name, b in bins.items() if stored & {int(np.floor(b)) % 16, int(np.ceil(b)) % 16}}
+    assert held == {looked_at}, (at_cos, sorted(stored), bins)
