@@ -37,24 +37,27 @@ class ReachingParams:
     hand_x: Axis = Axis(0.30, 0.90, 30)
     hand_y: Axis = Axis(-0.40, 0.40, 40)
     gaze_pan: Axis = Axis(-0.8, 0.8, 48)
-    gaze_tilt: Axis = Axis(0.45, 1.05, 48)
+    # The tilt axis is log-scaled (brain.rate_code.Axis): seen from the head, the learning nodes' tilts lie closer
+    # together the further out they are (neighbours along x 4.7 linear tilt cells apart at x = 0.7-0.8 m, 7.8 at
+    # 0.4-0.5 m); cells a fixed fraction of the tilt wide make those spacings nearly even (ratio 1.66 -> ~1.1).
+    gaze_tilt: Axis = Axis(0.45, 1.05, 48, "log")
     # Widths of the proprioceptive Gaussian gaze input [cells] (pan, tilt). The read-out between two nodes mixes both
     # by the overlap of their gaze blobs: too little overlap snaps to the nearest node, too much pulls the read-out
-    # towards the neighbours (at an edge, where they lie on one side only, inwards). Seen from the head the learning
-    # nodes lie closer together the further out they are (along x 4.7 tilt cells apart at x = 0.7-0.8 m, 7.8 at
-    # 0.4-0.5 m; along y 3.4 pan cells at 0.8 m, 6.2 at 0.4 m), so one width mixes too much at the far edge and too
-    # little near the robot. An even code is available: a log-scaled tilt axis (Axis(..., "log")), tilt width 3.8
-    # and a pan width growing with the tilt, gaze_sigma[0] (tilt / gaze_sigma_tilt) ** gaze_pan_sigma_exponent with
-    # exponent 1.45. Measured in process (48 targets between the nodes / 40 on the border, mean / max [cm]), uniform
-    # code against the even one: seed 1 1.46 / 3.03, 1.81 / 4.55 against 1.55 / 2.61, 1.59 / 3.18; seed 4 1.44 /
-    # 3.20, 1.85 / 4.95 against 1.57 / 2.84, 1.61 / 3.31; seed 2 1.49 / 3.14, 1.86 / 5.00 against 1.57 / 2.81,
-    # 1.67 / 3.51. It is not the default: with it `lookreach demo --seed 3` failed its arc sequence (one reach 4.5 cm
-    # off a neighbour, which was then chosen twice, one colour never), which the uniform code passes
-    # (docs/history.md). Earlier (linear axis, hand space then with 4 cm margin): (2.0, 2.5) and (2.0, 4.0) snap
+    # towards the neighbours (at an edge, where they lie on one side only, inwards). The pan width grows with the
+    # tilt, gaze_sigma[0] (tilt / gaze_sigma_tilt) ** gaze_pan_sigma_exponent: neighbours along y are 6.2 pan cells
+    # apart at x = 0.4 m (tilt ~0.89 rad) and 3.4 at 0.8 m (~0.61 rad), a ratio of (0.89 / 0.61) ** 1.6 (1.45 is
+    # what was measured, below): one width then both interpolates near the robot and keeps the far corners' read-out
+    # from mixing in their neighbours.
+    # Measured in process (maps of the 10 cm grid, each on a learn-look gain map of its seed; 48 targets between the
+    # nodes / 40 on the workspace's border, mean / max error [cm]): the uniform code (a linear tilt axis, widths
+    # (2.5, 4.5), exponent 0) 1.46 / 3.03, 1.81 / 4.55 (seed 1), 1.44 / 3.20, 1.85 / 4.95 (seed 4), 1.49 / 3.14,
+    # 1.86 / 5.00 (seed 2); this code 1.55 / 2.61, 1.59 / 3.18; 1.57 / 2.84, 1.61 / 3.31; 1.57 / 2.81, 1.67 / 3.51
+    # (chosen on seeds 1 and 4, seed 2 held out; the other variants and the demos of four seeds in
+    # docs/history.md). Earlier (linear axis, hand space then with 4 cm margin): (2.0, 2.5) and (2.0, 4.0) snap
     # (3.0 / 5.5, 2.5 / 6.2); (3.0, 5.5) 2.4 / 8.0; the looking system's coarser gaze axes with (2.5, 2.5) 2.6 / 7.4.
-    gaze_sigma: tuple[float, float] = (2.5, 4.5)
+    gaze_sigma: tuple[float, float] = (2.5, 3.8)
     gaze_sigma_tilt: float = 0.73  # [rad] the tilt at which the pan width is gaze_sigma[0] (x ~ 0.55 m)
-    gaze_pan_sigma_exponent: float = 0.0  # 0: one pan width everywhere (the even code: 1.45)
+    gaze_pan_sigma_exponent: float = 1.45  # 0: one pan width everywhere (the uniform code)
     hand_sigma: float = 2.5
     input_amplitude: float = 7.0
     sigmoid_beta: float = 1.5

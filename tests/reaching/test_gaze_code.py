@@ -1,6 +1,6 @@
-"""The reaching gaze field's population code (brain.reaching.architecture.ReachingParams): the default uniform code
-and the even one (a log-scaled tilt axis, a pan width that grows with the tilt), as the gaze input the field
-actually receives."""
+"""The reaching gaze field's population code (brain.reaching.architecture.ReachingParams): the default even code (a
+log-scaled tilt axis, a pan width that grows with the tilt) and the uniform one, as the gaze input the field actually
+receives."""
 
 from __future__ import annotations
 
@@ -13,8 +13,8 @@ from brain.controller import Brain, BrainConfig
 from brain.rate_code import Axis
 from brain.reaching import ReachingParams
 
-EVEN = dataclasses.replace(
-    ReachingParams(), gaze_tilt=Axis(0.45, 1.05, 48, "log"), gaze_sigma=(2.5, 3.8), gaze_pan_sigma_exponent=1.45
+UNIFORM = dataclasses.replace(
+    ReachingParams(), gaze_tilt=Axis(0.45, 1.05, 48), gaze_sigma=(2.5, 4.5), gaze_pan_sigma_exponent=0.0
 )
 
 
@@ -30,8 +30,8 @@ def _widths(brain: Brain, tilt: float) -> tuple[float, float]:
 
 
 def test_the_gaze_input_is_wider_in_pan_where_the_gaze_looks_further_down():
-    p = EVEN
-    brain = Brain(BrainConfig(reaching=p))
+    p = ReachingParams()
+    brain = Brain(BrainConfig())
     (pan_far, tilt_far), (pan_near, tilt_near) = _widths(brain, 0.61), _widths(brain, 0.89)
     assert pan_near / pan_far == pytest.approx((0.89 / 0.61) ** p.gaze_pan_sigma_exponent, rel=0.02)
     assert pan_far < p.gaze_sigma[0] < pan_near  # the declared width holds at the middle tilt
@@ -41,16 +41,15 @@ def test_the_gaze_input_is_wider_in_pan_where_the_gaze_looks_further_down():
     assert brain.reaching.gaze_sigma(-0.2) == brain.reaching.gaze_sigma(p.gaze_tilt.low)
 
 
-def test_by_default_the_pan_width_is_one_everywhere():
-    flat = ReachingParams()
-    assert flat.gaze_pan_sigma_exponent == 0.0
-    brain = Brain(BrainConfig())
+def test_with_the_uniform_code_the_pan_width_is_one_everywhere():
+    flat = UNIFORM
+    brain = Brain(BrainConfig(reaching=flat))
     assert _widths(brain, 0.61)[0] == pytest.approx(_widths(brain, 0.89)[0], rel=1e-6)
     assert _widths(brain, 0.61)[0] == pytest.approx(flat.gaze_sigma[0], rel=0.02)
 
 
 def test_the_tilt_cells_are_a_fixed_fraction_of_the_tilt():
-    axis = EVEN.gaze_tilt
+    axis = ReachingParams().gaze_tilt
     # a tenth of a radian at the far edge of the workspace spans more cells than one near the robot ...
     assert axis.to_cell(0.70) - axis.to_cell(0.60) > 1.3 * (axis.to_cell(0.90) - axis.to_cell(0.80))
     # ... and equal ratios of tilt span equal numbers of cells
