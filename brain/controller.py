@@ -122,6 +122,7 @@ class Brain:
         # a median error of 0.54 to 3.0 cells (in process, the demo's learn-look map). Not those of a sequence: the
         # error after a saccade is the percept nearest the fovea, which among several objects may be another one.
         self.looking.adapting = not (mode == "learn" or sequence)
+        self.looking.fovea_fallback = self.config.sequencing.selection_radius if sequence else None
         # The tasks of Fig. 4 read where the gaze rests (the gaze field feeds the map): a fixation correction after
         # each saccade centres the gaze on the target. Free looking (look) goes on to the next saccade instead.
         self.sim.set_input("centre_on", 1.0 if mode in ("learn", "reach") else 0.0)

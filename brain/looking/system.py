@@ -14,7 +14,9 @@ Between two simulator steps (cedar's non-dynamic steps):
 - while ``centre`` is on (the adaptation window of a task that asks for it), the gaze is pulled onto the target:
   dq/dt = c L e exp(-|e|^2 / 2 s^2) f(centre) (c, s: ``LookingParams.centring_rate``, ``centring_range``; L: the
   linear part of the gain that scaled the burst), an attractor at e = 0 with a basin of a few cells. The movement it
-  made counts as what the saccade missed: the adaptation takes e + L^-1 (q - q_landing).
+  made counts as what the saccade missed: the adaptation takes e + L^-1 (q - q_landing). In a sequence
+  (``fovea_fallback``) a selection beyond that basin means the saccade landed on another object; e is then the
+  percept nearest the fovea, the object the gaze rests on.
 """
 
 from __future__ import annotations
@@ -62,6 +64,10 @@ class LookingSystem:
         self._done_was_on = False
         self.adapting = True  # the gain map adapts after saccades (Brain.set_mode decides per task)
         self.hue_weights: np.ndarray | None = None  # the error field's hue weighting (the saccade target's colour)
+        # In a sequence (Brain.set_mode): a selection farther than this [cells] from the image centre is beyond the
+        # correction's basin (the saccade landed on another object), and the correction centres the percept nearest
+        # the fovea instead, the object the gaze rests on and the hand will reach. None: always the selection.
+        self.fovea_fallback: float | None = None
         self.set_cue(None)
 
     # -- configuration ---------------------------------------------------------------------------------------------
@@ -215,8 +221,11 @@ class LookingSystem:
         error_known = np.isfinite(self.error).all() and np.isfinite(self.gain_at_saccade).all()
         centre = sim.node("centre")
         if centre > 0.01 and error_known:  # below that the node rests (centre_on off): no movement at all
-            basin = np.exp(-0.5 * float(self.error @ self.error) / p.centring_range**2)
-            v = p.centring_rate * centre * basin * (self.gain_at_saccade[:, :2] @ self.error)
+            e = self.error
+            if self.fovea_fallback is not None and float(e @ e) > self.fovea_fallback**2:
+                e = self._nearest_percept(self.fovea_fallback, e)
+            basin = np.exp(-0.5 * float(e @ e) / p.centring_range**2)
+            v = p.centring_rate * centre * basin * (self.gain_at_saccade[:, :2] @ e)
             self.command = self.command + v
             self.integrated += v * dt
             self.corrected += v * dt
@@ -236,6 +245,14 @@ class LookingSystem:
             self.fixations += 1
         self._eof_was_on = eof_on
         return self.command
+
+    def _nearest_percept(self, radius: float, default: np.ndarray) -> np.ndarray:
+        """Offset [cells] of the percept (any colour) within ``radius`` of the image centre; ``default`` if none."""
+        X, Y = self.p.retina.shape[:2]
+        x, y = np.ogrid[:X, :Y]
+        disc = (x - self.centre[0]) ** 2 + (y - self.centre[1]) ** 2 <= radius**2
+        r, mass = centroid(self._percept() * disc, threshold=0.05)
+        return r - self.centre if mass > 0.0 else default
 
     def _percept(self, hue_weights: np.ndarray | None = None) -> np.ndarray:
         """The perceptual field's output summed over hue (where the objects are in the image), each hue weighted

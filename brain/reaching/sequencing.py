@@ -16,10 +16,11 @@ active in cue-less reaching only (input ``seq_on``; every coupling from them int
   ~5 retina cells apart (the arc's ends) can land between them, ~2.5 cells from each, where a centred Gaussian
   stored both hues and the neighbour was never chosen (with the hand target's activation read-out, each of three
   learned maps); the fixation correction then moves the gaze onto the selected one. A selection farther from the
-  centre than ``selection_radius`` is beyond the correction's reach: the saccade landed on another object, where
-  the gaze stays and where the hand will go, so the Gaussian sits at the image centre (before, with the Gaussian
-  always on the selection, a saccade to arc_3 that landed on arc_2, 7 cells from its target, stored arc_3's
-  colour: arc_2 was reached then and again later, arc_3 never; seed 3's maps with the even gaze code). The memory
+  centre than ``selection_radius`` is beyond the correction's reach: the saccade landed on another object, which
+  the correction then centres and the hand will reach, so the Gaussian sits at the image centre (before, with the
+  Gaussian always on the selection, a saccade to arc_3 that landed on arc_2, 7 cells from its target, stored
+  arc_3's colour: arc_2 was reached, 4.5 cm off with the gaze left 2 cm beside it, then again later, and arc_3
+  never; seed 3's maps with the even gaze code). The memory
   keeps the hues as peaks (self-excitation within a bin only, no global inhibition: several at once, and a peak
   does not spread to the neighbouring bin, which may hold a neighbouring object's colour; an object's hue falls
   between two bins and is detected in one or both). Its output inhibits the perceptual field at those hues, so those
@@ -63,7 +64,8 @@ class SequencingParams:
     fovea_sigma: float = 1.5  # [retina cells] a 5 cm ball is ~4 cells wide; neighbours on the arc ~6 cells
     # [retina cells] seq.fovea sits on the error field's selection only this close to the image centre: twice the
     # fixation correction's basin (LookingParams.centring_range), from where it pulls the gaze onto the selection.
-    # Farther, the gaze stays where the saccade landed, and the hand goes where the gaze rests.
+    # Farther, the saccade landed on another object: the store reads at the image centre, and the correction centres
+    # that object (LookingSystem.fovea_fallback), where the hand will go.
     selection_radius: float = 4.0
     memory_excitation: float = 8.0  # integral of the self-excitation kernel (centre weight ~7): sustains a peak alone
     memory_sigma: float = 0.35  # [hue bins] within one bin: the arc's nine hues are ~1.5 bins apart

@@ -168,10 +168,11 @@ NEAR = SceneObject("near", (230, 200, 30), "sphere", 0.035, (0.55, 0.08), stand=
 FAR = SceneObject("far", (30, 200, 220), "sphere", 0.07, (0.70, 0.20), stand=0.129)
 
 
-def test_the_colour_stored_is_the_one_the_gaze_rests_on_when_a_saccade_lands_on_a_neighbour():
-    """What "move head" is satisfied with, the object in the fovea, is the object whose colour the memory keeps: the
-    hand goes where the gaze rests, so storing the saccade's intended target instead marks an object reached that was
-    not (one arc object then never chosen, another reached twice)."""
+@pytest.fixture(scope="module")
+def neighbour_landing():
+    """The first saccade of a sequence among NEAR and FAR, from the survey gaze: which ball it aims at, the gaze
+    error to each ball [deg] when it lands, when "move head" is satisfied and when the fixation ends, and the hue bins
+    the colour memory holds after its store."""
     brain = Brain(BrainConfig(seed=0))
     rig = InProcessRig(brain)
     kin = rig.kinematics
@@ -180,36 +181,52 @@ def test_the_colour_stored_is_the_one_the_gaze_rests_on_when_a_saccade_lands_on_
     rig.set_mode("reach", None)
     centre = brain.looking.centre
     cells_per_pixel = brain.looking.p.retina.shape[0] / rig.obs.image.shape[1]
-    aimed = landed = at_cos = stored = None
-    was = {"trigger": False, "done": False, "cos": False, "store": False}
+    events: dict = {}
+    nodes = {"trigger": "look.trigger", "done": "look.sbg_done", "cos": "org.cos_move_head", "eof": "look.eof"}
+    was = dict.fromkeys([*nodes, "store"], False)
     for _ in range(800):
         tel = rig.step()
         head = np.array(tel.peaks["head_q"])
-        on = {
-            k: tel.nodes[n] > 0.5
-            for k, n in (
-                ("trigger", "look.trigger"),
-                ("done", "look.sbg_done"),
-                ("cos", "org.cos_move_head"),
-                ("store", "seq.store"),
-            )
-        }
-        if on["trigger"] and not was["trigger"] and aimed is None:
+        on = {k: tel.nodes[n] > 0.5 for k, n in nodes.items()} | {"store": tel.nodes["seq.store"] > 0.5}
+        if on["trigger"] and not was["trigger"] and "aimed" not in events:
             # which ball the first saccade aims at: the one whose image is nearest the target offset
             offsets = {b.name: kin.project(b.centre) * cells_per_pixel - centre for b in (NEAR, FAR)}
-            aimed = min(offsets, key=lambda n: np.hypot(*(offsets[n] - brain.looking.target_offset)))
-        if on["done"] and not was["done"] and landed is None:
-            landed = {b.name: gaze_error_deg(kin, head, b.centre) for b in (NEAR, FAR)}
-        if on["cos"] and not was["cos"] and at_cos is None:
-            at_cos = {b.name: gaze_error_deg(kin, head, b.centre) for b in (NEAR, FAR)}
-        if was["store"] and not on["store"]:
-            stored = set(np.flatnonzero(brain.sim.output("seq.reached") > 0.5))
-            break
+            events["aimed"] = min(offsets, key=lambda n: np.hypot(*(offsets[n] - brain.looking.target_offset)))
+        for key in ("done", "cos", "eof"):
+            if on[key] and not was[key] and key not in events:
+                events[key] = {b.name: gaze_error_deg(kin, head, b.centre) for b in (NEAR, FAR)}
+        if was["store"] and not on["store"] and "stored" not in events:
+            events["stored"] = set(np.flatnonzero(brain.sim.output("seq.reached") > 0.5))
         was = on
-    assert aimed == "far" and landed is not None and landed["near"] < 2.5 < landed["far"], (aimed, landed)
-    assert at_cos is not None and stored, (at_cos, stored)
-    looked_at = min(at_cos, key=at_cos.get)
-    assert at_cos[looked_at] < 2.5, at_cos
+        if {"stored", "eof"} <= set(events):
+            break
+    return events
+
+
+def test_a_saccade_lands_on_the_ball_in_front_of_its_target(neighbour_landing):
+    """The premise of the two tests below: the saccade to FAR lands on NEAR."""
+    ev = neighbour_landing
+    assert ev.get("aimed") == "far" and "done" in ev, ev
+    assert ev["done"]["near"] < 2.5 < ev["done"]["far"], ev
+
+
+def test_the_colour_stored_is_the_one_the_gaze_rests_on_when_a_saccade_lands_on_a_neighbour(neighbour_landing):
+    """What "move head" is satisfied with, the object in the fovea, is the object whose colour the memory keeps: the
+    hand goes where the gaze rests, so storing the saccade's intended target instead marks an object reached that was
+    not (one arc object then never chosen, another reached twice)."""
+    ev = neighbour_landing
+    assert "cos" in ev and ev.get("stored"), ev
+    looked_at = min(ev["cos"], key=ev["cos"].get)
+    assert ev["cos"][looked_at] < 2.5, ev
     bins = {b.name: hue_bin(hue_of_rgb(b.colour), 16) for b in (NEAR, FAR)}
-    held = {name for name, b in bins.items() if stored & {int(np.floor(b)) % 16, int(np.ceil(b)) % 16}}
-    assert held == {looked_at}, (at_cos, sorted(stored), bins)
+    held = {name for name, b in bins.items() if ev["stored"] & {int(np.floor(b)) % 16, int(np.ceil(b)) % 16}}
+    assert held == {looked_at}, (ev, bins)
+
+
+def test_the_gaze_is_centred_on_the_neighbour_it_landed_on(neighbour_landing):
+    """The intended target is beyond the fixation correction's basin; the correction centres the ball the gaze rests
+    on instead, before the fixation ends (the hand goes where the gaze rests: a gaze left 2 cm off a ball took a
+    reach 4.5 cm off it)."""
+    ev = neighbour_landing
+    assert "eof" in ev, ev
+    assert ev["eof"]["near"] < 0.6 and ev["eof"]["near"] < 0.5 * ev["done"]["near"], ev
