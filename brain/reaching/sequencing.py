@@ -20,14 +20,14 @@ active in cue-less reaching only (input ``seq_on``; every coupling from them int
   the correction then centres and the hand will reach, so the Gaussian sits at the image centre (before, with the
   Gaussian always on the selection, a saccade to arc_3 that landed on arc_2, 7 cells from its target, stored
   arc_3's colour: arc_2 was reached, 4.5 cm off with the gaze left 2 cm beside it, then again later, and arc_3
-  never; seed 3's maps with the even gaze code). The memory
-  keeps the hues as peaks (self-excitation within a bin only, no global inhibition: several at once, and a peak
-  does not spread to the neighbouring bin, which may hold a neighbouring object's colour; an object's hue falls
-  between two bins and is detected in one or both). Its output inhibits the perceptual field at those hues, so those
-  objects are no longer candidates for the target field. Unlike the looking system's inhibition of return
-  (``visited_hue``, a trace that fades in seconds), it does not fade: every object in the scene is reached once
-  before any is reached again. It takes the place of that inhibition of return in a sequence (``ior_on`` is off
-  there), which would also take the object out of the perceptual field before it is stored.
+  never; seed 3's maps with the even gaze code). The memory keeps the hues as peaks (self-excitation within a bin
+  only, no global inhibition: several at once, and a peak does not spread to the neighbouring bin, which may hold a
+  neighbouring object's colour; an object's hue falls between two bins and is detected in one or both). Its output
+  inhibits the perceptual field at those hues, so those objects are no longer candidates for the target field.
+  Unlike the looking system's inhibition of return (``visited_hue``, a trace that fades in seconds), it does not
+  fade: every object in the scene is reached once before any is reached again. It takes the place of that
+  inhibition of return in a sequence (``ior_on`` is off there), which would also take the object out of the
+  perceptual field before it is stored.
 - ``seq.survey`` (node): switched on by ``org.cos_reach`` (a reach is done) and self-sustained until the sensor
   input ``seq.at_home`` (:func:`at_home`) says the head is back at the survey gaze (``home_gaze``, from where the
   whole workspace is in view), driven there by :func:`homing_velocity`, and the hand back at its home
