@@ -39,7 +39,12 @@ class ArmParams:
     tau: float = 0.05  # time constant of the heading dynamics [s]
     lambda_tar: float = 1.0  # strength of the target attractor
     beta1: float = 3.0  # obstacle repeller strength at contact
-    beta2: float = 0.10  # decay length of the repeller strength with distance [m] (5 cm left ~1 cm clearance)
+    # Decay length of the repeller strength with distance [m]. With a post right on the straight line the heading
+    # sits on the repeller's unstable fixed point until the repulsion outgrows the target's attraction: the longer
+    # the decay, the earlier the hand turns off. Over 6 layouts x 5 maps the smallest clearance was 0.49 cm with
+    # 0.10 m (5 cm left ~1 cm), 1.26 cm with 0.13 m, errors the same; beta1 = 5 instead left 5 of 30 targets
+    # unreached (docs/history.md).
+    beta2: float = 0.13
     dtheta: float = 0.35  # angular half-width of an obstacle as seen by the hand [rad]
     hand_radius: float = 0.04  # R [m]
     v_max: float = 0.25  # [m/s]

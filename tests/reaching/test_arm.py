@@ -55,6 +55,23 @@ def test_hand_goes_around_an_obstacle_on_the_straight_line():
     assert clearance > ob.radius + 0.5 * ArmParams().hand_radius
 
 
+def test_a_post_right_on_the_line_is_passed_with_room_to_spare():
+    """The hard case of Eq. (3): the heading already points at the target and the post sits on the line, so the
+    heading starts on the repeller's unstable fixed point and only a sub-millimetre asymmetry (here the target 0.1 mm
+    off the line; in the robot the read-out and the arm's motion) turns it off. The repeller must outgrow the target's
+    attraction early enough for the hand's surface to stay 1 cm from the post's."""
+    start, target = np.array([0.55, -0.40]), np.array([0.60, 0.15])
+    line = (target - start) / np.linalg.norm(target - start)
+    mid = (start + target) / 2
+    ob = Obstacle(mid[0], mid[1], 0.03)
+    arm = HeadingDynamics()
+    arm.phi = math.atan2(line[1], line[0])
+    path = _drive(arm, start, target + 1e-4 * np.array([-line[1], line[0]]), obstacles=[ob], steps=3000)
+    assert arm.at_target
+    gap = np.min(np.hypot(path[:, 0] - ob.x, path[:, 1] - ob.y)) - ob.radius - ArmParams().hand_radius
+    assert gap > 0.01, gap
+
+
 def test_learning_goals_are_a_serpentine_grid_over_the_workspace():
     goals = grid_goals(0.10)
     assert len(goals) == 5 * 7
