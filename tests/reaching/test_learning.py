@@ -114,16 +114,20 @@ def test_maps_round_trip_with_the_coupling(learned_reach, tmp_path):
 
     # a coupling of the right shape learned over other gaze axes is refused too (same cells, other meaning) ...
     cases = [
-        ("gaze axes", {"gaze_axes": [[-0.7, 0.7, W.shape[0]], [0.5, 1.05, W.shape[1]]]}),
+        ("moved.npz", "gaze axes", {"gaze_axes": [[-0.7, 0.7, W.shape[0]], [0.5, 1.05, W.shape[1]]]}),
         # ... over the same range and cells on the other scale (a linear axis for a log one, or back) ...
-        ("gaze axes", {"gaze_axes": [a[:3] if len(a) > 3 else [*a, "log"] for a in meta["reaching"]["gaze_axes"]]}),
+        (
+            "rescaled.npz",
+            "gaze axes",
+            {"gaze_axes": [a[:3] if len(a) > 3 else [*a, "log"] for a in meta["reaching"]["gaze_axes"]]},
+        ),
         # ... or with other widths of the gaze input
-        ("gaze code", {"gaze_code": {**meta["reaching"]["gaze_code"], "sigma": [3.0, 4.5]}}),
+        ("rewidth.npz", "gaze code", {"gaze_code": {**meta["reaching"]["gaze_code"], "sigma": [3.0, 4.5]}}),
     ]
-    for i, (message, changes) in enumerate(cases):
+    for name, message, changes in cases:
         with pytest.raises(MapsError, match=message):
-            fresh.load_maps(learned_with(f"other{i}.npz", **changes))
-    rescaled = learned_with("rescaled.npz", **cases[1][1])
+            fresh.load_maps(learned_with(name, **changes))
+    rescaled = tmp_path / "rescaled.npz"
     # the gain map alone (learn --gains) is taken from any of them; the coupling stays as it was
     naive = Brain(BrainConfig(seed=9))
     naive.load_maps(rescaled, reach=False)
