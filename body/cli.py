@@ -46,7 +46,7 @@ def _list(args: argparse.Namespace) -> int:
 
 
 def _render(args: argparse.Namespace) -> int:
-    from lookreach.cli import CliError
+    from lookreach.cli import CliError, output_folder
 
     try:
         from body.scene import SceneError, load_scene
@@ -75,7 +75,7 @@ def _render(args: argparse.Namespace) -> int:
         q = body.q.copy()
         q[body.kinematics.head_index] = (pan, tilt)
         body.multibody.set_state(q)
-    args.out.mkdir(parents=True, exist_ok=True)
+    output_folder(args.out, "--out")
     camera = body.render_camera()
     overview = render_overview(body)
     for name, img in (("camera.png", camera), ("overview.png", overview)):

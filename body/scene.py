@@ -38,6 +38,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from body import model as M
+from lookreach import jsondoc
 
 SCENES_DIR = Path(__file__).resolve().parent / "scenes"
 
@@ -112,9 +113,15 @@ def _parse_colour(value, where: str) -> tuple[int, int, int]:
     return rgb
 
 
+def _short(value: object, limit: int = 60) -> str:
+    """repr of a bad value for a message, cut to ``limit`` characters (a number may have hundreds of digits)."""
+    text = repr(value)
+    return text if len(text) <= limit else text[: limit - 3] + "..."
+
+
 def _number(value, where: str) -> float:
-    if isinstance(value, bool) or not isinstance(value, int | float) or not math.isfinite(value):
-        raise SceneError(f"{where}: expected a finite number, got {value!r}")
+    if not jsondoc.is_finite_number(value):
+        raise SceneError(f"{where}: expected a finite number, got {_short(value)}")
     return float(value)
 
 
@@ -350,13 +357,13 @@ def load_scene(name_or_path: str | Path) -> Scene:
             raise SceneError(f"scene: no shipped scene {text!r} (shipped: {', '.join(shipped_scenes())})")
         path = shipped
     try:
-        data = json.loads(path.read_text(encoding="utf-8"))
+        data = jsondoc.parse(path.read_text(encoding="utf-8"))
     except FileNotFoundError:
         raise SceneError(f"scene: no such file {path}") from None
-    except json.JSONDecodeError as err:
-        raise SceneError(f"scene: {path} is not valid JSON: {err}") from None
     except UnicodeDecodeError as err:
         raise SceneError(f"scene: {path} is not UTF-8 text: {err}") from None
+    except ValueError as err:  # malformed JSON, or nested too deeply
+        raise SceneError(f"scene: {path} is not valid JSON: {err}") from None
     except OSError as err:  # a folder, no permission, ...
         raise SceneError(f"scene: cannot read {path}: {err.strerror or err}") from None
     return scene_from_dict(data, str(path))

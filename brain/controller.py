@@ -17,6 +17,7 @@ from brain.dnf import Architecture, Simulator
 from brain.looking import LookingParams, LookingSystem, add_looking
 from brain.maps import MapsError, load_maps, save_maps
 from brain.reaching import (
+    GRID_SPACING_RANGE,
     HeadingDynamics,
     Obstacle,
     OrganisationParams,
@@ -68,6 +69,9 @@ class Brain:
             raise ValueError(f"BrainConfig.dt must be positive, got {config.dt}")
         if config.latency not in (0, 1):
             raise ValueError(f"BrainConfig.latency must be 0 or 1 control periods, got {config.latency!r}")
+        low, high = GRID_SPACING_RANGE
+        if not low <= config.learn_grid <= high:  # NaN too; a tiny spacing would mean millions of goals
+            raise ValueError(f"BrainConfig.learn_grid must be in [{low:g}, {high:g}] m, got {config.learn_grid}")
         self.config = config
         limit_threads()
         arch = Architecture()
@@ -288,6 +292,8 @@ class Brain:
                     f"{path}: map 'reach_map' has shape {maps['reach_map'].shape}, this architecture needs {need}"
                 )
             learned = meta.get("reaching", {})
+            if not isinstance(learned, dict):
+                raise MapsError(f"{path}: the reach map's metadata 'reaching' is not a JSON object")
             for key, ours in self._reach_code().items():
                 if key in learned and learned[key] != ours:
                     raise MapsError(

@@ -15,7 +15,7 @@ from pathlib import Path
 
 import numpy as np
 
-from lookreach import __version__
+from lookreach import __version__, jsondoc
 
 FORMAT = "lookreach-maps"
 FORMAT_VERSION = 1
@@ -58,10 +58,12 @@ def load_maps(path: str | Path, expect: dict[str, tuple[int, ...]] | None = None
         raise MapsError(f"{path}: no such maps file")
     try:
         with np.load(path, allow_pickle=False) as data:
-            meta = json.loads(str(data["meta"]))
+            meta = jsondoc.parse(str(data["meta"]))
             maps = {k: data[k] for k in data.files if k != "meta"}
-    except (OSError, ValueError, KeyError, zipfile.BadZipFile, json.JSONDecodeError) as err:
-        raise MapsError(f"{path}: not a readable lookreach maps file ({err})") from None
+    except (OSError, EOFError, ValueError, KeyError, zipfile.BadZipFile) as err:  # EOFError: an empty file
+        raise MapsError(f"{path}: not a readable lookreach maps file ({err or type(err).__name__})") from None
+    if not isinstance(meta, dict):
+        raise MapsError(f"{path}: not a readable lookreach maps file (its meta is not a JSON object)")
     if meta.get("format") != FORMAT:
         raise MapsError(f"{path}: not a lookreach maps file (format {meta.get('format')!r})")
     if meta.get("format_version") != FORMAT_VERSION:
@@ -69,6 +71,8 @@ def load_maps(path: str | Path, expect: dict[str, tuple[int, ...]] | None = None
             f"{path}: maps format version {meta.get('format_version')}, this lookreach reads {FORMAT_VERSION}"
         )
     for name, arr in maps.items():
+        if arr.dtype.kind not in "fiu":  # complex, strings, ...: a map holds real weights
+            raise MapsError(f"{path}: map '{name}' holds {arr.dtype} values, not real numbers")
         if not np.all(np.isfinite(arr)):
             raise MapsError(f"{path}: map '{name}' contains NaN or inf")
     for name, shape in (expect or {}).items():

@@ -39,6 +39,7 @@ from bridge.codecs import Rejected
 from bridge.control import ControlError
 from bridge.node import Node
 from bridge.session import SessionConfig
+from lookreach import jsondoc
 from lookreach.interfaces import Command, Observation
 
 STAMP_ATTACHMENT = struct.Struct("<q")
@@ -419,7 +420,7 @@ def _require(req: dict, field: str, kind: type):
         raise ControlError(f"missing field {field!r}")
     value = req[field]
     if kind is float:
-        if isinstance(value, bool) or not isinstance(value, int | float) or not math.isfinite(value):
+        if not jsondoc.is_finite_number(value):
             raise ControlError(f"{field!r} must be a finite number")
         return float(value)
     if not isinstance(value, kind):

@@ -33,6 +33,7 @@ from bridge.body_node import pack_stamp
 from bridge.control import ControlError
 from bridge.node import Node
 from bridge.session import SessionConfig
+from lookreach import jsondoc
 from lookreach.interfaces import CameraIntrinsics, Command, Controller, InterfaceError, Observation
 
 MODES = ("learn", "reach", "idle")
@@ -435,8 +436,8 @@ def parse_obstacles(value) -> list[tuple[float, float, float]]:
         if not isinstance(ob, list) or len(ob) != 3:
             raise ControlError(f"'obstacles[{i}]' must be [x, y, r] (3 numbers), got {ob!r}")
         for name, v in zip(("x", "y", "r"), ob, strict=True):
-            if isinstance(v, bool) or not isinstance(v, int | float) or not math.isfinite(v):
-                raise ControlError(f"'obstacles[{i}]': {name} must be a finite number, got {v!r}")
+            if not jsondoc.is_finite_number(v):
+                raise ControlError(f"'obstacles[{i}]': {name} must be a finite number, got {repr(v)[:40]}")
         x, y, r = map(float, ob)
         if abs(x) > POSITION_LIMIT or abs(y) > POSITION_LIMIT:
             raise ControlError(f"'obstacles[{i}]': position ({x}, {y}) is beyond {POSITION_LIMIT:g} m")

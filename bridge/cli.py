@@ -3,16 +3,17 @@
 from __future__ import annotations
 
 import argparse
-import json
 import logging
 import re
 import signal
 import sys
 
-from bridge.keys import DEFAULT_NAMESPACE
+from bridge.keys import DEFAULT_NAMESPACE, check_namespace
+from lookreach import jsondoc
 from lookreach.argtypes import non_negative_int, positive_float, positive_int, seed
 
 LOG_FORMAT = "%(asctime)s %(name)s %(levelname)s: %(message)s"
+LOG_LEVELS = ("DEBUG", "INFO", "WARNING", "ERROR", "CRITICAL")
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -27,7 +28,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     brain.set_defaults(func=_run_brain)
 
     run = sub.add_parser("run", help="launch a body and a brain process on this machine and supervise them")
-    run.add_argument("--ns", default=DEFAULT_NAMESPACE, help="key namespace (default: %(default)s)")
+    run.add_argument("--ns", default=DEFAULT_NAMESPACE, type=namespace, help="key namespace (default: %(default)s)")
     run.add_argument("--mode", choices=("lockstep", "realtime"), default="lockstep")
     run.add_argument(
         "--body-endpoint", default=None, type=endpoint, help="where the body listens (default tcp/127.0.0.1:7447)"
@@ -35,10 +36,18 @@ def register(sub: argparse._SubParsersAction) -> None:
     run.add_argument(
         "--brain-endpoint", default=None, type=endpoint, help="where the brain listens (default tcp/127.0.0.1:7448)"
     )
-    run.add_argument("--log-level", default="INFO")
+    run.add_argument("--log-level", default="INFO", type=str.upper, choices=LOG_LEVELS)
     _body_args(run, for_run=True)
     _brain_args(run, for_run=True)
     run.set_defaults(func=_run_both)
+
+
+def namespace(text: str) -> str:
+    """An argparse type for ``--ns``: a plain key prefix (bridge.keys.check_namespace)."""
+    try:
+        return check_namespace(text)
+    except ValueError as err:
+        raise argparse.ArgumentTypeError(str(err)) from None
 
 
 _PROTOCOL = re.compile(r"[a-z][a-z0-9-]*")
@@ -63,7 +72,7 @@ def endpoint(text: str) -> str:
 
 
 def _session_args(p: argparse.ArgumentParser) -> None:
-    p.add_argument("--ns", default=DEFAULT_NAMESPACE, help="key namespace (default: %(default)s)")
+    p.add_argument("--ns", default=DEFAULT_NAMESPACE, type=namespace, help="key namespace (default: %(default)s)")
     p.add_argument(
         "--listen", action="append", default=[], type=endpoint, metavar="ENDPOINT", help="e.g. tcp/0.0.0.0:7447"
     )
@@ -74,7 +83,7 @@ def _session_args(p: argparse.ArgumentParser) -> None:
     p.add_argument(
         "--lease-ms", type=positive_int, default=1000, help="link lease: a silent peer is dropped after this"
     )
-    p.add_argument("--log-level", default="INFO")
+    p.add_argument("--log-level", default="INFO", type=str.upper, choices=LOG_LEVELS)
 
 
 def _body_args(p: argparse.ArgumentParser, for_run: bool = False) -> None:
@@ -122,14 +131,14 @@ def parse_options(items: list[str]) -> dict:
 
             raise CliError(f"--option expects KEY=VALUE, got {item!r}")
         try:
-            out[key] = json.loads(value)
-        except ValueError:
+            out[key] = jsondoc.parse(value)
+        except ValueError:  # not JSON (or nested too deeply): the text itself
             out[key] = value
     return out
 
 
 def _setup_logging(level: str) -> None:
-    logging.basicConfig(level=getattr(logging, level.upper(), logging.INFO), format=LOG_FORMAT, stream=sys.stderr)
+    logging.basicConfig(level=getattr(logging, level.upper()), format=LOG_FORMAT, stream=sys.stderr)
 
 
 def _session(args, default_listen: tuple[str, ...], default_connect: tuple[str, ...]):
@@ -150,9 +159,15 @@ def _run_node(node) -> int:
         node.stop()
         signal.signal(signal.SIGINT, signal.default_int_handler)
 
+    from bridge.session import SessionError
+    from lookreach.cli import CliError
+
     signal.signal(signal.SIGINT, on_signal)
     signal.signal(signal.SIGTERM, on_signal)
-    return node.run()
+    try:
+        return node.run()
+    except SessionError as err:
+        raise CliError(f"--listen / --connect: {err}") from None
 
 
 def make_body(scene: str, seed: int, factory: str | None):
@@ -178,7 +193,8 @@ def _run_body(args) -> int:
     _setup_logging(args.log_level)
     try:
         body = make_body(args.scene, args.seed, args.body_factory)
-    except (FileNotFoundError, KeyError, ValueError) as err:
+    except (OSError, ImportError, AttributeError, KeyError, TypeError, ValueError) as err:
+        # a bad scene, or a --body-factory that does not resolve or does not take (scene=, seed=)
         raise CliError(f"cannot build the body: {err}") from None
     dt = float(getattr(getattr(body, "config", None), "dt", 0.01))
     try:

@@ -13,6 +13,7 @@ import logging
 from collections.abc import Callable
 
 from bridge.validation import Rejections
+from lookreach import jsondoc
 
 Handler = Callable[[dict], dict]
 
@@ -27,8 +28,8 @@ def parse_request(payload: bytes | None) -> dict:
     if not payload:
         return {}
     try:
-        req = json.loads(payload.decode("utf-8"))
-    except (UnicodeDecodeError, ValueError) as err:
+        req = jsondoc.parse(payload.decode("utf-8"))
+    except ValueError as err:  # not UTF-8, not JSON, or nested too deeply
         raise ControlError(f"request is not JSON: {err}") from None
     if not isinstance(req, dict):
         raise ControlError("request must be a JSON object")

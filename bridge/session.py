@@ -88,11 +88,21 @@ class SessionConfig:
         return conf
 
 
+class SessionError(RuntimeError):
+    """The Zenoh session could not be opened (an endpoint already in use, an address this machine does not have)."""
+
+
 def open_session(config: SessionConfig):
-    """Open a Zenoh session; the caller closes it (``with`` or ``finally``: an unclosed session can hang exit)."""
+    """Open a Zenoh session; the caller closes it (``with`` or ``finally``: an unclosed session can hang exit).
+    Raises SessionError naming the endpoints if Zenoh refuses."""
     import zenoh
 
-    return zenoh.open(config.zenoh_config())
+    try:
+        return zenoh.open(config.zenoh_config())
+    except zenoh.ZError as err:
+        raise SessionError(
+            f"cannot open the Zenoh session (listen {list(config.listen)}, connect {list(config.connect)}): {err}"
+        ) from None
 
 
 def publisher_options(topic: Topic, lockstep: bool, flush: bool = True) -> dict:

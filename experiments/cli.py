@@ -6,9 +6,12 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import os
 import sys
+import tempfile
 from pathlib import Path
 
+from lookreach import jsondoc
 from lookreach.argtypes import finite_float, positive_float, positive_int, seed
 
 
@@ -85,10 +88,34 @@ def _json_safe(x):
 
 
 def write_json(path: Path, doc: dict) -> None:
+    """Write ``doc`` atomically: to a temporary file beside ``path``, renamed over it (removed if that fails)."""
     path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(f".{path.name}.tmp")
-    tmp.write_text(json.dumps(_json_safe(doc), indent=1) + "\n")
-    tmp.replace(path)
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    try:
+        with os.fdopen(fd, "w") as fh:
+            fh.write(json.dumps(_json_safe(doc), indent=1) + "\n")
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+
+
+def check_reach_maps(path: Path) -> None:
+    """A maps file to reach with, checked before any robot starts: readable, and holding a learned gaze -> hand map
+    (learn-look's gain map alone, or a map with no weight learned, reaches nothing); CliError if not."""
+    from brain.maps import MapsError, load_maps
+    from lookreach.cli import CliError
+
+    if not path.is_file():
+        raise CliError(f"{path}: no such maps file")
+    try:
+        maps, _ = load_maps(path)
+    except MapsError as err:
+        raise CliError(str(err)) from None
+    if "reach_map" not in maps or not maps["reach_map"].any():
+        raise CliError(
+            f"{path}: holds no learned gaze -> hand map (a gain map from learn-look?); make one with 'lookreach learn'"
+        )
 
 
 def make_rig(in_process: bool, seed: int, scene=None):
@@ -114,7 +141,7 @@ def _learn_look(args: argparse.Namespace) -> int:
     from experiments.colours import check_distinct, check_visible
     from experiments.learn_look import LearnLookConfig, run_learn_look
     from experiments.replay import saccade_snapshots
-    from lookreach.cli import CliError, output_file, output_folder
+    from lookreach.cli import CliError, distinct_paths, output_file, output_folder
 
     if args.colour not in NAMED_COLOURS:
         raise CliError(f"--colour: unknown colour {args.colour!r} (known: {', '.join(NAMED_COLOURS)})")
@@ -128,9 +155,14 @@ def _learn_look(args: argparse.Namespace) -> int:
         check_distinct(NAMED_COLOURS[args.colour], scene.objects if scene is not None else [])
     except ValueError as err:
         raise CliError(f"--colour: {err}") from None
+    gains = (args.out / "gains.npz").resolve()
+    distinct_paths(
+        {"--report": args.report, "the gain map (--out)": gains},
+        {"--out": args.out},
+        {"--scene": Path(args.scene) if args.scene else None},
+    )
     output_file(args.report, "--report")
     output_folder(args.out, "--out")
-    gains = (args.out / "gains.npz").resolve()
     rig = make_rig(args.in_process, args.seed, scene)
     with rig, tqdm(total=cfg.saccades, desc="saccades", unit="saccade") as bar:
         report = run_learn_look(rig, cfg, progress=lambda n: bar.update(n - bar.n))
@@ -210,13 +242,17 @@ def _learn(args: argparse.Namespace) -> int:
     from tqdm import tqdm
 
     from brain.maps import load_maps
-    from brain.reaching import grid_goals
+    from brain.reaching import GRID_SPACING_RANGE, grid_goals
     from experiments import reach_figures
     from experiments.learn_look import LearnLookConfig, run_learn_look
     from experiments.reach import LearnConfig, run_learn
-    from lookreach.cli import output_file
+    from lookreach.cli import CliError, distinct_paths, output_file
 
+    low, high = GRID_SPACING_RANGE
+    if not low <= args.grid <= high:
+        raise CliError(f"--grid: expected a spacing in [{low:g}, {high:g}] m, got {args.grid:g}")
     n_goals = len(grid_goals(args.grid))
+    distinct_paths({"--out": args.out, "--report": args.report}, inputs={"--gains": args.gains})
     output_file(args.out, "--out")
     output_file(args.report, "--report")
     rig = _brain_rig(args.in_process, args.seed, args.grid, args.gains, gains_only=True)
@@ -256,7 +292,7 @@ def _load_targets(path: Path) -> list[tuple[float, float]]:
     from lookreach.cli import CliError
 
     try:
-        doc = json.loads(path.read_text(encoding="utf-8"))
+        doc = jsondoc.parse(path.read_text(encoding="utf-8"))
     except (OSError, ValueError) as err:
         raise CliError(f"--targets: {err}") from None
     items = doc.get("targets") if isinstance(doc, dict) else doc
@@ -272,7 +308,7 @@ def _load_targets(path: Path) -> list[tuple[float, float]]:
         if unknown:
             raise CliError(f"--targets: target {i}: unknown key {unknown[0]!r} (a target has only x and y [m])")
         xy = (t["x"], t["y"])
-        if not all(isinstance(v, int | float) and not isinstance(v, bool) and math.isfinite(v) for v in xy):
+        if not all(jsondoc.is_finite_number(v) for v in xy):
             raise CliError(f"--targets: target {i}: x and y must be finite numbers [m], got {json.dumps(t)[:80]}")
         targets.append((float(xy[0]), float(xy[1])))
     return targets
@@ -285,7 +321,7 @@ def _reach(args: argparse.Namespace) -> int:
     from experiments import reach_figures
     from experiments.colours import check_visible
     from experiments.reach import ReachConfig, run_reach
-    from lookreach.cli import CliError, output_file
+    from lookreach.cli import CliError, distinct_paths, output_file
 
     if args.colour not in NAMED_COLOURS:
         raise CliError(f"--colour: unknown colour {args.colour!r} (known: {', '.join(NAMED_COLOURS)})")
@@ -298,7 +334,9 @@ def _reach(args: argparse.Namespace) -> int:
         cfg = ReachConfig(targets=tuple(targets), colour=args.colour)
     except ValueError as err:
         raise CliError(f"--targets: {err}") from None
+    distinct_paths({"--report": args.report}, inputs={"--maps": args.maps, "--targets": args.targets})
     output_file(args.report, "--report")
+    check_reach_maps(args.maps)
     rig = _brain_rig(args.in_process, args.seed, maps=args.maps)
     with rig, tqdm(total=len(targets), desc="reaches", unit="target") as bar:
         report = run_reach(rig, cfg, progress=lambda n: bar.update(n - bar.n))
@@ -319,17 +357,19 @@ def _sequence(args: argparse.Namespace) -> int:
     from body import load_scene
     from experiments.colours import check_sequence_colours
     from experiments.reach import SequenceConfig, parallax_warnings, run_sequence
-    from lookreach.cli import CliError, output_file
+    from lookreach.cli import CliError, distinct_paths, output_file
 
     try:
         objects = list(load_scene(args.scene).objects)
         check_sequence_colours(objects)
     except ValueError as err:  # a SceneError, or a scene whose colours a sequence cannot tell apart
         raise CliError(f"--scene: {err}") from None
+    distinct_paths({"--report": args.report}, inputs={"--maps": args.maps, "--scene": Path(args.scene)})
     output_file(args.report, "--report")
     warnings = parallax_warnings(objects)
     for text in warnings:
         print(f"lookreach sequence: warning: {text}", file=sys.stderr)
+    check_reach_maps(args.maps)
     rig = _brain_rig(args.in_process, args.seed, maps=args.maps)
     cfg = SequenceConfig(reaches=args.reaches)
     with rig, tqdm(total=cfg.reaches, desc="reaches", unit="reach") as bar:
@@ -373,16 +413,16 @@ def _obstacle(args: argparse.Namespace) -> int:
     from tqdm import tqdm
 
     from experiments.obstacle import ObstacleConfig, figure, scene_objects
-    from lookreach.cli import CliError, output_file
+    from lookreach.cli import CliError, distinct_paths, output_file
 
     try:
         cfg = ObstacleConfig() if args.target is None else ObstacleConfig(target=tuple(args.target))
         scene_objects(cfg)  # both objects must stand on the table
     except ValueError as err:
         raise CliError(f"--target: {err}") from None
-    if not args.maps.is_file():
-        raise CliError(f"{args.maps}: no such maps file")
+    distinct_paths({"--report": args.report}, inputs={"--maps": args.maps})
     output_file(args.report, "--report")
+    check_reach_maps(args.maps)
     ns = f"caren/obstacle{os.getpid()}"
     lock = threading.Lock()
     done = {True: 0, False: 0}

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+from pathlib import Path
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -27,8 +28,9 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 def _build(args: argparse.Namespace) -> int:
     from fmu.build import BuildError, build
-    from lookreach.cli import CliError
+    from lookreach.cli import CliError, output_folder
 
+    output_folder(Path(args.out), "--out")
     try:
         result = build(args.out, fmi=args.fmi, maps=args.maps, bad_input=args.bad_input)
     except BuildError as err:

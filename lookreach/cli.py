@@ -53,6 +53,31 @@ def output_file(path: Path, flag: str) -> Path:
     return path
 
 
+def distinct_paths(
+    files: dict[str, Path],
+    folders: dict[str, Path] | None = None,
+    inputs: dict[str, Path | None] | None = None,
+) -> None:
+    """Refuse (CliError) outputs that would clobber each other or an input, before anything is written: an output
+    file that is an input file (``reach --report maps.npz``), another output, or an output folder, and an output
+    file that would have to be the folder of another output (``learn --out o --report o/r.json``). ``inputs`` that
+    are None or not existing files are skipped (a shipped scene's name, an option not given)."""
+    named: list[tuple[str, Path]] = [
+        (flag, Path(p).resolve()) for flag, p in (inputs or {}).items() if p is not None and Path(p).is_file()
+    ]
+    for flag, path in [*files.items(), *(folders or {}).items()]:
+        named.append((flag, Path(path).resolve()))
+    for i, (flag, path) in enumerate(named):
+        for other_flag, other in named[:i]:
+            if path == other:
+                raise CliError(f"{flag}: {path} is also {other_flag}: a run must not write over it")
+    for flag, path in files.items():
+        mine = Path(path).resolve()
+        for other_flag, other in named:
+            if other != mine and other.is_relative_to(mine):
+                raise CliError(f"{flag}: {path} is a file, but {other_flag} {other} would lie inside it")
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="lookreach",

@@ -546,12 +546,14 @@ def _git_commit() -> str | None:
 
 
 def _run(args: argparse.Namespace) -> int:
+    from brain.reaching import GRID_SPACING_RANGE
     from lookreach.cli import CliError, output_folder
 
     if not 0.01 <= args.test_grid <= 0.2:
         raise CliError(f"--test-grid: expected a spacing in [0.01, 0.2] m, got {args.test_grid}")
-    if not 0.05 <= args.learn_grid <= 0.4:
-        raise CliError(f"--learn-grid: expected a spacing in [0.05, 0.4] m, got {args.learn_grid}")
+    low, high = GRID_SPACING_RANGE
+    if not low <= args.learn_grid <= high:
+        raise CliError(f"--learn-grid: expected a spacing in [{low:g}, {high:g}] m, got {args.learn_grid}")
     if args.jobs is None:
         args.jobs = default_jobs()
     output_folder(args.out, "--out")

@@ -53,6 +53,16 @@ def test_bad_argument_is_a_clear_error(capsys):
         (["scene", "render", "--out", "x", "--look-at", "nan", "0"], "argument --look-at: expected a finite number"),
         (["obstacle", "--maps", "m", "--report", "r", "--target", "0.6", "inf"], "argument --target"),
         (["bench", "--only", ""], "no benchmark area starts with ''"),
+        # A namespace that is no key prefix, and a log level logging does not have: refused before a node starts
+        # (they used to be a traceback from the node, and an unknown level silently INFO).
+        (["body", "--ns", ""], "argument --ns: namespace must not be empty"),
+        (["brain", "--ns", "a//b"], "argument --ns: invalid namespace 'a//b'"),
+        (["run", "--ns", "lab/*"], "argument --ns: invalid namespace"),
+        (["body", "--log-level", "nonsense"], "argument --log-level: invalid choice: 'NONSENSE'"),
+        (["run", "--log-level", "BASIC_FORMAT"], "argument --log-level: invalid choice"),
+        # A learning grid whose goals would not fit in memory (or in a day): refused with its range.
+        (["learn", "--grid", "1e-5", "--out", "m.npz", "--report", "r.json"], "--grid: expected a spacing in [0.05"),
+        (["learn", "--grid", "0.5", "--out", "m.npz", "--report", "r.json"], "--grid: expected a spacing in [0.05"),
     ],
 )
 def test_bad_arguments_are_clear_errors(capsys, argv, expected):
@@ -110,3 +120,54 @@ def test_run_refuses_a_bad_scene_before_either_process_starts(tmp_path, capsys, 
         main(["run", "--scene", str(scene), "--steps", "1"])
     assert exc.value.code == 2
     assert "is not UTF-8 text" in capsys.readouterr().err
+
+
+def test_log_levels_are_taken_in_any_case():
+    import argparse
+
+    from bridge.cli import LOG_LEVELS, register
+
+    parser = argparse.ArgumentParser()
+    register(parser.add_subparsers())
+    assert parser.parse_args(["body", "--log-level", "debug"]).log_level == "DEBUG"
+    assert "WARNING" in LOG_LEVELS
+
+
+@pytest.mark.parametrize(
+    ("factory", "expected"),
+    [
+        ("no_such_module_here:make", "No module named 'no_such_module_here'"),
+        ("os:getcwd", "takes no keyword arguments"),
+    ],
+)
+def test_a_body_factory_that_does_not_build_is_a_clear_error(capsys, factory, expected):
+    with pytest.raises(SystemExit) as exc:
+        main(["body", "--body-factory", factory, "--duration", "1"])
+    assert exc.value.code == 2
+    err = capsys.readouterr().err
+    assert "cannot build the body" in err and expected in err, err
+
+
+def test_a_listen_endpoint_in_use_is_a_clear_error(capsys):
+    import socket
+
+    with socket.socket() as busy:
+        busy.bind(("127.0.0.1", 0))
+        busy.listen()
+        port = busy.getsockname()[1]
+        with pytest.raises(SystemExit) as exc:
+            main(["body", "--listen", f"tcp/127.0.0.1:{port}", "--duration", "1"])
+    assert exc.value.code == 2
+    err = capsys.readouterr().err
+    assert "--listen / --connect: cannot open the Zenoh session" in err and str(port) in err, err
+
+
+@pytest.mark.parametrize("command", [["scene", "render"], ["fmu", "build"]])
+def test_an_output_folder_that_is_a_file_is_a_clear_error(tmp_path, capsys, command):
+    target = tmp_path / "afile"
+    target.write_text("mine")
+    with pytest.raises(SystemExit) as exc:
+        main([*command, "--out", str(target)])
+    assert exc.value.code == 2
+    assert "--out:" in capsys.readouterr().err
+    assert target.read_text() == "mine"

@@ -3,7 +3,7 @@ dynamics, and the behavioural organisation that sequences looking, reaching and 
 
 from brain.reaching.architecture import ReachingParams, add_reaching
 from brain.reaching.arm import ArmParams, HeadingDynamics, Obstacle
-from brain.reaching.goals import grid_goals
+from brain.reaching.goals import GRID_SPACING_RANGE, grid_goals
 from brain.reaching.organisation import OrganisationParams, add_organisation
 from brain.reaching.system import ReachingSystem
 
@@ -16,5 +16,6 @@ __all__ = [
     "ReachingSystem",
     "add_organisation",
     "add_reaching",
+    "GRID_SPACING_RANGE",
     "grid_goals",
 ]

@@ -10,6 +10,10 @@ from __future__ import annotations
 
 import numpy as np
 
+#: Learning-grid spacings [m] the commands and the brain accept: 0.05 m is 117 learning acts (the paper's 0.10 m:
+#: 35); above 0.4 m the 0.4 m deep workspace would get a single row of nodes.
+GRID_SPACING_RANGE = (0.05, 0.4)
+
 
 def grid_goals(
     spacing: float, x: tuple[float, float] = (0.40, 0.80), y: tuple[float, float] = (-0.30, 0.30)

@@ -85,6 +85,9 @@ def test_scene_by_path_round_trips(tmp_path):
         (1, {"name": "ball"}, "objects[1].name"),
         (1, {"weight": 3}, "objects[1].weight"),
         (1, {"yaw": "north"}, "objects[1].yaw"),
+        # An integer too large for a float (was an OverflowError traceback from math.isfinite).
+        (1, {"position": [10**400, 0.1]}, "objects[1].position[0]"),
+        (1, {"stand": 10**400}, "objects[1].stand"),
     ],
 )
 def test_bad_field_is_refused_by_name(tmp_path, index, change, field):
@@ -117,6 +120,9 @@ def test_bad_file_level(tmp_path):
         load_scene(p)
     with pytest.raises(SceneError, match="cannot read"):
         load_scene(tmp_path)  # a folder
+    p.write_text('{"objects": ' + "[" * 100_000 + "]" * 100_000 + "}")  # was a RecursionError traceback
+    with pytest.raises(SceneError, match="not valid JSON: nested too deeply"):
+        load_scene(p)
 
 
 def test_live_edits(body):

@@ -45,3 +45,41 @@ def test_missing_file_and_foreign_npz(tmp_path):
     np.savez(foreign, meta=np.array('{"format": "other"}'), a=np.ones(2))
     with pytest.raises(MapsError, match="not a lookreach maps file"):
         load_maps(foreign)
+
+
+def _npz(path, meta: str, **arrays):
+    np.savez(path, meta=np.array(meta), **arrays)
+    return path
+
+
+@pytest.mark.parametrize(
+    ("make", "expected"),
+    [
+        (lambda p: p.write_bytes(b"") or p, "not a readable lookreach maps file"),  # numpy: EOFError
+        (lambda p: _npz(p, "[1, 2]", gain_map=np.ones(2)), "its meta is not a JSON object"),
+        (lambda p: _npz(p, "[" * 100_000 + "]" * 100_000, gain_map=np.ones(2)), "nested too deeply"),
+        (
+            lambda p: _npz(p, '{"format": "lookreach-maps", "format_version": 1}', gain_map=np.array(["a", "b"])),
+            "holds <U1 values, not real numbers",
+        ),
+        (
+            lambda p: _npz(p, '{"format": "lookreach-maps", "format_version": 1}', gain_map=np.ones(2) * 1j),
+            "holds complex128 values",
+        ),
+    ],
+)
+def test_files_that_numpy_or_json_read_but_are_no_maps_are_rejected(tmp_path, make, expected):
+    path = make(tmp_path / "m.npz")
+    with pytest.raises(MapsError, match=expected):
+        load_maps(path)
+
+
+def test_reach_metadata_that_is_not_an_object_is_rejected(tmp_path):
+    from brain.controller import Brain, BrainConfig
+
+    brain = Brain(BrainConfig())
+    gain = brain.looking.gain.W
+    reach = brain.sim.weights("reach.map")
+    path = save_maps(tmp_path / "m.npz", {"gain_map": gain, "reach_map": reach}, {"reaching": ["pan", "tilt"]})
+    with pytest.raises(MapsError, match="'reaching' is not a JSON object"):
+        brain.load_maps(path)

@@ -11,7 +11,7 @@ import rostypes
 from conftest import free_port, real_body_available, wait_until
 
 from bridge import keys
-from bridge.control import ControlError, request
+from bridge.control import ControlError, parse_request, request
 
 KEYS = keys.Keys("caren")
 
@@ -131,3 +131,9 @@ def _try_status(probe) -> bool:
         return _ask(probe, keys.CONTROL_BRAIN_STATUS)["ok"]
     except ControlError:
         return False
+
+
+def test_a_request_nested_too_deeply_is_a_bad_request_not_a_crash():
+    with pytest.raises(ControlError, match="request is not JSON: nested too deeply"):
+        parse_request(b'{"mode": ' + b"[" * 100_000 + b"]" * 100_000 + b"}")
+    assert parse_request(b'{"mode": "reach"}') == {"mode": "reach"}

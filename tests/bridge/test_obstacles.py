@@ -42,6 +42,7 @@ def test_obstacles_are_declared_read_back_and_bad_requests_are_refused_and_count
         ({"obstacles": [[0.6, 0.1, 0.0]]}, "radius r must be in"),
         ({"obstacles": [[0.6, 0.1, -0.03]]}, "radius r must be in"),
         ({"obstacles": [[0.6, 0.1, 0.03]] * (MAX_OBSTACLES + 1)}, f"at most {MAX_OBSTACLES}"),
+        ({"obstacles": [[10**400, 0.1, 0.03]]}, r"obstacles\[0\]': x must be a finite number"),  # beyond a float
     ]
     for payload, message in bad:
         with pytest.raises(ControlError, match=message):

@@ -245,3 +245,93 @@ def test_an_obstacle_target_off_the_table_is_named_as_the_target(tmp_path, capsy
     report = str(tmp_path / "r.json")
     err = _fails(["obstacle", "--maps", "m.npz", "--report", report, "--target", "5", "5"], capsys)
     assert "--target: position: (5.000, 5.000)" in err, err  # was the post's place halfway to it, (2.775, 2.300)
+
+
+@pytest.mark.parametrize(
+    ("text", "expected"),
+    [
+        ("[" * 100_000 + "]" * 100_000, "--targets: nested too deeply"),  # was a RecursionError traceback
+        ('[{"x": 1' + "0" * 400 + ', "y": 0.0}]', "--targets: target 0: x and y must be finite numbers"),
+    ],
+)
+def test_a_targets_file_too_deep_or_with_a_number_beyond_float_is_an_error(tmp_path, capsys, text, expected):
+    targets = tmp_path / "t.json"
+    targets.write_text(text)
+    argv = ["reach", "--maps", "m.npz", "--targets", str(targets), "--report", str(tmp_path / "r.json")]
+    assert expected in _fails(argv, capsys)
+
+
+def _maps_without_reach(path, zero_map: bool):
+    """A maps file with the brain's gain map and no learned gaze -> hand map (none at all, or one of zeros)."""
+    from brain.controller import Brain, BrainConfig
+    from brain.maps import save_maps
+
+    brain = Brain(BrainConfig())
+    maps = {"gain_map": brain.looking.gain.W}
+    if zero_map:
+        maps["reach_map"] = brain.sim.weights("reach.map")
+        assert not maps["reach_map"].any()
+    return save_maps(path, maps, {})
+
+
+@pytest.mark.parametrize("zero_map", [False, True], ids=["gain map only", "reach map of zeros"])
+@pytest.mark.parametrize("command", ["reach", "sequence", "obstacle"])
+def test_maps_without_a_learned_reach_map_are_refused_before_any_rig(tmp_path, capsys, monkeypatch, command, zero_map):
+    import experiments.cli
+
+    def no_rig(*args, **kwargs):
+        raise AssertionError("a rig was started")
+
+    monkeypatch.setattr(experiments.cli, "_brain_rig", no_rig)
+    maps = _maps_without_reach(tmp_path / "m.npz", zero_map)
+    targets = tmp_path / "t.json"
+    targets.write_text(json.dumps([{"x": 0.6, "y": 0.0}]))
+    extra = {"reach": ["--targets", str(targets)], "sequence": ["--scene", "three"], "obstacle": []}[command]
+    report = tmp_path / "r.json"
+    err = _fails([command, "--maps", str(maps), *extra, "--report", str(report), "--in-process"], capsys)
+    assert "holds no learned gaze -> hand map" in err, err
+    assert not report.exists()
+
+
+@pytest.mark.parametrize(
+    ("argv", "expected"),
+    [
+        (["reach", "--maps", "m.npz", "--targets", "t.json", "--report", "m.npz"], "--report: {}/m.npz is also --maps"),
+        (["reach", "--maps", "m.npz", "--targets", "t.json", "--report", "t.json"], "is also --targets"),
+        (["sequence", "--maps", "m.npz", "--scene", "three", "--report", "m.npz"], "is also --maps"),
+        (["obstacle", "--maps", "m.npz", "--report", "m.npz"], "is also --maps"),
+        (["learn", "--gains", "m.npz", "--out", "m.npz", "--report", "r.json"], "--out: {}/m.npz is also --gains"),
+        (["learn", "--out", "new.npz", "--report", "new.npz"], "--report: {}/new.npz is also --out"),
+        (["learn", "--out", "o2", "--report", "o2/r.json"], "--out: o2 is a file, but --report {}/o2/r.json would"),
+        (["learn-look", "--out", "llx", "--report", "llx"], "--out: {}/llx is also --report"),
+        (["learn-look", "--out", "ll", "--report", "ll/gains.npz"], "is also --report"),
+    ],
+)
+def test_outputs_that_would_overwrite_an_input_or_each_other_are_refused(tmp_path, capsys, monkeypatch, argv, expected):
+    """Each of these used to run and then write its report over the maps it read (or the targets), or fail at the
+    end, when the report or the maps were written into a folder another output had made."""
+    import experiments.cli
+
+    def no_rig(*args, **kwargs):
+        raise AssertionError("a rig was started")
+
+    monkeypatch.setattr(experiments.cli, "_brain_rig", no_rig)
+    monkeypatch.setattr(experiments.cli, "make_rig", no_rig)
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "m.npz").write_bytes(b"the maps")
+    (tmp_path / "t.json").write_text(json.dumps([{"x": 0.6, "y": 0.0}]))
+    err = _fails([*argv, "--in-process"], capsys)
+    assert expected.format(tmp_path.resolve()) in err, err
+    assert (tmp_path / "m.npz").read_bytes() == b"the maps"
+    assert json.loads((tmp_path / "t.json").read_text()) == [{"x": 0.6, "y": 0.0}]
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["m.npz", "t.json"]  # no folder made for a refused run
+
+
+def test_a_report_that_cannot_replace_its_target_leaves_no_temporary_file(tmp_path):
+    from experiments.cli import write_json
+
+    path = tmp_path / "r.json"
+    path.mkdir()  # the rename over it fails (it used to leave .r.json.tmp behind)
+    with pytest.raises(OSError):
+        write_json(path, {"n": 1})
+    assert [p.name for p in tmp_path.iterdir()] == ["r.json"] and path.is_dir()
