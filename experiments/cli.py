@@ -11,13 +11,16 @@ import sys
 import tempfile
 from pathlib import Path
 
+from experiments import LEARN_LOOK_SACCADES
 from lookreach import jsondoc
 from lookreach.argtypes import finite_float, positive_float, positive_int, seed
 
 
 def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("learn-look", help="saccade gain adaptation from naive gains (report, figures, gain map)")
-    p.add_argument("--saccades", type=positive_int, default=300, help="number of saccades (default: 300)")
+    p.add_argument(
+        "--saccades", type=positive_int, default=LEARN_LOOK_SACCADES, help="number of saccades (default: %(default)s)"
+    )
     p.add_argument("--scene", help="scene whose objects stay on the table as distractors (name or JSON file)")
     p.add_argument("--colour", default="red", help="colour of the target object (a named colour, default red)")
     p.add_argument("--seed", type=seed, default=0, help="seed of object placement and neural noise")
@@ -35,7 +38,12 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--out", type=Path, required=True, help="maps file to write (gain map and gaze -> hand map)")
     p.add_argument("--report", type=Path, required=True, help="JSON report to write (figures go beside it)")
     p.add_argument("--gains", type=Path, help="a learned gain map (maps file); without it learn-look runs first")
-    p.add_argument("--saccades", type=positive_int, default=150, help="learn-look saccades when no --gains")
+    p.add_argument(
+        "--saccades",
+        type=positive_int,
+        default=LEARN_LOOK_SACCADES,
+        help="learn-look saccades when no --gains (default: %(default)s)",
+    )
     p.add_argument("--seed", type=seed, default=0, help="seed of the neural noise and the learn-look placement")
     p.add_argument("--in-process", action="store_true", help="brain and body in this process (no bus)")
     p.set_defaults(func=_learn)

@@ -16,6 +16,7 @@ import numpy as np
 from body import SceneObject
 from body.scene import NAMED_COLOURS
 from brain.perception import hue_of_rgb
+from experiments import LEARN_LOOK_SACCADES
 from experiments.measure import gaze_difference_deg, gaze_error_deg, pixel_error
 
 WORKSPACE = ((0.40, 0.80), (-0.30, 0.30))
@@ -24,7 +25,7 @@ OBJECT = "target"
 
 @dataclass(frozen=True)
 class LearnLookConfig:
-    saccades: int = 300
+    saccades: int = LEARN_LOOK_SACCADES
     seed: int = 0
     colour: str = "red"
     size: float = 0.05  # sphere diameter [m]

@@ -38,6 +38,7 @@ from pathlib import Path
 import numpy as np
 
 from brain.dnf import Architecture, Field, GaussInput, Kernel, Simulator
+from experiments import LEARN_LOOK_SACCADES
 from lookreach.argtypes import positive_float, positive_int, seed
 
 N = 100
@@ -62,7 +63,12 @@ def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("demo", help="run the main demonstration and write its figures and reports")
     p.add_argument("--out", type=Path, default=Path("results"), help="output folder (default: results)")
     p.add_argument("--seed", type=seed, default=1, help="noise seed (default: 1)")
-    p.add_argument("--saccades", type=positive_int, default=300, help="saccades of the learn-look run (default: 300)")
+    p.add_argument(
+        "--saccades",
+        type=positive_int,
+        default=LEARN_LOOK_SACCADES,
+        help="saccades of the learn-look run (default: %(default)s)",
+    )
     p.add_argument("--relearn-look", action="store_true", help="run learn-look even if OUT/looking/gains.npz exists")
     p.add_argument(
         "--test-grid",

@@ -171,3 +171,18 @@ def test_an_output_folder_that_is_a_file_is_a_clear_error(tmp_path, capsys, comm
     assert exc.value.code == 2
     assert "--out:" in capsys.readouterr().err
     assert target.read_text() == "mine"
+
+
+def test_every_learn_look_run_defaults_to_the_same_number_of_saccades():
+    """learn without --gains used to learn to look with half the saccades of learn-look and the demo, and its maps
+    reached a corner 5.3 cm off on seed 3."""
+    from experiments.learn_look import LearnLookConfig
+    from lookreach.cli import build_parser
+
+    parser = build_parser()
+    defaults = {
+        "learn-look": parser.parse_args(["learn-look", "--out", "o", "--report", "r.json"]).saccades,
+        "learn": parser.parse_args(["learn", "--out", "m.npz", "--report", "r.json"]).saccades,
+        "demo": parser.parse_args(["demo"]).saccades,
+    }
+    assert set(defaults.values()) == {LearnLookConfig().saccades}, defaults
