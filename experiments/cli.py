@@ -22,7 +22,9 @@ def register(sub: argparse._SubParsersAction) -> None:
         "--saccades", type=positive_int, default=LEARN_LOOK_SACCADES, help="number of saccades (default: %(default)s)"
     )
     p.add_argument("--scene", help="scene whose objects stay on the table as distractors (name or JSON file)")
-    p.add_argument("--colour", default="red", help="colour of the target object (a named colour, default red)")
+    p.add_argument(
+        "--colour", default="red", type=str.lower, help="colour of the target object (a named colour, default red)"
+    )
     p.add_argument("--seed", type=seed, default=0, help="seed of object placement and neural noise")
     p.add_argument("--report", type=Path, required=True, help="JSON report to write")
     p.add_argument("--out", type=Path, required=True, help="folder for figures and the learned gain map")
@@ -52,7 +54,9 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--maps", type=Path, required=True, help="maps file written by 'lookreach learn'")
     p.add_argument("--targets", type=Path, required=True, help='JSON file: [{"x": .., "y": ..}, ...] [m]')
     p.add_argument("--report", type=Path, required=True, help="JSON report to write (a figure goes beside it)")
-    p.add_argument("--colour", default="red", help="colour of the objects (a named colour, default red)")
+    p.add_argument(
+        "--colour", default="red", type=str.lower, help="colour of the objects (a named colour, default red)"
+    )
     p.add_argument("--seed", type=seed, default=0)
     p.add_argument("--in-process", action="store_true", help="brain and body in this process (no bus)")
     p.set_defaults(func=_reach)

@@ -3,7 +3,8 @@
 ``json.loads`` has two ways to fail that are not ``JSONDecodeError``: a document nested deeper than the interpreter's
 recursion limit raises RecursionError, and an integer literal too large for a float (hundreds of digits) parses as
 an int that ``math.isfinite`` refuses with OverflowError. Both are bad input, not bugs, and must get the message
-every other bad file gets.
+every other bad file gets. A key given twice in one object, which ``json`` resolves silently to the last value, is
+refused too: in a hand-written scene or targets file it is a typo, not a choice.
 """
 
 from __future__ import annotations
@@ -12,10 +13,20 @@ import json
 import math
 
 
+def _unique_keys(pairs: list[tuple[str, object]]) -> dict:
+    out: dict = {}
+    for key, value in pairs:
+        if key in out:
+            raise ValueError(f"key {key!r} appears twice in one object")
+        out[key] = value
+    return out
+
+
 def parse(text: str | bytes) -> object:
-    """``json.loads(text)``; a document nested too deeply raises ValueError like any other malformed one."""
+    """``json.loads(text)``; a document nested too deeply, or with a key twice in one object, raises ValueError like
+    any other malformed one."""
     try:
-        return json.loads(text)
+        return json.loads(text, object_pairs_hook=_unique_keys)
     except RecursionError:
         raise ValueError("nested too deeply to be read") from None
 

@@ -123,6 +123,9 @@ def test_bad_file_level(tmp_path):
     p.write_text('{"objects": ' + "[" * 100_000 + "]" * 100_000 + "}")  # was a RecursionError traceback
     with pytest.raises(SceneError, match="not valid JSON: nested too deeply"):
         load_scene(p)
+    p.write_text('{"objects": [{"name": "a", "position": [0.5, 0.1], "position": [0.6, 0.0]}]}')  # json keeps the last
+    with pytest.raises(SceneError, match="not valid JSON: key 'position' appears twice in one object"):
+        load_scene(p)
 
 
 def test_live_edits(body):

@@ -252,6 +252,7 @@ def test_an_obstacle_target_off_the_table_is_named_as_the_target(tmp_path, capsy
     [
         ("[" * 100_000 + "]" * 100_000, "--targets: nested too deeply"),  # was a RecursionError traceback
         ('[{"x": 1' + "0" * 400 + ', "y": 0.0}]', "--targets: target 0: x and y must be finite numbers"),
+        ('[{"x": 0.6, "y": 0.0, "x": 0.7}]', "--targets: key 'x' appears twice in one object"),
     ],
 )
 def test_a_targets_file_too_deep_or_with_a_number_beyond_float_is_an_error(tmp_path, capsys, text, expected):
@@ -335,3 +336,10 @@ def test_a_report_that_cannot_replace_its_target_leaves_no_temporary_file(tmp_pa
     with pytest.raises(OSError):
         write_json(path, {"n": 1})
     assert [p.name for p in tmp_path.iterdir()] == ["r.json"] and path.is_dir()
+
+
+def test_a_colour_is_taken_in_any_case_as_scenes_take_it(tmp_path, capsys):
+    # Past the colour check, which refused "RED" before: the missing targets file is the first complaint.
+    argv = ["reach", "--colour", "RED", "--maps", "m.npz", "--targets", str(tmp_path / "none.json")]
+    err = _fails([*argv, "--report", str(tmp_path / "r.json")], capsys)
+    assert "--targets" in err and "--colour" not in err, err
