@@ -6,9 +6,7 @@ from __future__ import annotations
 import argparse
 import json
 import math
-import os
 import sys
-import tempfile
 from pathlib import Path
 
 from experiments import LEARN_LOOK_SACCADES
@@ -102,13 +100,12 @@ def _json_safe(x):
 def write_json(path: Path, doc: dict) -> None:
     """Write ``doc`` atomically: to a temporary file beside ``path``, renamed over it (removed if that fails)."""
     path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    tmp = path.with_name(f".{path.name}.tmp")
     try:
-        with os.fdopen(fd, "w") as fh:
-            fh.write(json.dumps(_json_safe(doc), indent=1) + "\n")
-        os.replace(tmp, path)
+        tmp.write_text(json.dumps(_json_safe(doc), indent=1) + "\n")
+        tmp.replace(path)
     except BaseException:
-        Path(tmp).unlink(missing_ok=True)
+        tmp.unlink(missing_ok=True)
         raise
 
 
