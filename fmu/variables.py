@@ -20,6 +20,7 @@ import numpy as np
 
 from brain.controller import ALL_MODES, Brain, BrainConfig
 from brain.looking import LookingParams
+from brain.reaching import GRID_SPACING_RANGE
 from lookreach.interfaces import CameraIntrinsics, Observation
 
 MODEL_NAME = "LookReachBrain"
@@ -206,8 +207,8 @@ def build_table(brain: Brain) -> tuple[Var, ...]:
             "spacing of the learning goals (mode learn): a grid over the workspace, visited in serpentine order",
             "m",
             start=cfg.learn_grid,
-            min=0.01,
-            max=0.6,
+            min=GRID_SPACING_RANGE[0],
+            max=GRID_SPACING_RANGE[1],
         ),
         Var(
             "use_cue",

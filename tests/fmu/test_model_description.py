@@ -11,6 +11,7 @@ from fmpy.validation import validate_fmu
 
 from brain.controller import Brain, BrainConfig
 from brain.looking import LookingParams
+from brain.reaching import GRID_SPACING_RANGE
 from fmu.variables import MODES
 
 RETINA = BrainConfig().looking.retina
@@ -60,6 +61,8 @@ def test_fmi2_key_variables(md2):
         "m",
         BrainConfig().learn_grid,
     )
+    # a host is told the spacings the brain takes (it refuses others when the unit is initialised)
+    assert (float(v["learn_grid"].min), float(v["learn_grid"].max)) == GRID_SPACING_RANGE
     retina = [n for n in v if n.startswith("retina[")]
     assert len(retina) == RETINA.height * RETINA.width * 3
     assert f"retina[{RETINA.height},{RETINA.width},3]" in v
