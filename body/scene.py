@@ -347,15 +347,22 @@ def shipped_scenes() -> list[str]:
     return sorted(p.stem for p in SCENES_DIR.glob("*.json"))
 
 
-def load_scene(name_or_path: str | Path) -> Scene:
-    """A shipped scene by name (``"three"``) or a scene file by path. Raises :class:`SceneError` on a bad file."""
+def scene_path(name_or_path: str | Path) -> Path:
+    """The file a scene comes from: a shipped scene's by name (``"three"``: a bare word without a suffix), else the
+    path itself. Raises :class:`SceneError` for an unknown shipped name."""
     text = str(name_or_path)
     path = Path(text)
     if not path.suffix and path.name == text:
         shipped = SCENES_DIR / f"{text}.json"
         if not shipped.exists():
             raise SceneError(f"scene: no shipped scene {text!r} (shipped: {', '.join(shipped_scenes())})")
-        path = shipped
+        return shipped
+    return path
+
+
+def load_scene(name_or_path: str | Path) -> Scene:
+    """A shipped scene by name (``"three"``) or a scene file by path. Raises :class:`SceneError` on a bad file."""
+    path = scene_path(name_or_path)
     try:
         data = jsondoc.parse(path.read_text(encoding="utf-8"))
     except FileNotFoundError:

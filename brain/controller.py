@@ -100,6 +100,8 @@ class Brain:
         (the reach network of Fig. 4a: look at an object of hue ``cue_hue``, then reach for it)."""
         if mode not in ALL_MODES:
             raise ValueError(f"unknown brain mode {mode!r} (known: {', '.join(ALL_MODES)})")
+        if cue_hue is not None and not _finite(cue_hue):  # checked before anything changes
+            raise ValueError(f"cue_hue must be a finite hue [deg] or None, got {cue_hue!r}")
         self.mode = mode
         self.cue = cue_hue
         self._hand_home = None  # a sequence takes its hand home from its first observation
@@ -302,6 +304,16 @@ class Brain:
         self.looking.load_gain_map(maps["gain_map"])
         if "reach_map" in maps:
             self.sim.set_weights("reach.map", maps["reach_map"])
+
+
+def _finite(x) -> bool:
+    """A finite real number (numpy scalars included; not a bool, not an int beyond a float's range)."""
+    if isinstance(x, bool | np.bool_):
+        return False
+    try:
+        return math.isfinite(float(x))
+    except (TypeError, ValueError, OverflowError):
+        return False
 
 
 def _axes_meta(axes) -> list[list[float]]:

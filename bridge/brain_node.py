@@ -371,8 +371,8 @@ class BrainNode(Node):
         with self._ctrl_lock:
             if "cue_hue" in req:  # a colour to look for [deg], for controllers that take one
                 cue = req["cue_hue"]
-                if cue is not None and not isinstance(cue, int | float):
-                    raise ControlError(f"'cue_hue' must be a number of degrees or null, got {cue!r}")
+                if cue is not None and not jsondoc.is_finite_number(cue):
+                    raise ControlError(f"'cue_hue' must be a finite number of degrees or null, got {repr(cue)[:40]}")
                 hook(mode, cue)
             else:
                 hook(mode)

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import json
 import logging
 import re
 import signal
@@ -132,8 +133,12 @@ def parse_options(items: list[str]) -> dict:
             raise CliError(f"--option expects KEY=VALUE, got {item!r}")
         try:
             out[key] = jsondoc.parse(value)
-        except ValueError:  # not JSON (or nested too deeply): the text itself
+        except json.JSONDecodeError:  # not JSON: the text itself (--option maps=/path/to/maps.npz)
             out[key] = value
+        except ValueError as err:  # JSON, but nested too deeply or with a key twice
+            from lookreach.cli import CliError
+
+            raise CliError(f"--option {key}: {err}") from None
     return out
 
 

@@ -145,7 +145,7 @@ def _learn_look(args: argparse.Namespace) -> int:
     from tqdm import tqdm
 
     from body import load_scene
-    from body.scene import NAMED_COLOURS, SceneError
+    from body.scene import NAMED_COLOURS, SceneError, scene_path
     from experiments import figures
     from experiments.colours import check_distinct, check_visible
     from experiments.learn_look import LearnLookConfig, run_learn_look
@@ -164,12 +164,13 @@ def _learn_look(args: argparse.Namespace) -> int:
         check_distinct(NAMED_COLOURS[args.colour], scene.objects if scene is not None else [])
     except ValueError as err:
         raise CliError(f"--colour: {err}") from None
-    gains = (args.out / "gains.npz").resolve()
+    gains = args.out / "gains.npz"
     distinct_paths(
         {"--report": args.report, "the gain map (--out)": gains},
         {"--out": args.out},
-        {"--scene": Path(args.scene) if args.scene else None},
+        {"--scene": scene_path(args.scene) if args.scene else None},
     )
+    gains = gains.resolve()
     output_file(args.report, "--report")
     output_folder(args.out, "--out")
     rig = make_rig(args.in_process, args.seed, scene)
@@ -261,7 +262,10 @@ def _learn(args: argparse.Namespace) -> int:
     if not low <= args.grid <= high:
         raise CliError(f"--grid: expected a spacing in [{low:g}, {high:g}] m, got {args.grid:g}")
     n_goals = len(grid_goals(args.grid))
-    distinct_paths({"--out": args.out, "--report": args.report}, inputs={"--gains": args.gains})
+    distinct_paths({"--out": args.out, "--report": args.report})
+    # --out may be the --gains file (relearning in place): it is read when the rig starts, replaced atomically at
+    # the end.
+    distinct_paths({"--report": args.report}, inputs={"--gains": args.gains})
     output_file(args.out, "--out")
     output_file(args.report, "--report")
     rig = _brain_rig(args.in_process, args.seed, args.grid, args.gains, gains_only=True)
@@ -344,8 +348,8 @@ def _reach(args: argparse.Namespace) -> int:
     except ValueError as err:
         raise CliError(f"--targets: {err}") from None
     distinct_paths({"--report": args.report}, inputs={"--maps": args.maps, "--targets": args.targets})
-    output_file(args.report, "--report")
     check_reach_maps(args.maps)
+    output_file(args.report, "--report")
     rig = _brain_rig(args.in_process, args.seed, maps=args.maps)
     with rig, tqdm(total=len(targets), desc="reaches", unit="target") as bar:
         report = run_reach(rig, cfg, progress=lambda n: bar.update(n - bar.n))
@@ -364,6 +368,7 @@ def _sequence(args: argparse.Namespace) -> int:
     from tqdm import tqdm
 
     from body import load_scene
+    from body.scene import scene_path
     from experiments.colours import check_sequence_colours
     from experiments.reach import SequenceConfig, parallax_warnings, run_sequence
     from lookreach.cli import CliError, distinct_paths, output_file
@@ -373,12 +378,12 @@ def _sequence(args: argparse.Namespace) -> int:
         check_sequence_colours(objects)
     except ValueError as err:  # a SceneError, or a scene whose colours a sequence cannot tell apart
         raise CliError(f"--scene: {err}") from None
-    distinct_paths({"--report": args.report}, inputs={"--maps": args.maps, "--scene": Path(args.scene)})
-    output_file(args.report, "--report")
+    distinct_paths({"--report": args.report}, inputs={"--maps": args.maps, "--scene": scene_path(args.scene)})
     warnings = parallax_warnings(objects)
     for text in warnings:
         print(f"lookreach sequence: warning: {text}", file=sys.stderr)
     check_reach_maps(args.maps)
+    output_file(args.report, "--report")
     rig = _brain_rig(args.in_process, args.seed, maps=args.maps)
     cfg = SequenceConfig(reaches=args.reaches)
     with rig, tqdm(total=cfg.reaches, desc="reaches", unit="reach") as bar:
@@ -430,8 +435,8 @@ def _obstacle(args: argparse.Namespace) -> int:
     except ValueError as err:
         raise CliError(f"--target: {err}") from None
     distinct_paths({"--report": args.report}, inputs={"--maps": args.maps})
-    output_file(args.report, "--report")
     check_reach_maps(args.maps)
+    output_file(args.report, "--report")
     ns = f"caren/obstacle{os.getpid()}"
     lock = threading.Lock()
     done = {True: 0, False: 0}

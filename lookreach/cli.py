@@ -62,17 +62,24 @@ def distinct_paths(
     file that is an input file (``reach --report maps.npz``), another output, or an output folder, and an output
     file that would have to be the folder of another output (``learn --out o --report o/r.json``). ``inputs`` that
     are None or not existing files are skipped (a shipped scene's name, an option not given)."""
+
+    def resolved(flag: str, path: Path) -> Path:
+        try:
+            return Path(path).resolve()
+        except (OSError, RuntimeError) as err:  # RuntimeError: a symlink loop (Python 3.11)
+            raise CliError(f"{flag}: {path}: {err}") from None
+
     named: list[tuple[str, Path]] = [
-        (flag, Path(p).resolve()) for flag, p in (inputs or {}).items() if p is not None and Path(p).is_file()
+        (flag, resolved(flag, p)) for flag, p in (inputs or {}).items() if p is not None and Path(p).is_file()
     ]
     for flag, path in [*files.items(), *(folders or {}).items()]:
-        named.append((flag, Path(path).resolve()))
+        named.append((flag, resolved(flag, path)))
     for i, (flag, path) in enumerate(named):
         for other_flag, other in named[:i]:
             if path == other:
                 raise CliError(f"{flag}: {path} is also {other_flag}: a run must not write over it")
     for flag, path in files.items():
-        mine = Path(path).resolve()
+        mine = resolved(flag, path)
         for other_flag, other in named:
             if other != mine and other.is_relative_to(mine):
                 raise CliError(f"{flag}: {path} is a file, but {other_flag} {other} would lie inside it")

@@ -63,6 +63,7 @@ def test_bad_argument_is_a_clear_error(capsys):
         # A learning grid whose goals would not fit in memory (or in a day): refused with its range.
         (["learn", "--grid", "1e-5", "--out", "m.npz", "--report", "r.json"], "--grid: expected a spacing in [0.05"),
         (["learn", "--grid", "0.5", "--out", "m.npz", "--report", "r.json"], "--grid: expected a spacing in [0.05"),
+        (["brain", "--option", 'goals={"a": 1, "a": 2}'], "--option goals: key 'a' appears twice"),  # was a string
     ],
 )
 def test_bad_arguments_are_clear_errors(capsys, argv, expected):

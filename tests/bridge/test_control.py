@@ -137,3 +137,28 @@ def test_a_request_nested_too_deeply_is_a_bad_request_not_a_crash():
     with pytest.raises(ControlError, match="request is not JSON: nested too deeply"):
         parse_request(b'{"mode": ' + b"[" * 100_000 + b"]" * 100_000 + b"}")
     assert parse_request(b'{"mode": "reach"}') == {"mode": "reach"}
+
+
+@pytest.mark.parametrize("cue", [b"1e999", b"true", b'"red"', b"1" + b"0" * 400])
+def test_a_mode_request_whose_cue_is_no_finite_hue_is_refused_and_changes_nothing(cue):
+    """Such a cue used to reach Brain.set_mode, which had switched the mode before it failed on the hue."""
+    from brain.controller import Brain, BrainConfig
+    from bridge.brain_node import BrainNode, BrainNodeConfig
+    from bridge.session import SessionConfig
+
+    node = BrainNode(Brain(BrainConfig()), BrainNodeConfig(), SessionConfig())  # the handler alone: no session opens
+    with pytest.raises(ControlError, match="'cue_hue' must be a finite number of degrees or null"):
+        node._ctl_mode(parse_request(b'{"mode": "reach", "cue_hue": ' + cue + b"}"))
+    assert node.controller.mode == "idle" and node.controller.cue is None
+    assert node._ctl_mode(parse_request(b'{"mode": "reach", "cue_hue": 0}'))["mode"] == "reach"
+    assert node.controller.cue == 0
+
+
+def test_brain_set_mode_checks_the_cue_before_it_switches():
+    from brain.controller import Brain, BrainConfig
+
+    brain = Brain(BrainConfig())
+    for bad in (float("nan"), float("inf"), 10**400, True, "red"):
+        with pytest.raises(ValueError, match="cue_hue must be a finite hue"):
+            brain.set_mode("reach", bad)
+        assert brain.mode == "idle" and brain.cue is None

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+from pathlib import Path
 
 import pytest
 
@@ -169,7 +170,7 @@ def test_a_report_that_cannot_be_written_is_an_error_before_the_run(tmp_path, ca
     monkeypatch.setattr(experiments.cli, "_brain_rig", no_rig)
     monkeypatch.chdir(tmp_path)
     (tmp_path / "a_file").write_text("")
-    (tmp_path / "m.npz").write_text("")  # exists (obstacle checks that); no rig reads it
+    _maps_file(tmp_path / "m.npz", "learned")  # a usable maps file: the report is what is wrong
     (tmp_path / "t.json").write_text(json.dumps([{"x": 0.6, "y": 0.0}]))
     extra = {
         "reach": ["--maps", "m.npz", "--targets", "t.json"],
@@ -262,36 +263,40 @@ def test_a_targets_file_too_deep_or_with_a_number_beyond_float_is_an_error(tmp_p
     assert expected in _fails(argv, capsys)
 
 
-def _maps_without_reach(path, zero_map: bool):
-    """A maps file with the brain's gain map and no learned gaze -> hand map (none at all, or one of zeros)."""
+def _maps_file(path, reach: str):
+    """A maps file with the brain's gain map and a gaze -> hand map that is ``"none"`` (absent), ``"zeros"`` or
+    ``"learned"`` (some weights, as a learning run leaves them; nothing here reaches with it)."""
+
     from brain.controller import Brain, BrainConfig
     from brain.maps import save_maps
 
     brain = Brain(BrainConfig())
     maps = {"gain_map": brain.looking.gain.W}
-    if zero_map:
-        maps["reach_map"] = brain.sim.weights("reach.map")
+    if reach != "none":
+        maps["reach_map"] = brain.sim.weights("reach.map").copy()
         assert not maps["reach_map"].any()
+        if reach == "learned":
+            maps["reach_map"].flat[::97] = 0.5
     return save_maps(path, maps, {})
 
 
-@pytest.mark.parametrize("zero_map", [False, True], ids=["gain map only", "reach map of zeros"])
+@pytest.mark.parametrize("reach", ["none", "zeros"], ids=["gain map only", "reach map of zeros"])
 @pytest.mark.parametrize("command", ["reach", "sequence", "obstacle"])
-def test_maps_without_a_learned_reach_map_are_refused_before_any_rig(tmp_path, capsys, monkeypatch, command, zero_map):
+def test_maps_without_a_learned_reach_map_are_refused_before_any_rig(tmp_path, capsys, monkeypatch, command, reach):
     import experiments.cli
 
     def no_rig(*args, **kwargs):
         raise AssertionError("a rig was started")
 
     monkeypatch.setattr(experiments.cli, "_brain_rig", no_rig)
-    maps = _maps_without_reach(tmp_path / "m.npz", zero_map)
+    maps = _maps_file(tmp_path / "m.npz", reach)
     targets = tmp_path / "t.json"
     targets.write_text(json.dumps([{"x": 0.6, "y": 0.0}]))
     extra = {"reach": ["--targets", str(targets)], "sequence": ["--scene", "three"], "obstacle": []}[command]
-    report = tmp_path / "r.json"
+    report = tmp_path / "new" / "r.json"
     err = _fails([command, "--maps", str(maps), *extra, "--report", str(report), "--in-process"], capsys)
     assert "holds no learned gaze -> hand map" in err, err
-    assert not report.exists()
+    assert not report.parent.exists()  # refused before the report's folder is made
 
 
 @pytest.mark.parametrize(
@@ -301,11 +306,16 @@ def test_maps_without_a_learned_reach_map_are_refused_before_any_rig(tmp_path, c
         (["reach", "--maps", "m.npz", "--targets", "t.json", "--report", "t.json"], "is also --targets"),
         (["sequence", "--maps", "m.npz", "--scene", "three", "--report", "m.npz"], "is also --maps"),
         (["obstacle", "--maps", "m.npz", "--report", "m.npz"], "is also --maps"),
-        (["learn", "--gains", "m.npz", "--out", "m.npz", "--report", "r.json"], "--out: {}/m.npz is also --gains"),
+        (["learn", "--gains", "m.npz", "--out", "o.npz", "--report", "m.npz"], "--report: {}/m.npz is also --gains"),
         (["learn", "--out", "new.npz", "--report", "new.npz"], "--report: {}/new.npz is also --out"),
         (["learn", "--out", "o2", "--report", "o2/r.json"], "--out: o2 is a file, but --report {}/o2/r.json would"),
         (["learn-look", "--out", "llx", "--report", "llx"], "--out: {}/llx is also --report"),
         (["learn-look", "--out", "ll", "--report", "ll/gains.npz"], "is also --report"),
+        (
+            ["sequence", "--maps", "m.npz", "--scene", "three", "--report", "{}/body/scenes/three.json"],
+            "is also --scene",
+        ),
+        (["reach", "--maps", "m.npz", "--targets", "t.json", "--report", "loop"], "--report: loop: Symlink loop"),
     ],
 )
 def test_outputs_that_would_overwrite_an_input_or_each_other_are_refused(tmp_path, capsys, monkeypatch, argv, expected):
@@ -321,11 +331,31 @@ def test_outputs_that_would_overwrite_an_input_or_each_other_are_refused(tmp_pat
     monkeypatch.chdir(tmp_path)
     (tmp_path / "m.npz").write_bytes(b"the maps")
     (tmp_path / "t.json").write_text(json.dumps([{"x": 0.6, "y": 0.0}]))
-    err = _fails([*argv, "--in-process"], capsys)
+    (tmp_path / "loop").symlink_to("loop")
+    repo = Path(__file__).resolve().parents[2]
+    shipped = (repo / "body" / "scenes" / "three.json").read_bytes()
+    err = _fails([*(a.format(repo) for a in argv), "--in-process"], capsys)
     assert expected.format(tmp_path.resolve()) in err, err
     assert (tmp_path / "m.npz").read_bytes() == b"the maps"
     assert json.loads((tmp_path / "t.json").read_text()) == [{"x": 0.6, "y": 0.0}]
-    assert sorted(p.name for p in tmp_path.iterdir()) == ["m.npz", "t.json"]  # no folder made for a refused run
+    assert (repo / "body" / "scenes" / "three.json").read_bytes() == shipped
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["loop", "m.npz", "t.json"]  # no folder made for a refused run
+
+
+def test_learn_may_write_its_maps_over_the_gains_it_read(tmp_path, capsys, monkeypatch):
+    """Relearning in place: the gains are read when the rig starts and the maps replaced atomically at the end."""
+    import experiments.cli
+
+    class Started(Exception):
+        pass
+
+    def rig(*args, **kwargs):
+        raise Started
+
+    monkeypatch.setattr(experiments.cli, "_brain_rig", rig)
+    maps = _maps_file(tmp_path / "m.npz", "learned")
+    with pytest.raises(Started):
+        main(["learn", "--gains", str(maps), "--out", str(maps), "--report", str(tmp_path / "r.json"), "--in-process"])
 
 
 def test_a_report_that_cannot_replace_its_target_leaves_no_temporary_file(tmp_path):
