@@ -31,6 +31,7 @@ the field's path, e.g. ``objects[2].position: ...``.
 from __future__ import annotations
 
 import colorsys
+import dataclasses
 import json
 import math
 from collections.abc import Iterable
@@ -59,6 +60,8 @@ SIZE_RANGE = (0.01, 0.30)
 #: Saturated colours whose hue is closer than this to the hand's are refused [deg].
 HAND_HUE_EXCLUSION_DEG = 40.0
 _OBJECT_KEYS = {"name", "colour", "shape", "size", "position", "yaw", "stand"}
+#: The longest object name [characters].
+MAX_NAME = 64
 #: A stand is a grey cylinder of this diameter [m].
 STAND_DIAMETER = 0.012
 STAND_RANGE = (0.0, 0.30)
@@ -92,14 +95,16 @@ def hue_distance(a: float, b: float) -> float:
 def _parse_colour(value, where: str) -> tuple[int, int, int]:
     if isinstance(value, str):
         if value.lower() not in NAMED_COLOURS:
-            raise SceneError(f"{where}: unknown colour {value!r} (known: {', '.join(NAMED_COLOURS)} or [r, g, b])")
+            raise SceneError(
+                f"{where}: unknown colour {_short(value)} (known: {', '.join(NAMED_COLOURS)} or [r, g, b])"
+            )
         return NAMED_COLOURS[value.lower()]
     if (
         not isinstance(value, list | tuple)
         or len(value) != 3
         or not all(isinstance(c, int) and not isinstance(c, bool) for c in value)
     ):
-        raise SceneError(f"{where}: expected a colour name or [r, g, b] integers, got {value!r}")
+        raise SceneError(f"{where}: expected a colour name or [r, g, b] integers, got {_short(value)}")
     if not all(0 <= c <= 255 for c in value):
         raise SceneError(f"{where}: components must be in 0..255, got {list(value)}")
     rgb = (int(value[0]), int(value[1]), int(value[2]))
@@ -174,18 +179,20 @@ class SceneObject:
 
     def __post_init__(self) -> None:
         if not isinstance(self.name, str) or not self.name.strip():
-            raise SceneError(f"name: expected a non-empty string, got {self.name!r}")
+            raise SceneError(f"name: expected a non-empty string, got {_short(self.name)}")
+        if len(self.name) > MAX_NAME:  # names travel in every scene/list reply and report
+            raise SceneError(f"name: at most {MAX_NAME} characters, got {len(self.name)}")
         object.__setattr__(
             self,
             "colour",
             _parse_colour(list(self.colour) if isinstance(self.colour, tuple) else self.colour, "colour"),
         )
         if self.shape not in SHAPES:
-            raise SceneError(f"shape: unknown shape {self.shape!r} (known: {', '.join(SHAPES)})")
+            raise SceneError(f"shape: unknown shape {_short(self.shape)} (known: {', '.join(SHAPES)})")
         object.__setattr__(self, "size", _parse_size(self.shape, self.size, "size"))
         pos = self.position
         if not isinstance(pos, list | tuple) or len(pos) != 2:
-            raise SceneError(f"position: expected [x, y], got {pos!r}")
+            raise SceneError(f"position: expected [x, y], got {_short(pos)}")
         x, y = _number(pos[0], "position[0]"), _number(pos[1], "position[1]")
         _check_on_table(self.shape, self.size, x, y, "position")
         object.__setattr__(self, "position", (x, y))
@@ -237,7 +244,7 @@ def object_from_dict(d, where: str) -> SceneObject:
         if key not in d:
             raise SceneError(f"{where}.{key}: missing")
     if not isinstance(d["shape"], str):
-        raise SceneError(f"{where}.shape: expected a string, got {d['shape']!r}")
+        raise SceneError(f"{where}.shape: expected a string, got {_short(d['shape'])}")
     try:
         return SceneObject(
             name=d["name"],
@@ -279,7 +286,7 @@ class Scene:
 
     def get(self, name: str) -> SceneObject:
         if name not in self._objects:
-            raise SceneError(f"name: no object {name!r} in the scene")
+            raise SceneError(f"name: no object {_short(name)} in the scene")
         return self._objects[name]
 
     def add(self, obj: SceneObject) -> str:
@@ -287,7 +294,7 @@ class Scene:
         if not isinstance(obj, SceneObject):
             raise SceneError(f"object: expected a SceneObject, got {type(obj).__name__}")
         if obj.name in self._objects:
-            raise SceneError(f"name: {obj.name!r} is already in the scene")
+            raise SceneError(f"name: {_short(obj.name)} is already in the scene")
         self._objects[obj.name] = obj
         self.version += 1
         return obj.name
@@ -295,7 +302,7 @@ class Scene:
     def move(self, name: str, x: float, y: float) -> SceneObject:
         """Move an object to (x, y) on the table."""
         old = self.get(name)
-        new = SceneObject(old.name, old.colour, old.shape, old.size, (x, y), old.yaw)
+        new = dataclasses.replace(old, position=(x, y))  # everything else kept, its stand included
         self._objects[name] = new
         self.version += 1
         return new
@@ -333,12 +340,12 @@ def scene_from_dict(data, source: str = "scene") -> Scene:
         raise SceneError(f"objects: expected a list, got {type(objs).__name__}")
     desc = data.get("description", "")
     if not isinstance(desc, str):
-        raise SceneError(f"description: expected a string, got {desc!r}")
+        raise SceneError(f"description: expected a string, got {_short(desc)}")
     scene = Scene(description=desc)
     for i, d in enumerate(objs):
         obj = object_from_dict(d, f"objects[{i}]")
         if obj.name in scene:
-            raise SceneError(f"objects[{i}].name: {obj.name!r} is used twice")
+            raise SceneError(f"objects[{i}].name: {_short(obj.name)} is used twice")
         scene.add(obj)
     return scene
 
@@ -355,7 +362,7 @@ def scene_path(name_or_path: str | Path) -> Path:
     if not path.suffix and path.name == text:
         shipped = SCENES_DIR / f"{text}.json"
         if not shipped.exists():
-            raise SceneError(f"scene: no shipped scene {text!r} (shipped: {', '.join(shipped_scenes())})")
+            raise SceneError(f"scene: no shipped scene {_short(text)} (shipped: {', '.join(shipped_scenes())})")
         return shipped
     return path
 

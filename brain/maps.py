@@ -37,8 +37,11 @@ def save_maps(path: str | Path, maps: dict[str, np.ndarray], meta: dict) -> Path
         "shapes": {k: list(v.shape) for k, v in maps.items()},
         **meta,
     }
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    except OSError as err:  # named by the file asked for, not by the temporary one
+        raise MapsError(f"{path}: cannot write there ({err.strerror or err})") from None
     try:
         with os.fdopen(fd, "wb") as fh:
             np.savez(fh, meta=np.array(json.dumps(header)), **maps)
@@ -55,7 +58,14 @@ def load_maps(path: str | Path, expect: dict[str, tuple[int, ...]] | None = None
     """Maps and metadata; ``expect`` gives the shapes this architecture needs (a mismatch is an error)."""
     path = Path(path)
     if not path.is_file():
-        raise MapsError(f"{path}: no such maps file")
+        raise MapsError(f"{path}: {'not a file' if path.exists() else 'no such maps file'}")
+    try:
+        with path.open("rb") as fh:
+            magic = fh.read(4)
+    except OSError as err:
+        raise MapsError(f"{path}: cannot read ({err.strerror or err})") from None
+    if magic[:2] != b"PK":  # an .npz is a zip archive; numpy would try other formats and talk of pickles
+        raise MapsError(f"{path}: not a readable lookreach maps file (not an .npz archive)")
     try:
         with np.load(path, allow_pickle=False) as data:
             meta = jsondoc.parse(str(data["meta"]))

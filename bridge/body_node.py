@@ -36,7 +36,7 @@ import numpy as np
 
 from bridge import codecs, keys
 from bridge.codecs import Rejected
-from bridge.control import ControlError
+from bridge.control import ControlError, taking
 from bridge.node import Node
 from bridge.session import SessionConfig
 from lookreach import jsondoc
@@ -125,17 +125,17 @@ class BodyNode(Node):
         self.pub_clock = self.publisher(keys.CLOCK)
         self.subscribe(keys.HEAD_COMMAND, self._on_head)
         self.subscribe(keys.HAND_TWIST, self._on_twist)
-        self.serve(keys.CONTROL_SCENE_LIST, self._ctl_list)
-        self.serve(keys.CONTROL_SCENE_ADD, self._ctl_add)
-        self.serve(keys.CONTROL_SCENE_MOVE, self._ctl_move)
-        self.serve(keys.CONTROL_SCENE_REMOVE, self._ctl_remove)
+        self.serve(keys.CONTROL_SCENE_LIST, taking((), self._ctl_list))
+        self.serve(keys.CONTROL_SCENE_ADD, self._ctl_add)  # {"object": {...}} or the object's fields themselves
+        self.serve(keys.CONTROL_SCENE_MOVE, taking(("name", "x", "y"), self._ctl_move))
+        self.serve(keys.CONTROL_SCENE_REMOVE, taking(("name",), self._ctl_remove))
         # The rig's grants: puts, no round trip (or a query, below).
         self.listen(keys.CONTROL_BODY_RUN, self._ctl_run)
         self.serve(keys.CONTROL_BODY_RESET, self._ctl_reset)
         self.serve(keys.CONTROL_BODY_RUN, self._ctl_run)
         # Last: a rig asks the status before anything else, and whoever gets an answer there knows every other
         # declaration of this node already (the grant subscriber, the reset queryable).
-        self.serve(keys.CONTROL_BODY_STATUS, lambda _req: self._status_doc())
+        self.serve(keys.CONTROL_BODY_STATUS, taking((), lambda _req: self._status_doc()))
 
     def _on_head(self, payload: bytes, sample) -> None:
         tag = unpack_stamp(sample.attachment)
@@ -382,6 +382,9 @@ class BodyNode(Node):
             return {"objects": [_object_doc(o) for o in _scene_objects(self.body.scene)]}
 
     def _ctl_add(self, req: dict) -> dict:
+        if "object" in req and len(req) > 1:
+            extra = sorted(set(req) - {"object"})[0]
+            raise ControlError(f"unknown field {extra[:40]!r} beside 'object' (the object's fields go inside it)")
         fields = req.get("object", req)
         if not isinstance(fields, dict):
             raise ControlError("'object' must be a JSON object of SceneObject fields")
@@ -402,7 +405,7 @@ class BodyNode(Node):
             try:
                 self.body.scene.move(name, x, y)
             except (KeyError, ValueError) as err:
-                raise ControlError(f"cannot move {name!r}: {err}") from None
+                raise ControlError(f"cannot move {name[:40]!r}: {err}") from None
         return {"name": name, "x": x, "y": y}
 
     def _ctl_remove(self, req: dict) -> dict:
@@ -411,7 +414,7 @@ class BodyNode(Node):
             try:
                 self.body.scene.remove(name)
             except (KeyError, ValueError) as err:
-                raise ControlError(f"cannot remove {name!r}: {err}") from None
+                raise ControlError(f"cannot remove {name[:40]!r}: {err}") from None
         return {"name": name}
 
 

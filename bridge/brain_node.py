@@ -30,7 +30,7 @@ import numpy as np
 
 from bridge import codecs, keys
 from bridge.body_node import pack_stamp
-from bridge.control import ControlError
+from bridge.control import ControlError, taking
 from bridge.node import Node
 from bridge.session import SessionConfig
 from lookreach import jsondoc
@@ -114,14 +114,14 @@ class BrainNode(Node):
             self._image_guard = self.guard(keys.IMAGE, self._on_image)
             self._image_thread = threading.Thread(target=self._image_loop, name="brain-images", daemon=True)
             self._image_thread.start()
-        self.serve(keys.CONTROL_BRAIN_MODE, self._ctl_mode)
-        self.serve(keys.CONTROL_BRAIN_SAVE, lambda req: self._ctl_maps(req, "save_maps"))
-        self.serve(keys.CONTROL_BRAIN_LOAD, lambda req: self._ctl_maps(req, "load_maps"))
-        self.serve(keys.CONTROL_BRAIN_OBSTACLES, self._ctl_obstacles)
+        self.serve(keys.CONTROL_BRAIN_MODE, taking(("mode", "cue_hue"), self._ctl_mode))
+        self.serve(keys.CONTROL_BRAIN_SAVE, taking(("path",), lambda req: self._ctl_maps(req, "save_maps")))
+        self.serve(keys.CONTROL_BRAIN_LOAD, taking(("path",), lambda req: self._ctl_maps(req, "load_maps")))
+        self.serve(keys.CONTROL_BRAIN_OBSTACLES, taking(("obstacles",), self._ctl_obstacles))
         self.serve(keys.CONTROL_BRAIN_RESET, self._ctl_reset)
         # Last: a client that got an answer here knows every other declaration of this node (a rig that asked the
         # status and then control/brain/reset found no queryable for the reset yet and got no reply).
-        self.serve(keys.CONTROL_BRAIN_STATUS, lambda _req: self._status_doc())
+        self.serve(keys.CONTROL_BRAIN_STATUS, taking((), lambda _req: self._status_doc()))
 
     def _on_telemetry_matching(self, status) -> None:
         self._telemetry_wanted = bool(status.matching)
@@ -385,7 +385,10 @@ class BrainNode(Node):
             raise ControlError("'path' (a file path on the brain's machine) is required")
         hook = self._hook(hook_name)
         with self._ctrl_lock:
-            result = hook(path)
+            try:
+                result = hook(path)
+            except (ValueError, OSError) as err:  # MapsError (a ValueError): a bad file; OSError: cannot write
+                raise ControlError(f"{hook_name} {path[:200]}: {err}") from None
         out = {"path": path}
         if isinstance(result, dict):
             out["result"] = result

@@ -36,6 +36,21 @@ def parse_request(payload: bytes | None) -> dict:
     return req
 
 
+def taking(fields: tuple[str, ...], handler: Handler) -> Handler:
+    """``handler``, refusing a request with a top-level field it does not take: a misspelt field would otherwise be
+    ignored and the request half done (``{"nmae": ...}``)."""
+    allowed = frozenset(fields)
+
+    def checked(req: dict) -> dict:
+        unknown = sorted(set(req) - allowed)
+        if unknown:
+            takes = ", ".join(repr(f) for f in fields) if fields else "no fields"
+            raise ControlError(f"unknown field {unknown[0][:40]!r} (this request takes {takes})")
+        return handler(req)
+
+    return checked
+
+
 def serve(session, key: str, handler: Handler, rejections: Rejections, source: str):
     """Declare a queryable on ``key`` that answers with ``handler(request)``; bad requests are counted and refused."""
 

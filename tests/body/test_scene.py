@@ -154,3 +154,15 @@ def test_an_object_on_a_stand_is_raised_and_a_bad_stand_is_refused_by_name(tmp_p
     for bad in (-0.01, 0.5, "high", float("nan")):
         with pytest.raises(SceneError, match=r"objects\[0\]\.stand"):
             load_scene(write(tmp_path, [{**GOOD, "stand": bad}]))
+
+
+def test_moving_an_object_keeps_its_stand_and_everything_but_its_position():
+    from body import Scene
+
+    scene = Scene()
+    ball = SceneObject("ball", "red", "sphere", 0.05, (0.6, 0.1), yaw=10.0, stand=0.129)
+    scene.add(ball)
+    moved = scene.move("ball", 0.5, -0.15)  # the stand used to be dropped: the ball fell to the table
+    assert moved.position == (0.5, -0.15)
+    assert (moved.stand, moved.yaw, moved.colour, moved.size) == (0.129, 10.0, ball.colour, ball.size)
+    assert scene.get("ball") == moved

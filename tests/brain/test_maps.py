@@ -83,3 +83,14 @@ def test_reach_metadata_that_is_not_an_object_is_rejected(tmp_path):
     path = save_maps(tmp_path / "m.npz", {"gain_map": gain, "reach_map": reach}, {"reaching": ["pan", "tilt"]})
     with pytest.raises(MapsError, match="'reaching' is not a JSON object"):
         brain.load_maps(path)
+
+
+def test_a_folder_a_text_file_and_an_unwritable_place_are_named_as_such(tmp_path):
+    with pytest.raises(MapsError, match="not a file"):
+        load_maps(tmp_path)  # it exists: "no such maps file" was wrong
+    text = tmp_path / "notes.py"
+    text.write_text("print('hello')\n")
+    with pytest.raises(MapsError, match=r"not a readable lookreach maps file \(not an .npz archive\)"):
+        load_maps(text)  # numpy's own message spoke of pickles and allow_pickle
+    with pytest.raises(MapsError, match=r"^/proc/x.npz: cannot write there"):
+        save_maps("/proc/x.npz", {"gain_map": np.ones(2)}, {})  # not the temporary file's name

@@ -71,7 +71,15 @@ def test_scene_edits_change_what_the_camera_sees(procs, probe_factory):
         _ask(probe, keys.CONTROL_SCENE_REMOVE, {"name": "probe_ball"})
     with pytest.raises(ControlError, match="finite number"):
         _ask(probe, keys.CONTROL_SCENE_MOVE, {"name": before[0]["name"], "x": "far", "y": 0.0})
+    # Fields a request does not take are refused, and the request changes nothing (they used to be ignored).
+    with pytest.raises(ControlError, match=r"unknown field 'z' \(this request takes 'name', 'x', 'y'\)"):
+        _ask(probe, keys.CONTROL_SCENE_MOVE, {"name": before[0]["name"], "x": 0.5, "y": 0.0, "z": 1.0})
+    with pytest.raises(ControlError, match="unknown field 'bogus' beside 'object'"):
+        _ask(probe, keys.CONTROL_SCENE_ADD, {"object": _new_object("probe_ball", 0.6, 0.05), "bogus": 1})
+    assert [o["name"] for o in _ask(probe, keys.CONTROL_SCENE_LIST)["objects"]] == [o["name"] for o in before]
     if real_body_available():
+        with pytest.raises(ControlError, match="at most 64 characters"):
+            _ask(probe, keys.CONTROL_SCENE_ADD, {"object": _new_object("b" * 100_000, 0.6, 0.05)})
         with pytest.raises(ControlError, match="table"):
             _ask(probe, keys.CONTROL_SCENE_ADD, {"object": _new_object("off", 5.0, 0.0)})
     status = _ask(probe, keys.CONTROL_BODY_STATUS)
@@ -106,10 +114,17 @@ def test_brain_mode_and_maps_call_the_controller_hooks(procs, probe_factory, tmp
 
     with pytest.raises(ControlError, match="mode must be one of"):
         _ask(probe, keys.CONTROL_BRAIN_MODE, {"mode": "dance"})
-    with pytest.raises(ControlError, match="FileNotFoundError"):
+    # A file the hook cannot read is the request's fault (counted as bad_request, no traceback in the log).
+    with pytest.raises(ControlError, match=r"load_maps .*missing.json: \[Errno 2\] No such file"):
         _ask(probe, keys.CONTROL_BRAIN_LOAD, {"path": str(tmp_path / "missing.json")})
     with pytest.raises(ControlError, match="path"):
         _ask(probe, keys.CONTROL_BRAIN_SAVE, {})
+    # A misspelt field is refused, not ignored: nothing is saved.
+    with pytest.raises(ControlError, match=r"unknown field 'pth' \(this request takes 'path'\)"):
+        _ask(probe, keys.CONTROL_BRAIN_SAVE, {"path": str(tmp_path / "typo.json"), "pth": "x"})
+    assert not (tmp_path / "typo.json").exists()
+    with pytest.raises(ControlError, match="unknown field 'bogus'"):
+        _ask(probe, keys.CONTROL_BRAIN_MODE, {"mode": "reach", "bogus": 1})
     status = _ask(probe, keys.CONTROL_BRAIN_STATUS)
     assert status["controller_mode"] == "learn" and status["paused"] is False and status["body_present"] is True
     time.sleep(0.1)
