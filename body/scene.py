@@ -96,7 +96,7 @@ def _parse_colour(value, where: str) -> tuple[int, int, int]:
     if isinstance(value, str):
         if value.lower() not in NAMED_COLOURS:
             raise SceneError(
-                f"{where}: unknown colour {_short(value)} (known: {', '.join(NAMED_COLOURS)} or [r, g, b])"
+                f"{where}: unknown colour {jsondoc.shorten(value)} (known: {', '.join(NAMED_COLOURS)} or [r, g, b])"
             )
         return NAMED_COLOURS[value.lower()]
     if (
@@ -104,7 +104,7 @@ def _parse_colour(value, where: str) -> tuple[int, int, int]:
         or len(value) != 3
         or not all(isinstance(c, int) and not isinstance(c, bool) for c in value)
     ):
-        raise SceneError(f"{where}: expected a colour name or [r, g, b] integers, got {_short(value)}")
+        raise SceneError(f"{where}: expected a colour name or [r, g, b] integers, got {jsondoc.shorten(value)}")
     if not all(0 <= c <= 255 for c in value):
         raise SceneError(f"{where}: components must be in 0..255, got {list(value)}")
     rgb = (int(value[0]), int(value[1]), int(value[2]))
@@ -118,15 +118,9 @@ def _parse_colour(value, where: str) -> tuple[int, int, int]:
     return rgb
 
 
-def _short(value: object, limit: int = 60) -> str:
-    """repr of a bad value for a message, cut to ``limit`` characters (a number may have hundreds of digits)."""
-    text = repr(value)
-    return text if len(text) <= limit else text[: limit - 3] + "..."
-
-
 def _number(value, where: str) -> float:
     if not jsondoc.is_finite_number(value):
-        raise SceneError(f"{where}: expected a finite number, got {_short(value)}")
+        raise SceneError(f"{where}: expected a finite number, got {jsondoc.shorten(value)}")
     return float(value)
 
 
@@ -179,7 +173,7 @@ class SceneObject:
 
     def __post_init__(self) -> None:
         if not isinstance(self.name, str) or not self.name.strip():
-            raise SceneError(f"name: expected a non-empty string, got {_short(self.name)}")
+            raise SceneError(f"name: expected a non-empty string, got {jsondoc.shorten(self.name)}")
         if len(self.name) > MAX_NAME:  # names travel in every scene/list reply and report
             raise SceneError(f"name: at most {MAX_NAME} characters, got {len(self.name)}")
         object.__setattr__(
@@ -188,11 +182,11 @@ class SceneObject:
             _parse_colour(list(self.colour) if isinstance(self.colour, tuple) else self.colour, "colour"),
         )
         if self.shape not in SHAPES:
-            raise SceneError(f"shape: unknown shape {_short(self.shape)} (known: {', '.join(SHAPES)})")
+            raise SceneError(f"shape: unknown shape {jsondoc.shorten(self.shape)} (known: {', '.join(SHAPES)})")
         object.__setattr__(self, "size", _parse_size(self.shape, self.size, "size"))
         pos = self.position
         if not isinstance(pos, list | tuple) or len(pos) != 2:
-            raise SceneError(f"position: expected [x, y], got {_short(pos)}")
+            raise SceneError(f"position: expected [x, y], got {jsondoc.shorten(pos)}")
         x, y = _number(pos[0], "position[0]"), _number(pos[1], "position[1]")
         _check_on_table(self.shape, self.size, x, y, "position")
         object.__setattr__(self, "position", (x, y))
@@ -244,7 +238,7 @@ def object_from_dict(d, where: str) -> SceneObject:
         if key not in d:
             raise SceneError(f"{where}.{key}: missing")
     if not isinstance(d["shape"], str):
-        raise SceneError(f"{where}.shape: expected a string, got {_short(d['shape'])}")
+        raise SceneError(f"{where}.shape: expected a string, got {jsondoc.shorten(d['shape'])}")
     try:
         return SceneObject(
             name=d["name"],
@@ -286,7 +280,7 @@ class Scene:
 
     def get(self, name: str) -> SceneObject:
         if name not in self._objects:
-            raise SceneError(f"name: no object {_short(name)} in the scene")
+            raise SceneError(f"name: no object {jsondoc.shorten(name)} in the scene")
         return self._objects[name]
 
     def add(self, obj: SceneObject) -> str:
@@ -294,7 +288,7 @@ class Scene:
         if not isinstance(obj, SceneObject):
             raise SceneError(f"object: expected a SceneObject, got {type(obj).__name__}")
         if obj.name in self._objects:
-            raise SceneError(f"name: {_short(obj.name)} is already in the scene")
+            raise SceneError(f"name: {jsondoc.shorten(obj.name)} is already in the scene")
         self._objects[obj.name] = obj
         self.version += 1
         return obj.name
@@ -340,12 +334,12 @@ def scene_from_dict(data, source: str = "scene") -> Scene:
         raise SceneError(f"objects: expected a list, got {type(objs).__name__}")
     desc = data.get("description", "")
     if not isinstance(desc, str):
-        raise SceneError(f"description: expected a string, got {_short(desc)}")
+        raise SceneError(f"description: expected a string, got {jsondoc.shorten(desc)}")
     scene = Scene(description=desc)
     for i, d in enumerate(objs):
         obj = object_from_dict(d, f"objects[{i}]")
         if obj.name in scene:
-            raise SceneError(f"objects[{i}].name: {_short(obj.name)} is used twice")
+            raise SceneError(f"objects[{i}].name: {jsondoc.shorten(obj.name)} is used twice")
         scene.add(obj)
     return scene
 
@@ -362,7 +356,9 @@ def scene_path(name_or_path: str | Path) -> Path:
     if not path.suffix and path.name == text:
         shipped = SCENES_DIR / f"{text}.json"
         if not shipped.exists():
-            raise SceneError(f"scene: no shipped scene {_short(text)} (shipped: {', '.join(shipped_scenes())})")
+            raise SceneError(
+                f"scene: no shipped scene {jsondoc.shorten(text)} (shipped: {', '.join(shipped_scenes())})"
+            )
         return shipped
     return path
 

@@ -28,6 +28,7 @@ from brain.reaching import (
     grid_goals,
 )
 from brain.reaching.sequencing import SequencingParams, add_sequencing, at_home, homing_velocity, store_centre
+from lookreach import jsondoc
 from lookreach.interfaces import Command, Observation, Telemetry
 from lookreach.runtime import limit_threads
 
@@ -100,7 +101,7 @@ class Brain:
         (the reach network of Fig. 4a: look at an object of hue ``cue_hue``, then reach for it)."""
         if mode not in ALL_MODES:
             raise ValueError(f"unknown brain mode {mode!r} (known: {', '.join(ALL_MODES)})")
-        if cue_hue is not None and not _finite(cue_hue):  # checked before anything changes
+        if cue_hue is not None and not jsondoc.is_finite_number(cue_hue):  # checked before anything changes
             raise ValueError(f"cue_hue must be a finite hue [deg] or None, got {cue_hue!r}")
         self.mode = mode
         self.cue = cue_hue
@@ -304,16 +305,6 @@ class Brain:
         self.looking.load_gain_map(maps["gain_map"])
         if "reach_map" in maps:
             self.sim.set_weights("reach.map", maps["reach_map"])
-
-
-def _finite(x) -> bool:
-    """A finite real number (numpy scalars included; not a bool, not an int beyond a float's range)."""
-    if isinstance(x, bool | np.bool_):
-        return False
-    try:
-        return math.isfinite(float(x))
-    except (TypeError, ValueError, OverflowError):
-        return False
 
 
 def _axes_meta(axes) -> list[list[float]]:

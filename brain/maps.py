@@ -70,7 +70,7 @@ def load_maps(path: str | Path, expect: dict[str, tuple[int, ...]] | None = None
         with np.load(path, allow_pickle=False) as data:
             meta = jsondoc.parse(str(data["meta"]))
             maps = {k: data[k] for k in data.files if k != "meta"}
-    except (OSError, EOFError, ValueError, KeyError, zipfile.BadZipFile) as err:  # EOFError: an empty file
+    except (OSError, EOFError, ValueError, KeyError, zipfile.BadZipFile) as err:
         raise MapsError(f"{path}: not a readable lookreach maps file ({err or type(err).__name__})") from None
     if not isinstance(meta, dict):
         raise MapsError(f"{path}: not a readable lookreach maps file (its meta is not a JSON object)")

@@ -384,7 +384,9 @@ class BodyNode(Node):
     def _ctl_add(self, req: dict) -> dict:
         if "object" in req and len(req) > 1:
             extra = sorted(set(req) - {"object"})[0]
-            raise ControlError(f"unknown field {extra[:40]!r} beside 'object' (the object's fields go inside it)")
+            raise ControlError(
+                f"unknown field {jsondoc.shorten(extra)} beside 'object' (the object's fields go inside it)"
+            )
         fields = req.get("object", req)
         if not isinstance(fields, dict):
             raise ControlError("'object' must be a JSON object of SceneObject fields")
@@ -405,7 +407,7 @@ class BodyNode(Node):
             try:
                 self.body.scene.move(name, x, y)
             except (KeyError, ValueError) as err:
-                raise ControlError(f"cannot move {name[:40]!r}: {err}") from None
+                raise ControlError(f"cannot move {jsondoc.shorten(name)}: {err}") from None
         return {"name": name, "x": x, "y": y}
 
     def _ctl_remove(self, req: dict) -> dict:
@@ -414,7 +416,7 @@ class BodyNode(Node):
             try:
                 self.body.scene.remove(name)
             except (KeyError, ValueError) as err:
-                raise ControlError(f"cannot remove {name[:40]!r}: {err}") from None
+                raise ControlError(f"cannot remove {jsondoc.shorten(name)}: {err}") from None
         return {"name": name}
 
 

@@ -372,7 +372,9 @@ class BrainNode(Node):
             if "cue_hue" in req:  # a colour to look for [deg], for controllers that take one
                 cue = req["cue_hue"]
                 if cue is not None and not jsondoc.is_finite_number(cue):
-                    raise ControlError(f"'cue_hue' must be a finite number of degrees or null, got {repr(cue)[:40]}")
+                    raise ControlError(
+                        f"'cue_hue' must be a finite number of degrees or null, got {jsondoc.shorten(cue)}"
+                    )
                 hook(mode, cue)
             else:
                 hook(mode)
@@ -440,7 +442,7 @@ def parse_obstacles(value) -> list[tuple[float, float, float]]:
             raise ControlError(f"'obstacles[{i}]' must be [x, y, r] (3 numbers), got {ob!r}")
         for name, v in zip(("x", "y", "r"), ob, strict=True):
             if not jsondoc.is_finite_number(v):
-                raise ControlError(f"'obstacles[{i}]': {name} must be a finite number, got {repr(v)[:40]}")
+                raise ControlError(f"'obstacles[{i}]': {name} must be a finite number, got {jsondoc.shorten(v)}")
         x, y, r = map(float, ob)
         if abs(x) > POSITION_LIMIT or abs(y) > POSITION_LIMIT:
             raise ControlError(f"'obstacles[{i}]': position ({x}, {y}) is beyond {POSITION_LIMIT:g} m")

@@ -45,7 +45,7 @@ def taking(fields: tuple[str, ...], handler: Handler) -> Handler:
         unknown = sorted(set(req) - allowed)
         if unknown:
             takes = ", ".join(repr(f) for f in fields) if fields else "no fields"
-            raise ControlError(f"unknown field {unknown[0][:40]!r} (this request takes {takes})")
+            raise ControlError(f"unknown field {jsondoc.shorten(unknown[0])} (this request takes {takes})")
         return handler(req)
 
     return checked

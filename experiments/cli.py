@@ -115,8 +115,6 @@ def check_reach_maps(path: Path) -> None:
     from brain.maps import MapsError, load_maps
     from lookreach.cli import CliError
 
-    if not path.is_file():
-        raise CliError(f"{path}: no such maps file")
     try:
         maps, _ = load_maps(path)
     except MapsError as err:

@@ -69,20 +69,18 @@ def distinct_paths(
         except (OSError, RuntimeError) as err:  # RuntimeError: a symlink loop (Python 3.11)
             raise CliError(f"{flag}: {path}: {err}") from None
 
-    named: list[tuple[str, Path]] = [
-        (flag, resolved(flag, p)) for flag, p in (inputs or {}).items() if p is not None and Path(p).is_file()
-    ]
-    for flag, path in [*files.items(), *(folders or {}).items()]:
-        named.append((flag, resolved(flag, path)))
+    given = {flag: p for flag, p in (inputs or {}).items() if p is not None and Path(p).is_file()}
+    out_files = {flag: resolved(flag, p) for flag, p in files.items()}
+    named = [(flag, resolved(flag, p)) for flag, p in given.items()]
+    named += [*out_files.items(), *((flag, resolved(flag, p)) for flag, p in (folders or {}).items())]
     for i, (flag, path) in enumerate(named):
         for other_flag, other in named[:i]:
             if path == other:
                 raise CliError(f"{flag}: {path} is also {other_flag}: a run must not write over it")
-    for flag, path in files.items():
-        mine = resolved(flag, path)
+    for flag, mine in out_files.items():
         for other_flag, other in named:
             if other != mine and other.is_relative_to(mine):
-                raise CliError(f"{flag}: {path} is a file, but {other_flag} {other} would lie inside it")
+                raise CliError(f"{flag}: {files[flag]} is a file, but {other_flag} {other} would lie inside it")
 
 
 def build_parser() -> argparse.ArgumentParser:

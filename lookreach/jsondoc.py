@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import json
 import math
+import numbers
 
 
 def _unique_keys(pairs: list[tuple[str, object]]) -> dict:
@@ -32,11 +33,18 @@ def parse(text: str | bytes) -> object:
 
 
 def is_finite_number(value: object) -> bool:
-    """True for an int or float (not a bool) that is a finite float: NaN, infinities and integers too large for a
-    float are not."""
-    if isinstance(value, bool) or not isinstance(value, int | float):
+    """True for a real number (an int or float as JSON gives them, or a numpy scalar; not a bool) that is a finite
+    float: NaN, infinities and integers too large for a float are not."""
+    if isinstance(value, bool) or not isinstance(value, numbers.Real):
         return False
     try:
         return math.isfinite(value)
     except OverflowError:
         return False
+
+
+def shorten(value: object, limit: int = 60) -> str:
+    """``repr(value)`` for a message, cut to ``limit`` characters: a bad value may be a 400-digit number, a list of
+    200,000 entries or a 2 MB name, and an error reply or log line must not carry it whole."""
+    text = repr(value)
+    return text if len(text) <= limit else text[: limit - 3] + "..."

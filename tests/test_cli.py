@@ -126,12 +126,11 @@ def test_run_refuses_a_bad_scene_before_either_process_starts(tmp_path, capsys, 
 def test_log_levels_are_taken_in_any_case():
     import argparse
 
-    from bridge.cli import LOG_LEVELS, register
+    from bridge.cli import register
 
     parser = argparse.ArgumentParser()
     register(parser.add_subparsers())
     assert parser.parse_args(["body", "--log-level", "debug"]).log_level == "DEBUG"
-    assert "WARNING" in LOG_LEVELS
 
 
 @pytest.mark.parametrize(

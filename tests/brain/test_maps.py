@@ -55,7 +55,7 @@ def _npz(path, meta: str, **arrays):
 @pytest.mark.parametrize(
     ("make", "expected"),
     [
-        (lambda p: p.write_bytes(b"") or p, "not a readable lookreach maps file"),  # numpy: EOFError
+        (lambda p: p.write_bytes(b"") or p, "not a readable lookreach maps file"),  # was numpy's EOFError
         (lambda p: _npz(p, "[1, 2]", gain_map=np.ones(2)), "its meta is not a JSON object"),
         (lambda p: _npz(p, "[" * 100_000 + "]" * 100_000, gain_map=np.ones(2)), "nested too deeply"),
         (
