@@ -51,28 +51,35 @@ def _stage_package(src: Path, dest: Path, skip: set[str]) -> None:
 BAD_INPUT = ("error", "discard")
 
 
-def build(out_dir: str | Path, fmi: int = 2, maps: str | Path | None = None, bad_input: str = "error") -> BuildResult:
-    """Build the FMI ``fmi`` (2 or 3) unit into ``out_dir``; ``maps`` (a file from Brain.save_maps) is shipped as
-    the unit's default learned maps (the ``maps_path`` parameter still overrides it). ``bad_input`` chooses the
-    status of a rejected call (see :class:`BuildResult`; fmu/README.md, "Bad input")."""
+def check_request(fmi: int = 2, maps: str | Path | None = None, bad_input: str = "error") -> Path | None:
+    """Refuse a build that would fail (BuildError naming the reason) before anything is written; returns the maps
+    path. ``lookreach fmu build`` calls it before it makes the output folder."""
     if fmi not in FMU_NAMES:
         raise BuildError(f"--fmi must be 2 or 3, got {fmi}")
     if bad_input not in BAD_INPUT:
         raise BuildError(f"--bad-input must be one of {', '.join(BAD_INPUT)}, got {bad_input!r}")
     if fmi == 3 and bad_input != "error":
         raise BuildError("--bad-input discard is for FMI 2 only: the FMI 3 unit always returns fmi3Error")
+    if maps is None:
+        return None
+    # Refuse a file the brain would refuse at run time (corrupted, other architecture) now, not in the host.
+    from brain.controller import Brain, BrainConfig
+    from brain.maps import MapsError
+
+    try:
+        Brain(BrainConfig()).load_maps(Path(maps))
+    except MapsError as err:
+        raise BuildError(str(err)) from None
+    return Path(maps)
+
+
+def build(out_dir: str | Path, fmi: int = 2, maps: str | Path | None = None, bad_input: str = "error") -> BuildResult:
+    """Build the FMI ``fmi`` (2 or 3) unit into ``out_dir``; ``maps`` (a file from Brain.save_maps) is shipped as
+    the unit's default learned maps (the ``maps_path`` parameter still overrides it). ``bad_input`` chooses the
+    status of a rejected call (see :class:`BuildResult`; fmu/README.md, "Bad input")."""
+    maps_path = check_request(fmi, maps, bad_input)
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
-    maps_path = Path(maps) if maps is not None else None
-    if maps_path is not None:
-        # Refuse a file the brain would refuse at run time (corrupted, other architecture) now, not in the host.
-        from brain.controller import Brain, BrainConfig
-        from brain.maps import MapsError
-
-        try:
-            Brain(BrainConfig()).load_maps(maps_path)
-        except MapsError as err:
-            raise BuildError(str(err)) from None
 
     script = "slave2.py" if fmi == 2 else "slave3.py"
     with tempfile.TemporaryDirectory(prefix="lookreach_fmu_") as tmp:

@@ -27,11 +27,12 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 
 def _build(args: argparse.Namespace) -> int:
-    from fmu.build import BuildError, build
+    from fmu.build import BuildError, build, check_request
     from lookreach.cli import CliError, output_folder
 
-    output_folder(Path(args.out), "--out")
     try:
+        check_request(args.fmi, args.maps, args.bad_input)  # before the folder is made: a refused build leaves none
+        output_folder(Path(args.out), "--out")
         result = build(args.out, fmi=args.fmi, maps=args.maps, bad_input=args.bad_input)
     except BuildError as err:
         raise CliError(str(err)) from None

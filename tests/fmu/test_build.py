@@ -79,7 +79,15 @@ def test_cli_rejects_a_bad_maps_file(tmp_path, capsys):
         main(["fmu", "build", "--out", str(tmp_path / "out"), "--maps", str(bad)])
     assert exc.value.code == 2
     assert "not a readable lookreach maps file" in capsys.readouterr().err
-    assert not (tmp_path / "out" / "LookReachBrain.fmu").exists()
+    assert not (tmp_path / "out").exists()  # refused before the output folder was made
+
+
+def test_cli_refuses_a_status_choice_before_making_the_output_folder(tmp_path, capsys):
+    with pytest.raises(SystemExit) as exc:
+        main(["fmu", "build", "--fmi", "3", "--bad-input", "discard", "--out", str(tmp_path / "a" / "b")])
+    assert exc.value.code == 2
+    assert "--bad-input discard is for FMI 2 only" in capsys.readouterr().err
+    assert not (tmp_path / "a").exists()
 
 
 def test_cli_builds_the_fmi3_unit(tmp_path):
