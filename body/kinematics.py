@@ -135,18 +135,18 @@ class Kinematics:
             uv = np.stack([K.fx * pc[:, 0] / z + K.cx, K.fy * pc[:, 1] / z + K.cy], axis=1)
         return uv[0] if np.ndim(point) == 1 else uv
 
-    def gaze_on_table(self, head_q, q: np.ndarray | None = None) -> np.ndarray | None:
-        """Where the optical axis meets the table plane z = 0 (the paper's "gaze direction projected onto the table");
-        None if the camera looks at or above the horizon."""
+    def gaze_on_table(self, head_q, q: np.ndarray | None = None, height: float = 0.0) -> np.ndarray | None:
+        """Where the optical axis meets the table plane z = 0 (the paper's "gaze direction projected onto the table"),
+        or the plane ``height`` above it; None if the camera looks at or above the horizon."""
         current = self.q.copy()
         full = (current if q is None else np.asarray(q, float)).copy()
         full[self.head_index] = head_q
         T = self.camera_pose(full)
         self.update(current)  # leave the current configuration as it was
         origin, axis = T[:3, 3], T[:3, 2]
-        if axis[2] >= -1e-9:
+        if axis[2] >= -1e-9 or origin[2] <= height:
             return None
-        return origin - axis * (origin[2] / axis[2])
+        return origin - axis * ((origin[2] - height) / axis[2])
 
     def look_at(self, point, head_q0=(0.0, 0.6), iterations: int = 30, tol_px: float = 1e-6) -> np.ndarray:
         """Head angles (pan, tilt) that put ``point`` at the principal point (Gauss-Newton on the projection error,

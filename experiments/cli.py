@@ -253,7 +253,7 @@ def _learn(args: argparse.Namespace) -> int:
     from brain.reaching import GRID_SPACING_RANGE, grid_goals
     from experiments import reach_figures
     from experiments.learn_look import LearnLookConfig, run_learn_look
-    from experiments.reach import LearnConfig, run_learn
+    from experiments.reach import LearnConfig, fixations, run_learn
     from lookreach.cli import CliError, distinct_paths, output_file
 
     low, high = GRID_SPACING_RANGE
@@ -292,8 +292,8 @@ def _learn(args: argparse.Namespace) -> int:
     write_json(args.report, report)
     s = report["summary"]
     print(
-        f"{s['n']} learning acts ({s['acts_in_order']} in the paper's order) in {s['sim_time_s']:.1f} s of robot "
-        f"time; maps {args.out}, report {args.report}"
+        f"{s['n']} learning acts ({s['acts_in_order']} in the paper's order, {fixations(s)}) in "
+        f"{s['sim_time_s']:.1f} s of robot time; maps {args.out}, report {args.report}"
     )
     return 0
 

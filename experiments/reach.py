@@ -49,6 +49,11 @@ OBJECT = "reach_target"
 #: Where the gaze meets the hand while learning, above the table [m] (mean over the 35 acts of the 10 cm grid).
 HAND_GAZE_HEIGHT = 0.154
 OBJECT_DIAMETER = 0.05
+#: A learning act fixated its hand if the optical axis met the hand's gaze height within this of the hand [m]: the
+#: map learns that gaze as the hand's place, so a fixation this far off teaches it an error as large as the most a
+#: reach may miss by (5 cm). A learned gain map fixates within ~1-2 cm; one learned from too few saccades was seen
+#: 6 deg (~10 cm) off at a corner node (docs/history.md).
+FIXATION_TOLERANCE_M = 0.05
 
 
 @dataclass(frozen=True)
@@ -94,8 +99,31 @@ def act_phases(trace: list[dict]) -> list[dict]:
     return acts
 
 
+def fixation_error_m(kin, window: list[tuple]) -> float | None:
+    """Median distance between the hand (x, y) and where the optical axis meets the hand's gaze height
+    (HAND_GAZE_HEIGHT) over a learning window's samples (hand (x, y), head (pan, tilt), goal) [m]; None for an
+    empty window or a gaze above that plane."""
+    d = []
+    for hand, head, _ in window:
+        gaze = kin.gaze_on_table(np.asarray(head, float), height=HAND_GAZE_HEIGHT)
+        d.append(np.inf if gaze is None else float(np.hypot(gaze[0] - hand[0], gaze[1] - hand[1])))
+    return float(np.median(d)) if d and np.isfinite(np.median(d)) else None
+
+
+def fixations(summary: dict) -> str:
+    """A learn summary's fixation figures in words (the learn command's last line, the demo's index page)."""
+    if summary.get("max_fixation_error_m") is None:
+        return "no fixation measured"
+    return (
+        f"the gaze {100 * summary['mean_fixation_error_m']:.1f} cm from the hand on average, at most "
+        f"{100 * summary['max_fixation_error_m']:.1f} cm, {summary['acts_fixated']} within "
+        f"{100 * summary['fixation_tolerance_m']:.0f} cm"
+    )
+
+
 def run_learn(rig, cfg: LearnConfig = LearnConfig(), progress=None) -> dict:
     """Look-and-learn over the brain's goals until none are left."""
+    kin = rig.kinematics
     rig.set_mode("learn")
     trace: list[dict] = []
     acts: list[dict] = []
@@ -122,6 +150,7 @@ def run_learn(rig, cfg: LearnConfig = LearnConfig(), progress=None) -> dict:
                     "hand": list(hand),
                     "gaze_rad": list(head),
                     "window_steps": len(window),
+                    "fixation_error_m": fixation_error_m(kin, window),
                 }
             )
             window = []
@@ -132,6 +161,7 @@ def run_learn(rig, cfg: LearnConfig = LearnConfig(), progress=None) -> dict:
     phases = act_phases(trace)
     for a, ph in zip(acts, phases, strict=False):
         a["phases"] = ph
+    fix = [a["fixation_error_m"] for a in acts if a["fixation_error_m"] is not None]
     return {
         "experiment": "learn",
         "config": asdict(cfg),
@@ -140,6 +170,10 @@ def run_learn(rig, cfg: LearnConfig = LearnConfig(), progress=None) -> dict:
         "summary": {
             "n": len(acts),
             "acts_in_order": int(sum(p["in_order"] for p in phases[: len(acts)])),
+            "acts_fixated": sum(e <= FIXATION_TOLERANCE_M for e in fix),
+            "fixation_tolerance_m": FIXATION_TOLERANCE_M,
+            "mean_fixation_error_m": float(np.mean(fix)) if fix else None,
+            "max_fixation_error_m": max(fix) if fix else None,
             "sim_time_s": tel.time,
             "wall_time_s": time.monotonic() - t_wall,
         },

@@ -407,6 +407,8 @@ def _checks(summary: dict) -> dict:
     learn = summary.get("learn")
     if learn:
         out["every learning act in the paper's order"] = learn["acts_in_order"] == learn["n"] > 0
+        if "acts_fixated" in learn:  # summaries written before it was measured do not have it
+            out["every learning act fixated its hand"] = learn["acts_fixated"] == learn["n"] > 0
     reach = summary.get("reach")
     if reach and reach["mean_error_m"] is not None:
         out[">= 40 test targets, all reached"] = reach["n"] >= 40 and reach["reached"] == reach["n"]
@@ -443,6 +445,8 @@ def _cm(x) -> str:
 
 
 def _write_index(out: Path, summary: dict | None = None, timing: dict | None = None) -> None:
+    from experiments.reach import fixations
+
     esc = html.escape
     parts = [
         "<!doctype html><meta charset=utf-8><title>lookreach results</title>",
@@ -468,7 +472,8 @@ def _write_index(out: Path, summary: dict | None = None, timing: dict | None = N
                 (
                     "look and learn (10 cm grid)",
                     f"{learn['n']} learning acts, {learn['acts_in_order']} with "
-                    f"the intentions in the paper's order, {learn['sim_time_s']:.0f} s of robot time",
+                    f"the intentions in the paper's order; {fixations(learn)}; {learn['sim_time_s']:.0f} s of "
+                    "robot time",
                 )
             )
         reach = summary.get("reach")

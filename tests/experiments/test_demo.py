@@ -71,14 +71,19 @@ def test_checks_follow_the_issue():
     good["obstacle"] = {"min_clearance_m": 0.012, "reached": True, "error_m": 0.03}
     checks = demo._checks(good)
     assert all(checks.values()) and len(checks) == 7
+    good["learn"]["acts_fixated"] = 35  # a summary that measured the fixations gets their check too
+    checks = demo._checks(good)
+    assert all(checks.values()) and len(checks) == 8
     bad = json.loads(json.dumps(good))
     bad["learn"]["acts_in_order"] = 34
+    bad["learn"]["acts_fixated"] = 34
     bad["reach"]["mean_error_m"] = 0.025
     bad["sequence_three"]["per_object"] = {"a": 5, "b": 4, "c": 0}
     bad["sequence_arc"]["max_error_m"] = 0.06
     bad["obstacle"]["min_clearance_m"] = -0.004  # the hand touched the post
     checks = demo._checks(bad)
     assert not checks["every learning act in the paper's order"]
+    assert not checks["every learning act fixated its hand"]
     assert not checks["reach mean error < 2 cm"] and checks["reach max error < 5 cm"]
     assert not checks["three: each object reached 3 times, error < 5 cm"]
     assert not checks["arc: all nine targets reached, error < 5 cm"]

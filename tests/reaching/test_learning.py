@@ -7,7 +7,14 @@ import pytest
 
 from brain.controller import Brain, BrainConfig, make_brain
 from brain.maps import MapsError, load_maps, save_maps
-from experiments.reach import ReachConfig, act_phases, run_reach
+from experiments.reach import (
+    FIXATION_TOLERANCE_M,
+    HAND_GAZE_HEIGHT,
+    ReachConfig,
+    act_phases,
+    fixation_error_m,
+    run_reach,
+)
 from experiments.rig import InProcessRig
 from tests.reaching.conftest import GOALS
 
@@ -41,6 +48,35 @@ def test_the_hand_went_to_each_goal_in_order_and_the_gaze_followed_it(learned_re
     pans = [a["gaze_rad"][0] for a in report["acts"]]
     # the goals sweep y back and forth: the head's pan follows (base_link +y is to the robot's left)
     assert np.sign(pans[2] - pans[0]) == -np.sign(pans[5] - pans[3])
+
+
+def test_each_act_measures_how_far_its_gaze_was_from_the_hand(learned_reach):
+    """The fixation figure of every act is the robot model's geometry (optical axis against the hand), and a short
+    gain adaptation still fixates each hand well within the tolerance (a gaze elsewhere would be tens of cm off)."""
+    report, _, rig = learned_reach
+    fix = [a["fixation_error_m"] for a in report["acts"]]
+    assert all(e is not None and 0 <= e < FIXATION_TOLERANCE_M for e in fix), fix
+    s = report["summary"]
+    assert s["acts_fixated"] == len(GOALS) and s["max_fixation_error_m"] == max(fix)
+    # the same measure on the last window sample of each act, recomputed here from the act's hand and gaze
+    last = [fixation_error_m(rig.kinematics, [(a["hand"], a["gaze_rad"], None)]) for a in report["acts"]]
+    assert np.median(np.abs(np.subtract(last, fix))) < 0.01
+
+
+def test_the_fixation_measure_is_the_gaze_line_against_the_hand():
+    from body.kinematics import Kinematics
+    from experiments.rig import default_intrinsics
+
+    kin = Kinematics(default_intrinsics())
+    hand = (0.7, -0.2)
+    head = kin.look_at((*hand, HAND_GAZE_HEIGHT), head_q0=(0.0, 0.8))
+    assert fixation_error_m(kin, [(hand, head, None)]) < 1e-4
+    assert fixation_error_m(kin, [((0.7, -0.17), head, None)]) == pytest.approx(0.03, abs=1e-4)
+    # the median over a window: one stray sample does not decide it
+    window = [(hand, head, None)] * 4 + [((0.9, 0.2), head, None)]
+    assert fixation_error_m(kin, window) < 1e-4
+    assert fixation_error_m(kin, []) is None
+    assert fixation_error_m(kin, [(hand, (0.0, -0.5), None)]) is None  # looking up: the gaze never meets the plane
 
 
 def test_reaching_between_the_learned_nodes_lands_within_the_bound(learned_reach):
