@@ -20,6 +20,7 @@ Scene file (JSON, UTF-8)::
 - ``position``: [x, y] of the object's centre on the table, base_link [m]; the object's footprint must lie on the
   table. Objects stand on the table top (z = 0).
 - ``yaw`` (optional, boxes): rotation about the vertical [deg], default 0.
+- Objects may touch but not intersect (``body.overlap``: each object's solid and its stand).
 - ``stand`` (optional): height [m] of a thin grey post the object sits on, in [0, 0.30], default 0 (on the table
   top). Grey has no colour strength, so the brain sees only the object, raised to the stand's height: the gaze ->
   hand map is learned where the gaze meets the hand, and an object seen at that height is reached without parallax.
@@ -289,6 +290,7 @@ class Scene:
             raise SceneError(f"object: expected a SceneObject, got {type(obj).__name__}")
         if obj.name in self._objects:
             raise SceneError(f"name: {jsondoc.shorten(obj.name)} is already in the scene")
+        self._check_clear(obj, "position")
         self._objects[obj.name] = obj
         self.version += 1
         return obj.name
@@ -297,9 +299,23 @@ class Scene:
         """Move an object to (x, y) on the table."""
         old = self.get(name)
         new = dataclasses.replace(old, position=(x, y))  # everything else kept, its stand included
+        self._check_clear(new, "position")
         self._objects[name] = new
         self.version += 1
         return new
+
+    def _check_clear(self, obj: SceneObject, where: str) -> None:
+        """SceneError if ``obj`` would intersect an object already on the table (body.overlap; touching is fine)."""
+        from body.overlap import first_overlap  # body.overlap imports this module
+
+        hit = first_overlap(obj, self._objects.values())
+        if hit is not None:
+            other, depth = hit
+            raise SceneError(
+                f"{where}: {jsondoc.shorten(obj.name)} at ({obj.position[0]:.3f}, {obj.position[1]:.3f}) would reach "
+                f"{100 * depth:.1f} cm into {jsondoc.shorten(other.name)} at ({other.position[0]:.3f}, "
+                f"{other.position[1]:.3f}); objects may touch, not intersect"
+            )
 
     def remove(self, name: str) -> SceneObject:
         obj = self.get(name)
@@ -340,6 +356,7 @@ def scene_from_dict(data, source: str = "scene") -> Scene:
         obj = object_from_dict(d, f"objects[{i}]")
         if obj.name in scene:
             raise SceneError(f"objects[{i}].name: {jsondoc.shorten(obj.name)} is used twice")
+        scene._check_clear(obj, f"objects[{i}].position")
         scene.add(obj)
     return scene
 

@@ -173,7 +173,9 @@ def _learn_look(args: argparse.Namespace) -> int:
     output_folder(args.out, "--out")
     rig = make_rig(args.in_process, args.seed, scene)
     with rig, tqdm(total=cfg.saccades, desc="saccades", unit="saccade") as bar:
-        report = run_learn_look(rig, cfg, progress=lambda n: bar.update(n - bar.n))
+        report = run_learn_look(
+            rig, cfg, progress=lambda n: bar.update(n - bar.n), distractors=scene.objects if scene else ()
+        )
         rig.save_maps(gains)
     from brain.maps import load_maps
 

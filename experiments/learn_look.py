@@ -14,6 +14,7 @@ from dataclasses import asdict, dataclass
 import numpy as np
 
 from body import SceneObject
+from body.overlap import first_overlap
 from body.scene import NAMED_COLOURS
 from brain.perception import hue_of_rgb
 from experiments import LEARN_LOOK_SACCADES
@@ -34,21 +35,34 @@ class LearnLookConfig:
     max_steps: int = 200_000
 
 
-def _place(rig, rng: np.random.Generator, cfg: LearnLookConfig, first: bool = False) -> np.ndarray:
+#: Positions drawn for one placement before the workspace counts as too full of distractors.
+MAX_PLACEMENT_TRIES = 1000
+
+
+def _place(rig, rng: np.random.Generator, cfg: LearnLookConfig, distractors=(), first: bool = False) -> np.ndarray:
+    """Put the object at a random position of the workspace clear of ``distractors`` (they stay on the table)."""
     (x0, x1), (y0, y1) = cfg.workspace
-    x, y = float(rng.uniform(x0, x1)), float(rng.uniform(y0, y1))
+    for _ in range(MAX_PLACEMENT_TRIES):
+        obj = SceneObject(
+            OBJECT, cfg.colour, "sphere", cfg.size, (float(rng.uniform(x0, x1)), float(rng.uniform(y0, y1)))
+        )
+        if first_overlap(obj, distractors) is None:
+            break
+    else:
+        raise ValueError(f"learn-look: no place in the workspace clear of the scene's {len(distractors)} objects")
     if not first:
         rig.remove(OBJECT)
-    rig.add(SceneObject(OBJECT, cfg.colour, "sphere", cfg.size, (x, y)))
-    return np.array([x, y, cfg.size / 2])
+    rig.add(obj)
+    return np.array([*obj.position, cfg.size / 2])
 
 
-def run_learn_look(rig, cfg: LearnLookConfig, progress=None) -> dict:
-    """Run the experiment on ``rig`` (see :mod:`experiments.rig`); returns the report."""
+def run_learn_look(rig, cfg: LearnLookConfig, progress=None, distractors=()) -> dict:
+    """Run the experiment on ``rig`` (see :mod:`experiments.rig`); returns the report. ``distractors``: the scene
+    objects on the rig's table, which the object is placed clear of."""
     rng = np.random.default_rng(cfg.seed)
     kin = rig.kinematics
     rig.set_mode("look", hue_of_rgb(NAMED_COLOURS[cfg.colour]) if cfg.colour in NAMED_COLOURS else None)
-    target = _place(rig, rng, cfg, first=True)
+    target = _place(rig, rng, cfg, distractors, first=True)
     records: list[dict] = []
     trace: list[dict] = []  # node activations and head angles around the first saccades (for the figure)
     saccades = fixations = 0
@@ -90,10 +104,10 @@ def run_learn_look(rig, cfg: LearnLookConfig, progress=None) -> dict:
                     progress(len(records))
                 if len(records) >= cfg.saccades:
                     break
-            target = _place(rig, rng, cfg)
+            target = _place(rig, rng, cfg, distractors)
             last_event = step
         elif step - last_event > cfg.replace_after_steps:
-            target = _place(rig, rng, cfg)
+            target = _place(rig, rng, cfg, distractors)
             last_event = step
     return {
         "experiment": "learn-look",

@@ -24,7 +24,7 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 
-from body import SceneObject
+from body import Scene, SceneObject
 from body.scene import NAMED_COLOURS
 from brain.perception import hue_of_rgb
 from brain.reaching import ArmParams
@@ -93,10 +93,11 @@ def segment_clearance(a, b, centre, radius: float, hand_radius: float) -> float:
 
 def scene_objects(cfg: ObstacleConfig) -> tuple[SceneObject, SceneObject]:
     """The post and the target object (a SceneError, a ValueError, naming the one that is off the table: the target
-    first, since the post's place follows from it)."""
+    first, since the post's place follows from it; or the two intersecting, a target too near the hand's start)."""
     target = SceneObject(OBJECT, cfg.colour, "sphere", cfg.size, tuple(map(float, cfg.target)), stand=cfg.stand)
     try:
         post = SceneObject(POST, POST_COLOUR, "cylinder", (2.0 * cfg.radius, cfg.height), cfg.obstacle)
+        Scene.of((post, target))
     except ValueError as err:
         raise type(err)(f"the post, halfway from the hand's start to the target: {err}") from None
     return post, target

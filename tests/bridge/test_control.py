@@ -82,6 +82,14 @@ def test_scene_edits_change_what_the_camera_sees(procs, probe_factory):
             _ask(probe, keys.CONTROL_SCENE_ADD, {"object": _new_object("b" * 100_000, 0.6, 0.05)})
         with pytest.raises(ControlError, match="table"):
             _ask(probe, keys.CONTROL_SCENE_ADD, {"object": _new_object("off", 5.0, 0.0)})
+        # into an object already there (adding, or moving one onto another): refused, the scene as it was
+        x, y = before[0]["position"]
+        with pytest.raises(ControlError, match=f"would reach .* into '{before[0]['name']}'"):
+            _ask(probe, keys.CONTROL_SCENE_ADD, {"object": _new_object("inside", x, y)})
+        if len(before) > 1:
+            with pytest.raises(ControlError, match="objects may touch, not intersect"):
+                _ask(probe, keys.CONTROL_SCENE_MOVE, {"name": before[1]["name"], "x": x, "y": y})
+        assert _ask(probe, keys.CONTROL_SCENE_LIST)["objects"] == before
     status = _ask(probe, keys.CONTROL_BODY_STATUS)
     assert status["mode"] == "lockstep" and status["brain_present"] is True and status["steps"] > 0
     assert body.alive() and brain.alive()

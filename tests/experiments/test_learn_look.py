@@ -111,3 +111,42 @@ def test_free_looking_visits_different_objects_in_turn(learned):
     assert len(visited) >= 5
     assert all(a != b for a, b in zip(visited, visited[1:], strict=False)), visited
     assert len(set(visited)) >= 2
+
+
+def test_the_object_is_placed_clear_of_the_scenes_distractors():
+    """learn-look with a scene: every random placement misses the objects that stay on the table."""
+    from body import Scene
+    from body.overlap import OVERLAP_TOLERANCE, overlap
+    from experiments.learn_look import OBJECT, LearnLookConfig, _place
+
+    def boxes(centres, size):
+        return tuple(SceneObject(f"box{i}", "blue", "box", (size, size, 0.05), c) for i, c in enumerate(centres))
+
+    class TableRig:  # the rig's scene edits only
+        def __init__(self, objects):
+            self.scene = Scene.of(objects)
+
+        def add(self, obj):
+            self.scene.add(obj)
+
+        def remove(self, name):
+            self.scene.remove(name)
+
+    cfg = LearnLookConfig()
+    distractors = boxes([(0.5, -0.15), (0.5, 0.15), (0.7, -0.15), (0.7, 0.15), (0.6, 0.0)], 0.15)
+    rig, rng = TableRig(distractors), np.random.default_rng(4)
+    places = [_place(rig, rng, cfg, distractors, first=k == 0) for k in range(200)]
+
+    def hit(p):
+        ball = SceneObject(OBJECT, cfg.colour, "sphere", cfg.size, (float(p[0]), float(p[1])))
+        return any(overlap(ball, d) > OVERLAP_TOLERANCE for d in distractors)
+
+    assert not any(hit(p) for p in places)
+    assert len({tuple(p[:2]) for p in places}) == 200  # new places, not one safe spot
+    (x0, x1), (y0, y1) = cfg.workspace
+    free = np.random.default_rng(4).uniform((x0, y0), (x1, y1), (200, 2))
+    assert sum(map(hit, free)) > 60  # the boxes are in the way of many a draw
+    # four touching boxes 30 cm wide that cover the workspace: no place left, said so (not an endless loop)
+    full = boxes([(0.45, -0.15), (0.45, 0.15), (0.75, -0.15), (0.75, 0.15)], 0.30)
+    with pytest.raises(ValueError, match="no place in the workspace clear of the scene's 4 objects"):
+        _place(TableRig(full), rng, cfg, full, first=True)

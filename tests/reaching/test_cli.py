@@ -248,6 +248,14 @@ def test_an_obstacle_target_off_the_table_is_named_as_the_target(tmp_path, capsy
     assert "--target: position: (5.000, 5.000)" in err, err  # was the post's place halfway to it, (2.775, 2.300)
 
 
+def test_an_obstacle_target_so_near_the_start_that_the_post_would_pierce_it_is_refused(tmp_path, capsys):
+    report = str(tmp_path / "r.json")
+    err = _fails(["obstacle", "--maps", "m.npz", "--report", report, "--target", "0.55", "-0.30"], capsys)
+    assert "the post, halfway from the hand's start to the target" in err, err
+    assert "'reach_target' at (0.550, -0.300) would reach" in err and "into 'obstacle_post'" in err, err
+    assert not (tmp_path / "r.json").exists()
+
+
 @pytest.mark.parametrize(
     ("text", "expected"),
     [
