@@ -255,7 +255,7 @@ def _learn(args: argparse.Namespace) -> int:
     from brain.reaching import GRID_SPACING_RANGE, grid_goals
     from experiments import reach_figures
     from experiments.learn_look import LearnLookConfig, run_learn_look
-    from experiments.reach import LearnConfig, fixations, run_learn
+    from experiments.reach import LearnConfig, fixations, run_learn, stall_text
     from lookreach.cli import CliError, distinct_paths, output_file
 
     low, high = GRID_SPACING_RANGE
@@ -278,10 +278,19 @@ def _learn(args: argparse.Namespace) -> int:
                     LearnLookConfig(saccades=args.saccades, seed=args.seed),
                     progress=lambda n: bar.update(n - bar.n),
                 )
+            # Learning starts from the robot's initial posture, as it does with --gains: where learn-look's last
+            # object left the head, the camera need not see the hand at the first goal (the act waited for it).
+            rig.reset()
         with tqdm(total=n_goals, desc="learning acts", unit="act") as bar:
             report = run_learn(rig, LearnConfig(), progress=lambda n: bar.update(n - bar.n))
-        rig.save_maps(args.out.resolve())
+        stalled = report["summary"]["stalled"]
+        if stalled is None:
+            rig.save_maps(args.out.resolve())
     report["grid"] = args.grid
+    if stalled is not None:  # the report says where it stalled; the maps (maybe an earlier run's) are left alone
+        write_json(args.report, report)
+        print(f"lookreach learn: {stall_text(stalled)}; maps not written, report {args.report}", file=sys.stderr)
+        return 1
     report["maps"] = str(args.out)
     if look is not None:
         report["learn_look_summary"] = look["summary"]

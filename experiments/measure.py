@@ -36,3 +36,14 @@ def pixel_error(kin: Kinematics, head_q, point) -> float:
 def gaze_difference_deg(a, b) -> float:
     """|(pan, tilt)_a - (pan, tilt)_b| [deg]."""
     return math.degrees(float(np.linalg.norm(np.asarray(a, float) - np.asarray(b, float))))
+
+
+def in_view(kin: Kinematics, head_q, point) -> bool:
+    """Whether ``point`` projects into the camera image with the head at ``head_q`` (kin's configuration kept)."""
+    current = kin.q.copy()
+    q = current.copy()
+    q[kin.head_index] = head_q
+    uv = kin.project(np.asarray(point, float), q)
+    kin.update(current)
+    K = kin.intrinsics
+    return bool(np.isfinite(uv).all() and 0 <= uv[0] < K.width and 0 <= uv[1] < K.height)

@@ -30,6 +30,7 @@ from body import SceneObject
 from body.scene import NAMED_COLOURS
 from brain.perception import hue_of_rgb
 from experiments.colours import visible
+from experiments.measure import in_view
 
 TRACED = (
     "org.learn",
@@ -60,6 +61,9 @@ FIXATION_TOLERANCE_M = 0.05
 class LearnConfig:
     max_steps: int = 200_000
     trace_every: int = 1  # record the node activations every this many steps
+    # An act not done after this much robot time has stalled: the run stops and says where (an act takes ~3.1-3.6 s;
+    # one whose hand the camera cannot see would otherwise wait for it until max_steps, ~33 min of robot time).
+    max_act_s: float = 30.0
 
 
 def _onsets(trace: list[dict], key: str, t0: float, t1: float) -> tuple[float | None, float | None]:
@@ -131,7 +135,10 @@ def run_learn(rig, cfg: LearnConfig = LearnConfig(), progress=None) -> dict:
     window: list[tuple] = []
     tel = rig.step()
     total = tel.counters.get("org.goals_left", 0)
+    start = {"head": list(tel.peaks["head_q"]), "hand": list(tel.peaks["hand_pos"][:2])}
     t_wall = time.monotonic()
+    t_act = tel.time
+    stalled = None
     for step in range(cfg.max_steps):
         tel = rig.step()
         if step % cfg.trace_every == 0:
@@ -154,9 +161,13 @@ def run_learn(rig, cfg: LearnConfig = LearnConfig(), progress=None) -> dict:
                 }
             )
             window = []
+            t_act = tel.time
             if progress:
                 progress(done)
         if tel.counters.get("org.goals_left", 1) == 0 and done >= total:
+            break
+        if tel.time - t_act > cfg.max_act_s:
+            stalled = stall_report(kin, tel, done, cfg.max_act_s)
             break
     phases = act_phases(trace)
     for a, ph in zip(acts, phases, strict=False):
@@ -165,6 +176,7 @@ def run_learn(rig, cfg: LearnConfig = LearnConfig(), progress=None) -> dict:
     return {
         "experiment": "learn",
         "config": asdict(cfg),
+        "start": start,
         "acts": acts,
         "trace": trace[:: max(1, len(trace) // 4000)],
         "summary": {
@@ -176,8 +188,37 @@ def run_learn(rig, cfg: LearnConfig = LearnConfig(), progress=None) -> dict:
             "max_fixation_error_m": max(fix) if fix else None,
             "sim_time_s": tel.time,
             "wall_time_s": time.monotonic() - t_wall,
+            "stalled": stalled,
         },
     }
+
+
+def stall_report(kin, tel, act: int, after_s: float) -> dict:
+    """Where a stalled learning act stands: its goal, the hand, the gaze, whether the camera sees the hand, and the
+    intention and CoS nodes that are on."""
+    hand, head = list(tel.peaks["hand_pos"][:2]), list(tel.peaks["head_q"])
+    goal = tel.peaks.get("reach.goal_m")
+    return {
+        "act": act,
+        "after_s": after_s,
+        "time": tel.time,
+        "goal": None if goal is None else list(goal),
+        "hand": hand,
+        "gaze_rad": head,
+        "hand_in_view": in_view(kin, head, (*hand, HAND_GAZE_HEIGHT)),
+        "nodes_on": [k for k in TRACED if tel.nodes.get(k, 0.0) > 0.5],
+    }
+
+
+def stall_text(stalled: dict) -> str:
+    """A stalled act in words (the learn command's error)."""
+    where = "in view" if stalled["hand_in_view"] else "out of the camera's view"
+    on = ", ".join(stalled["nodes_on"]) or "none"
+    return (
+        f"learning act {stalled['act'] + 1} stalled: not done after {stalled['after_s']:g} s of robot time "
+        f"(hand at ({stalled['hand'][0]:.3f}, {stalled['hand'][1]:.3f}) m, {where}; gaze (pan, tilt) "
+        f"({stalled['gaze_rad'][0]:.3f}, {stalled['gaze_rad'][1]:.3f}) rad; on: {on})"
+    )
 
 
 @dataclass(frozen=True)
