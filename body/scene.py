@@ -284,13 +284,13 @@ class Scene:
             raise SceneError(f"name: no object {jsondoc.shorten(name)} in the scene")
         return self._objects[name]
 
-    def add(self, obj: SceneObject) -> str:
-        """Place an object; returns its name (which must be new)."""
+    def add(self, obj: SceneObject, where: str = "position") -> str:
+        """Place an object; returns its name (which must be new). ``where`` names the object in an error."""
         if not isinstance(obj, SceneObject):
             raise SceneError(f"object: expected a SceneObject, got {type(obj).__name__}")
         if obj.name in self._objects:
             raise SceneError(f"name: {jsondoc.shorten(obj.name)} is already in the scene")
-        self._check_clear(obj, "position")
+        self._check_clear(obj, where)
         self._objects[obj.name] = obj
         self.version += 1
         return obj.name
@@ -356,8 +356,7 @@ def scene_from_dict(data, source: str = "scene") -> Scene:
         obj = object_from_dict(d, f"objects[{i}]")
         if obj.name in scene:
             raise SceneError(f"objects[{i}].name: {jsondoc.shorten(obj.name)} is used twice")
-        scene._check_clear(obj, f"objects[{i}].position")
-        scene.add(obj)
+        scene.add(obj, f"objects[{i}].position")
     return scene
 
 

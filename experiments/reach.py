@@ -126,7 +126,8 @@ def fixations(summary: dict) -> str:
 
 
 def run_learn(rig, cfg: LearnConfig = LearnConfig(), progress=None) -> dict:
-    """Look-and-learn over the brain's goals until none are left."""
+    """Look-and-learn over the brain's goals until none are left, or until an act has not ended after
+    ``cfg.max_act_s`` (the summary's ``stalled`` then says where it stood, see :func:`stall_report`)."""
     kin = rig.kinematics
     rig.set_mode("learn")
     trace: list[dict] = []
