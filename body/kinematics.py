@@ -137,7 +137,8 @@ class Kinematics:
 
     def gaze_on_table(self, head_q, q: np.ndarray | None = None, height: float = 0.0) -> np.ndarray | None:
         """Where the optical axis meets the table plane z = 0 (the paper's "gaze direction projected onto the table"),
-        or the plane ``height`` above it; None if the camera looks at or above the horizon."""
+        or the plane ``height`` above it; None if the camera looks at or above the horizon, or is not above that
+        plane."""
         current = self.q.copy()
         full = (current if q is None else np.asarray(q, float)).copy()
         full[self.head_index] = head_q

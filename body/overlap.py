@@ -2,10 +2,11 @@
 
 Each object is its own solid (sphere, vertical cylinder or box turned by its yaw about the vertical) and, if it has
 one, its stand (a vertical cylinder of ``STAND_DIAMETER`` from the table top up to the object). Two objects overlap
-when a solid of one reaches more than ``tolerance`` into a solid of the other; touching is allowed. Sphere pairs and
-sphere / cylinder / box pairs are exact (distance from the sphere's centre to the other solid); cylinder and box pairs
-intersect their footprints on the table (exact for circles, separating axes for rectangles) and their height
-intervals, which is exact for solids with vertical sides.
+when a solid of one reaches more than ``tolerance`` into a solid of the other; touching is allowed. Whether two
+solids intersect is exact: a sphere against anything by the distance from its centre to the other solid, cylinders
+and boxes by their footprints on the table (circles, and rectangles by separating axes) and their height intervals,
+exact for solids with vertical sides. The depth reported is exact while a sphere's centre lies outside the other
+solid; once inside, it is at least the sphere's radius (the error message's "would reach" is then a lower bound).
 """
 
 from __future__ import annotations

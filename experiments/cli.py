@@ -140,13 +140,14 @@ def make_rig(in_process: bool, seed: int, scene=None):
 
 
 def _learn_look(args: argparse.Namespace) -> int:
+    import numpy as np
     from tqdm import tqdm
 
     from body import load_scene
     from body.scene import NAMED_COLOURS, SceneError, scene_path
     from experiments import figures
     from experiments.colours import check_distinct, check_visible
-    from experiments.learn_look import LearnLookConfig, run_learn_look
+    from experiments.learn_look import LearnLookConfig, free_position, run_learn_look
     from experiments.replay import saccade_snapshots
     from lookreach.cli import CliError, distinct_paths, output_file, output_folder
 
@@ -162,6 +163,11 @@ def _learn_look(args: argparse.Namespace) -> int:
         check_distinct(NAMED_COLOURS[args.colour], scene.objects if scene is not None else [])
     except ValueError as err:
         raise CliError(f"--colour: {err}") from None
+    distractors = scene.objects if scene is not None else ()
+    try:  # the ball can be placed clear of the scene's objects (draws of a generator of its own: the run's are kept)
+        free_position(np.random.default_rng(args.seed), cfg, distractors)
+    except ValueError as err:
+        raise CliError(f"--scene: {err}") from None
     gains = args.out / "gains.npz"
     distinct_paths(
         {"--report": args.report, "the gain map (--out)": gains},
@@ -173,9 +179,7 @@ def _learn_look(args: argparse.Namespace) -> int:
     output_folder(args.out, "--out")
     rig = make_rig(args.in_process, args.seed, scene)
     with rig, tqdm(total=cfg.saccades, desc="saccades", unit="saccade") as bar:
-        report = run_learn_look(
-            rig, cfg, progress=lambda n: bar.update(n - bar.n), distractors=scene.objects if scene else ()
-        )
+        report = run_learn_look(rig, cfg, progress=lambda n: bar.update(n - bar.n), distractors=distractors)
         rig.save_maps(gains)
     from brain.maps import load_maps
 
@@ -254,6 +258,7 @@ def _learn(args: argparse.Namespace) -> int:
     from brain.maps import load_maps
     from brain.reaching import GRID_SPACING_RANGE, grid_goals
     from experiments import reach_figures
+    from experiments.learn_look import OBJECT as LEARN_LOOK_OBJECT
     from experiments.learn_look import LearnLookConfig, run_learn_look
     from experiments.reach import LearnConfig, fixations, run_learn, stall_text
     from lookreach.cli import CliError, distinct_paths, output_file
@@ -278,22 +283,32 @@ def _learn(args: argparse.Namespace) -> int:
                     LearnLookConfig(saccades=args.saccades, seed=args.seed),
                     progress=lambda n: bar.update(n - bar.n),
                 )
-            # Learning starts from the robot's initial posture, as it does with --gains: where learn-look's last
-            # object left the head, the camera need not see the hand at the first goal (the act waited for it).
+            # Learning starts as it does with --gains: the table clear and the robot in its initial posture (where
+            # learn-look's last object left the head, the camera need not see the hand at the first goal).
+            rig.remove(LEARN_LOOK_OBJECT)
             rig.reset()
         with tqdm(total=n_goals, desc="learning acts", unit="act") as bar:
             report = run_learn(rig, LearnConfig(), progress=lambda n: bar.update(n - bar.n))
         stalled = report["summary"]["stalled"]
+        # A stalled run leaves --out (maybe an earlier run's maps) alone; learn-look's gain map, if it ran, is kept
+        # beside it for a run with --gains.
+        kept = None if stalled is None or look is None else args.out.with_name(args.out.stem + ".gains.npz")
         if stalled is None:
             rig.save_maps(args.out.resolve())
+        elif kept is not None and kept.resolve() != args.report.resolve():
+            rig.save_maps(kept.resolve())
+        else:
+            kept = None
     report["grid"] = args.grid
-    if stalled is not None:  # the report says where it stalled; the maps (maybe an earlier run's) are left alone
-        write_json(args.report, report)
-        print(f"lookreach learn: {stall_text(stalled)}; maps not written, report {args.report}", file=sys.stderr)
-        return 1
-    report["maps"] = str(args.out)
     if look is not None:
         report["learn_look_summary"] = look["summary"]
+    if stalled is not None:
+        report["gain_map_kept"] = None if kept is None else str(kept)
+        write_json(args.report, report)
+        also = "" if kept is None else f"; learn-look's gain map in {kept} (reuse it with --gains)"
+        print(f"lookreach learn: {stall_text(stalled)}; maps not written{also}; report {args.report}", file=sys.stderr)
+        return 1
+    report["maps"] = str(args.out)
     maps, _ = load_maps(args.out)
     base = args.report.with_suffix("")
     report["figures"] = {

@@ -39,17 +39,24 @@ class LearnLookConfig:
 MAX_PLACEMENT_TRIES = 1000
 
 
-def _place(rig, rng: np.random.Generator, cfg: LearnLookConfig, distractors=(), first: bool = False) -> np.ndarray:
-    """Put the object at a random position of the workspace clear of ``distractors`` (they stay on the table)."""
+def free_position(rng: np.random.Generator, cfg: LearnLookConfig, distractors=()) -> SceneObject:
+    """The object at a random position of the workspace clear of ``distractors`` (ValueError if none is found in
+    MAX_PLACEMENT_TRIES draws, or if a distractor has the object's name)."""
+    if any(d.name == OBJECT for d in distractors):
+        raise ValueError(f"the name {OBJECT!r} is learn-look's own object; give the scene's object another name")
     (x0, x1), (y0, y1) = cfg.workspace
     for _ in range(MAX_PLACEMENT_TRIES):
         obj = SceneObject(
             OBJECT, cfg.colour, "sphere", cfg.size, (float(rng.uniform(x0, x1)), float(rng.uniform(y0, y1)))
         )
         if first_overlap(obj, distractors) is None:
-            break
-    else:
-        raise ValueError(f"learn-look: no place in the workspace clear of the scene's {len(distractors)} objects")
+            return obj
+    raise ValueError(f"no place in the workspace clear of the scene's {len(distractors)} objects")
+
+
+def _place(rig, rng: np.random.Generator, cfg: LearnLookConfig, distractors=(), first: bool = False) -> np.ndarray:
+    """Put the object at a random position of the workspace clear of ``distractors`` (they stay on the table)."""
+    obj = free_position(rng, cfg, distractors)
     if not first:
         rig.remove(OBJECT)
     rig.add(obj)

@@ -558,6 +558,7 @@ def _git_commit() -> str | None:
 
 def _run(args: argparse.Namespace) -> int:
     from brain.reaching import GRID_SPACING_RANGE
+    from experiments.reach import stall_text
     from lookreach.cli import CliError, output_folder
 
     if not 0.01 <= args.test_grid <= 0.2:
@@ -632,7 +633,8 @@ def _run(args: argparse.Namespace) -> int:
         stages["learn"] = time.monotonic() - t
         learn = _read(reaching / "learn.json")
         if status or learn is None:
-            summary["failures"]["learn"] = f"exit status {status}"
+            stalled = (learn or {}).get("summary", {}).get("stalled")
+            summary["failures"]["learn"] = f"exit status {status}" + (f": {stall_text(stalled)}" if stalled else "")
         else:
             summary["learn"] = learn["summary"]
 

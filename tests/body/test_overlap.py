@@ -50,7 +50,9 @@ def test_a_turned_box_is_tested_by_its_own_outline_not_its_circumscribed_circle(
     turned = brick("a", 0.6, 0.0, size=(0.20, 0.02, 0.05), yaw=90)
     assert overlap(turned, can("b", 0.6, 0.09, d=0.02)) > 0.005
     diamond = brick("c", 0.6, 0.0, size=(0.10, 0.10, 0.05), yaw=45)  # a corner points along +x, 7.07 cm out
-    assert overlap(diamond, brick("d", 0.6 + 0.05 * math.sqrt(2) + 0.05 + 0.002, 0.0)) < 0
+    assert overlap(diamond, brick("d", 0.6 + 0.05 * math.sqrt(2) + 0.05 + 0.002, 0.0)) == pytest.approx(-0.002)
+    # 2 mm past the corner: 2 mm in (unturned, the same square would be 1.9 cm clear of it)
+    assert overlap(diamond, brick("d", 0.6 + 0.05 * math.sqrt(2) + 0.05 - 0.002, 0.0)) == pytest.approx(0.002)
 
 
 def test_a_post_is_a_solid_too():

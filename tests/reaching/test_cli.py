@@ -381,3 +381,29 @@ def test_a_colour_is_taken_in_any_case_as_scenes_take_it(tmp_path, capsys):
     argv = ["reach", "--colour", "RED", "--maps", "m.npz", "--targets", str(tmp_path / "none.json")]
     err = _fails([*argv, "--report", str(tmp_path / "r.json")], capsys)
     assert "--targets" in err and "--colour" not in err, err
+
+
+@pytest.mark.parametrize(
+    ("objects", "expected"),
+    [
+        # four touching 30 cm boxes over the whole workspace: no place for the ball
+        (
+            [
+                {"name": f"b{i}", "colour": "blue", "shape": "box", "size": 0.30, "position": p}
+                for i, p in enumerate([[0.45, -0.15], [0.45, 0.15], [0.75, -0.15], [0.75, 0.15]])
+            ],
+            "--scene: no place in the workspace clear of the scene's 4 objects",
+        ),
+        (
+            [{"name": "target", "colour": "blue", "shape": "sphere", "size": 0.05, "position": [0.6, 0.0]}],
+            "--scene: the name 'target' is learn-look's own object",
+        ),
+    ],
+)
+def test_learn_look_refuses_a_scene_it_cannot_place_its_ball_in(tmp_path, capsys, objects, expected):
+    scene = tmp_path / "s.json"
+    scene.write_text(json.dumps({"objects": objects}))
+    argv = ["learn-look", "--scene", str(scene), "--out", str(tmp_path / "o"), "--report", str(tmp_path / "r.json")]
+    err = _fails([*argv, "--in-process"], capsys)
+    assert expected in err, err
+    assert not (tmp_path / "o").exists()

@@ -10,17 +10,28 @@ import pytest
 
 from body import BodyConfig
 from brain.controller import Brain, BrainConfig
+from brain.maps import load_maps
 from experiments import reach
 from experiments.reach import LearnConfig, run_learn, stall_text
 from experiments.rig import InProcessRig
 from lookreach.cli import main
 
 
-def test_learn_without_gains_learns_from_the_initial_posture(tmp_path):
-    """learn-look leaves the head on its last object; the learning acts start where `learn --gains` starts them."""
+def test_learn_without_gains_learns_from_the_initial_posture(tmp_path, monkeypatch):
+    """learn-look leaves the head on its last object; the learning acts start where `learn --gains` starts them,
+    on a clear table."""
+    tables = []
+    reset = InProcessRig.reset
+
+    def recording_reset(self):
+        tables.append([o.name for o in self.body.scene.objects])
+        reset(self)
+
+    monkeypatch.setattr(InProcessRig, "reset", recording_reset)
     out, report = tmp_path / "m.npz", tmp_path / "r.json"
     argv = ["learn", "--in-process", "--saccades", "3", "--grid", "0.4", "--seed", "2"]
     assert main([*argv, "--out", str(out), "--report", str(report)]) == 0
+    assert tables == [[]]  # learn-look's ball taken off before the reset
     doc = json.loads(report.read_text())
     body = BodyConfig()
     assert np.allclose(doc["start"]["head"], body.initial_head, atol=1e-6)
@@ -57,6 +68,20 @@ def test_a_stalled_learn_run_writes_its_report_and_leaves_the_maps_alone(learned
     assert "lookreach learn: learning act 1 stalled: not done after 0.5 s" in err and "maps not written" in err
     assert out.read_bytes() == b"an earlier run's maps"
     assert json.loads(report.read_text())["summary"]["stalled"]["act"] == 0
+
+
+def test_a_stalled_run_after_learn_look_keeps_its_gain_map(tmp_path, monkeypatch, capsys):
+    out, report = tmp_path / "m.npz", tmp_path / "r.json"
+    monkeypatch.setattr(reach, "LearnConfig", lambda: LearnConfig(max_act_s=0.5))
+    argv = ["learn", "--in-process", "--saccades", "3", "--grid", "0.4", "--out", str(out), "--report", str(report)]
+    assert main(argv) == 1
+    kept = tmp_path / "m.gains.npz"
+    assert f"learn-look's gain map in {kept} (reuse it with --gains)" in capsys.readouterr().err
+    assert not out.exists()
+    doc = json.loads(report.read_text())
+    assert doc["gain_map_kept"] == str(kept) and doc["learn_look_summary"]["n"] == 3
+    maps, _ = load_maps(kept)
+    assert np.abs(maps["gain_map"]).sum() > 0  # the three saccades' adaptation, not a map of zeros
 
 
 @pytest.mark.parametrize("in_view", [True, False])
