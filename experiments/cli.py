@@ -291,14 +291,14 @@ def _learn(args: argparse.Namespace) -> int:
             report = run_learn(rig, LearnConfig(), progress=lambda n: bar.update(n - bar.n))
         stalled = report["summary"]["stalled"]
         # A stalled run leaves --out (maybe an earlier run's maps) alone; learn-look's gain map, if it ran, is kept
-        # beside it for a run with --gains.
-        kept = None if stalled is None or look is None else args.out.with_name(args.out.stem + ".gains.npz")
+        # beside it for a run with --gains (unless that name is the report's).
+        kept = args.out.with_name(args.out.stem + ".gains.npz")
         if stalled is None:
             rig.save_maps(args.out.resolve())
-        elif kept is not None and kept.resolve() != args.report.resolve():
-            rig.save_maps(kept.resolve())
-        else:
+        if stalled is None or look is None or kept.resolve() == args.report.resolve():
             kept = None
+        else:
+            rig.save_maps(kept.resolve())
     report["grid"] = args.grid
     if look is not None:
         report["learn_look_summary"] = look["summary"]

@@ -13,6 +13,7 @@ import shutil
 import subprocess
 import tempfile
 import zipfile
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -51,9 +52,8 @@ def _stage_package(src: Path, dest: Path, skip: set[str]) -> None:
 BAD_INPUT = ("error", "discard")
 
 
-def check_request(fmi: int = 2, maps: str | Path | None = None, bad_input: str = "error") -> Path | None:
-    """Refuse a build that would fail (BuildError naming the reason) before anything is written; returns the maps
-    path. ``lookreach fmu build`` calls it before it makes the output folder."""
+def _check_request(fmi: int, maps: str | Path | None, bad_input: str) -> Path | None:
+    """Refuse a build that would fail (BuildError naming the reason) before anything is written; the maps path."""
     if fmi not in FMU_NAMES:
         raise BuildError(f"--fmi must be 2 or 3, got {fmi}")
     if bad_input not in BAD_INPUT:
@@ -73,13 +73,25 @@ def check_request(fmi: int = 2, maps: str | Path | None = None, bad_input: str =
     return Path(maps)
 
 
-def build(out_dir: str | Path, fmi: int = 2, maps: str | Path | None = None, bad_input: str = "error") -> BuildResult:
+def _make_folder(path: Path) -> None:
+    path.mkdir(parents=True, exist_ok=True)
+
+
+def build(
+    out_dir: str | Path,
+    fmi: int = 2,
+    maps: str | Path | None = None,
+    bad_input: str = "error",
+    make_folder: Callable[[Path], object] = _make_folder,
+) -> BuildResult:
     """Build the FMI ``fmi`` (2 or 3) unit into ``out_dir``; ``maps`` (a file from Brain.save_maps) is shipped as
     the unit's default learned maps (the ``maps_path`` parameter still overrides it). ``bad_input`` chooses the
-    status of a rejected call (see :class:`BuildResult`; fmu/README.md, "Bad input")."""
-    maps_path = check_request(fmi, maps, bad_input)
+    status of a rejected call (see :class:`BuildResult`; fmu/README.md, "Bad input"). The request is checked first;
+    only then does ``make_folder`` make ``out_dir`` (``lookreach fmu build`` passes one that also checks it can be
+    written), so a refused build leaves no folder behind."""
+    maps_path = _check_request(fmi, maps, bad_input)
     out_dir = Path(out_dir)
-    out_dir.mkdir(parents=True, exist_ok=True)
+    make_folder(out_dir)
 
     script = "slave2.py" if fmi == 2 else "slave3.py"
     with tempfile.TemporaryDirectory(prefix="lookreach_fmu_") as tmp:

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import argparse
-from pathlib import Path
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -27,13 +26,17 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 
 def _build(args: argparse.Namespace) -> int:
-    from fmu.build import BuildError, build, check_request
+    from fmu.build import BuildError, build
     from lookreach.cli import CliError, output_folder
 
     try:
-        check_request(args.fmi, args.maps, args.bad_input)  # before the folder is made: a refused build leaves none
-        output_folder(Path(args.out), "--out")
-        result = build(args.out, fmi=args.fmi, maps=args.maps, bad_input=args.bad_input)
+        result = build(
+            args.out,
+            fmi=args.fmi,
+            maps=args.maps,
+            bad_input=args.bad_input,
+            make_folder=lambda path: output_folder(path, "--out"),
+        )
     except BuildError as err:
         raise CliError(str(err)) from None
     print(result.path)
