@@ -167,7 +167,7 @@ class Brain:
         self.sim.reset()
         self.looking.reset()
         self.reaching.reset()
-        self._return.phi = 0.0
+        self._return.phi = self._return.speed = 0.0
         self._pending = Command.zero()
         self.set_mode(self.mode, self.cue)
 
@@ -181,6 +181,7 @@ class Brain:
             "pending": self._pending,
             "hand_home": None if self._hand_home is None else self._hand_home.copy(),
             "return_phi": self._return.phi,
+            "return_speed": self._return.speed,
         }
 
     def restore(self, state: dict) -> None:
@@ -193,6 +194,7 @@ class Brain:
         home = state.get("hand_home")
         self._hand_home = None if home is None else np.array(home, float)
         self._return.phi = state.get("return_phi", 0.0)
+        self._return.speed = state.get("return_speed", 0.0)
 
     # -- stepping --------------------------------------------------------------------------------------------------
 

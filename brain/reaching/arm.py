@@ -11,10 +11,15 @@ integrated once per control step:
 psi_tar is the direction from the hand to the target, psi_obs and d_obs the direction to and the distance from an
 obstacle (distance between the surfaces of hand and obstacle), R the hand's radius, dtheta the obstacle's angular
 half-width. The target term is an attractor at psi_tar, each obstacle term a repeller of range sigma_obs whose
-strength decays with distance. The speed relaxes with the distance to the target, v = min(v_max, d / tau_v), times
-the "move hand" intention's output (a movement exists only while the intention is on), so the hand arrives without
-overshoot. The velocity (v cos phi, v sin phi, 0) is what the brain publishes; the body's IK turns it into joint
-velocities.
+strength decays with distance. The speed v is a dynamical variable too (the path-velocity dynamics of Bicho, Mallet &
+Schoener), relaxing to a desired speed set by the distance to the target and the "move hand" intention's output u:
+
+    tau_speed dv/dt = -(v - V),   V = min(v_max, d / tau_v) u
+
+so a movement exists only while the intention is on, starts and stops without a jump in velocity (a real arm cannot
+follow one; the onset of a reach asked for 17 m/s^2 when v followed u directly), and arrives without overshoot
+(tau_speed <= tau_v / 4 keeps the approach d'' tau_speed + d' + d / tau_v = 0 overdamped). The velocity
+(v cos phi, v sin phi, 0) is what the brain publishes; the body's IK turns it into joint velocities.
 """
 
 from __future__ import annotations
@@ -48,7 +53,10 @@ class ArmParams:
     dtheta: float = 0.35  # angular half-width of an obstacle as seen by the hand [rad]
     hand_radius: float = 0.04  # R [m]
     v_max: float = 0.25  # [m/s]
-    tau_v: float = 0.25  # speed relaxation: v = d / tau_v near the target [s]
+    tau_v: float = 0.25  # desired speed d / tau_v near the target [s]
+    # Time constant of the speed dynamics [s]: the fastest change of speed asked for is v_max / tau_speed (5 m/s^2).
+    # At most tau_v / 4, or the hand overshoots the target.
+    tau_speed: float = 0.05
     tolerance: float = 0.005  # the hand is "at the target" within this distance [m]
     max_substep: float = 0.005  # Euler sub-step of phi [s] (keeps dt lambda / tau small)
 
@@ -63,7 +71,13 @@ class HeadingDynamics:
 
     def __init__(self, params: ArmParams | None = None):
         self.p = params or ArmParams()
+        if not 0.0 < self.p.tau_speed <= self.p.tau_v / 4.0:
+            raise ValueError(
+                f"ArmParams.tau_speed must be in (0, tau_v / 4] = (0, {self.p.tau_v / 4.0:g}] s (else the hand "
+                f"overshoots its target), got {self.p.tau_speed!r}"
+            )
         self.phi = 0.0
+        self.speed = 0.0
         self.velocity = np.zeros(3)
         self.at_target = False
         self.distance = math.nan
@@ -83,26 +97,28 @@ class HeadingDynamics:
         return f / p.tau
 
     def step(self, dt: float, hand_xy, target_xy, drive: float, obstacles=()) -> np.ndarray:
-        """Integrate phi over dt towards ``target_xy`` (None or NaN: no target, hold still); the velocity is scaled
-        by ``drive`` in [0, 1] (the intention's output)."""
+        """Integrate phi and v over dt towards ``target_xy``; the desired speed is scaled by ``drive`` in [0, 1] (the
+        intention's output). Without a target (None or NaN) the heading holds and the speed relaxes to rest."""
         p = self.p
         hand = np.asarray(hand_xy, float)
         if target_xy is None or not np.isfinite(target_xy).all():
-            self.velocity[:] = 0.0
+            desired = 0.0
             self.at_target = False
             self.distance = math.nan
-            return self.velocity
-        delta = np.asarray(target_xy, float) - hand
-        d = float(math.hypot(delta[0], delta[1]))
-        self.distance = d
-        psi_tar = math.atan2(delta[1], delta[0])
-        n = max(1, math.ceil(dt / p.max_substep))
-        h = dt / n
-        for _ in range(n):
-            self.phi = wrap(self.phi + h * self.rate(self.phi, psi_tar, hand, obstacles))
-        v = min(p.v_max, d / p.tau_v) * max(0.0, min(1.0, drive))
-        self.velocity[0] = v * math.cos(self.phi)
-        self.velocity[1] = v * math.sin(self.phi)
+        else:
+            delta = np.asarray(target_xy, float) - hand
+            d = float(math.hypot(delta[0], delta[1]))
+            self.distance = d
+            psi_tar = math.atan2(delta[1], delta[0])
+            n = max(1, math.ceil(dt / p.max_substep))
+            h = dt / n
+            for _ in range(n):
+                self.phi = wrap(self.phi + h * self.rate(self.phi, psi_tar, hand, obstacles))
+            desired = min(p.v_max, d / p.tau_v) * max(0.0, min(1.0, drive))
+            self.at_target = d < p.tolerance
+        # Exact over the period for a desired speed held constant over it (stable for any dt).
+        self.speed = desired + (self.speed - desired) * math.exp(-dt / p.tau_speed)
+        self.velocity[0] = self.speed * math.cos(self.phi)
+        self.velocity[1] = self.speed * math.sin(self.phi)
         self.velocity[2] = 0.0
-        self.at_target = d < p.tolerance
         return self.velocity

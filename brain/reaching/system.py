@@ -94,6 +94,7 @@ class ReachingSystem:
 
     def reset(self) -> None:
         self.arm.phi = 0.0
+        self.arm.speed = 0.0
         self.arm.at_target = False
         self.hand_target[:] = np.nan
         for k in self._edges:
@@ -106,6 +107,7 @@ class ReachingSystem:
             **{k: getattr(self, k) for k in self._STATE},
             "edges": dict(self._edges),
             "phi": self.arm.phi,
+            "speed": self.arm.speed,
             "goals": list(self.goals),
             "obstacles": list(self.obstacles),
             "at": self.arm.at_target,
@@ -115,7 +117,7 @@ class ReachingSystem:
         for k in self._STATE:
             setattr(self, k, state[k])
         self._edges = dict(state["edges"])
-        self.arm.phi, self.arm.at_target = state["phi"], state["at"]
+        self.arm.phi, self.arm.speed, self.arm.at_target = state["phi"], state["speed"], state["at"]
         self.goals, self.obstacles = list(state["goals"]), list(state["obstacles"])
         self._write_tasks()
 

@@ -5,6 +5,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
+import pytest
 
 from brain.reaching import ArmParams, HeadingDynamics, Obstacle, grid_goals
 from brain.reaching.arm import wrap
@@ -79,3 +80,62 @@ def test_learning_goals_are_a_serpentine_grid_over_the_workspace():
     assert np.allclose(steps, 0.10)  # successive goals are neighbours
     assert min(g[0] for g in goals) == 0.40 and max(g[0] for g in goals) == 0.80
     assert min(g[1] for g in goals) == -0.30 and max(g[1] for g in goals) == 0.30
+
+
+def test_speed_starts_and_stops_without_a_jump():
+    """The speed dynamics: the intention switching on or off (drive 0 -> 1 -> 0 in one period) changes the commanded
+    velocity by at most v_max dt / tau_speed per period, and the hand comes to rest after the switch-off."""
+    p = ArmParams()
+    arm = HeadingDynamics()
+    hand, target, dt = np.array([0.45, 0.0]), (0.75, 0.0), 0.01
+    velocities = []
+    for k in range(120):
+        v = arm.step(dt, hand, target, 1.0 if k < 60 else 0.0)
+        hand = hand + v[:2] * dt
+        velocities.append(v[:2].copy())
+    speeds = np.linalg.norm(velocities, axis=1)
+    jumps = np.linalg.norm(np.diff(np.vstack([[0.0, 0.0], velocities]), axis=0), axis=1)
+    assert jumps.max() <= p.v_max * dt / p.tau_speed + 1e-9
+    assert speeds[59] > 0.9 * p.v_max  # it does get up to speed
+    assert speeds[-1] < 1e-3 * p.v_max  # and relaxes to rest once the intention is off
+
+
+def test_speed_relaxes_to_rest_when_the_target_is_lost():
+    arm = HeadingDynamics()
+    for _ in range(50):
+        arm.step(0.01, (0.45, 0.0), (0.75, 0.0), 1.0)
+    moving = arm.speed
+    arm.step(0.01, (0.45, 0.0), (math.nan, math.nan), 1.0)
+    assert 0.0 < arm.speed < moving  # no jump to zero
+    for _ in range(100):
+        arm.step(0.01, (0.45, 0.0), None, 1.0)
+    assert arm.speed < 1e-6 and not arm.at_target
+
+
+def _approach(arm: HeadingDynamics, start, target, steps=400, dt=0.01) -> np.ndarray:
+    """Distance to the target, period by period, driving on after arrival."""
+    hand, target = np.array(start, float), np.array(target, float)
+    d = []
+    for _ in range(steps):
+        hand = hand + arm.step(dt, hand, target, 1.0)[:2] * dt
+        d.append(np.linalg.norm(hand - target))
+    return np.array(d)
+
+
+def test_the_approach_does_not_overshoot():
+    """tau_speed <= tau_v / 4 keeps the approach overdamped: the distance to the target never grows and ends at
+    rest on the target. A longer time constant (past the check, as a counter-example) overshoots, the heading turns
+    round and the hand circles the target."""
+    d = _approach(HeadingDynamics(), (0.45, -0.2), (0.7, 0.15))
+    assert np.all(np.diff(d) <= 1e-12) and d[-1] < 1e-4
+    slow = HeadingDynamics()
+    slow.p = ArmParams(tau_speed=0.1)
+    d = _approach(slow, (0.45, -0.2), (0.7, 0.15))
+    assert np.diff(d).max() > 1e-3 and d[-1] > ArmParams().tolerance
+
+
+def test_a_speed_time_constant_that_would_overshoot_is_refused():
+    with pytest.raises(ValueError, match="tau_speed"):
+        HeadingDynamics(ArmParams(tau_speed=0.1))
+    with pytest.raises(ValueError, match="tau_speed"):
+        HeadingDynamics(ArmParams(tau_speed=0.0))
