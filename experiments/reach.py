@@ -222,6 +222,12 @@ def stall_text(stalled: dict) -> str:
     )
 
 
+#: The most targets one reach run takes. A reach takes ~2-5 s of robot time and may take up to
+#: ``max_steps_per_target`` periods (30 s): 10,000 is a day of robot time at the worst; a longer list is a mistake
+#: (a generated file gone wrong), refused before anything runs rather than found hours in.
+MAX_TARGETS = 10_000
+
+
 @dataclass(frozen=True)
 class ReachConfig:
     targets: tuple[tuple[float, float], ...] = ((0.6, 0.0),)
@@ -232,6 +238,8 @@ class ReachConfig:
     restart: bool = True  # body and brain state (not the maps) back to the start before each target (rig.reset())
 
     def __post_init__(self) -> None:
+        if not 1 <= len(self.targets) <= MAX_TARGETS:
+            raise ValueError(f"{len(self.targets)} targets; a run takes 1 to {MAX_TARGETS:,}")
         # Every target can be placed, checked here so that a bad one costs no run: ValueError naming the first.
         for i, (x, y) in enumerate(self.targets):
             try:

@@ -90,6 +90,19 @@ def test_reach_with_a_target_off_the_table_is_an_error_before_any_reach(tmp_path
     assert not report.exists()
 
 
+def test_a_targets_list_longer_than_a_run_takes_is_an_error_before_any_reach(tmp_path, capsys):
+    from experiments.reach import MAX_TARGETS
+
+    targets = tmp_path / "t.json"
+    targets.write_text(json.dumps([{"x": 0.6, "y": 0.0}] * (MAX_TARGETS + 1)))
+    report = tmp_path / "r.json"
+    err = _fails(
+        ["reach", "--maps", str(tmp_path / "m.npz"), "--targets", str(targets), "--report", str(report)], capsys
+    )
+    assert f"--targets: {MAX_TARGETS + 1} targets; a run takes 1 to {MAX_TARGETS:,}" in err, err
+    assert not report.exists()
+
+
 @pytest.mark.parametrize("command", ["reach", "sequence"])
 def test_an_unreadable_maps_file_is_an_error_before_the_bus_processes_start(tmp_path, capsys, monkeypatch, command):
     import experiments.rig
