@@ -8,7 +8,7 @@ from the paper's modules into one network: looking (brain.looking), reaching and
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 import numpy as np
@@ -137,6 +137,12 @@ class Brain:
             self.sim.set_input("fovea_on", 0.0)  # one cued thing: select it even where the gaze already is
         self.looking.set_active(mode == "look")
         self.reaching.set_task(mode if mode in ("learn", "reach") else None)
+
+    @property
+    def stalled(self) -> str | None:
+        """A learning act that has run longer than ``ReachingParams.act_stall_s``, in words (else None): the bus node
+        warns of it in its diagnostics. The brain goes on; the act may still end."""
+        return self.reaching.stalled() if self.mode == "learn" else None
 
     @property
     def in_sequence(self) -> bool:
@@ -323,11 +329,17 @@ def make_brain(
     grid: float = 0.10,
     goals: list | None = None,
     obstacles: list | None = None,
+    act_stall_s: float | None = None,
 ) -> Brain:
     """Factory for the bus's controller registry (``lookreach brain --controller dnf --option mode=look``);
     ``grid`` / ``goals`` set the learning goals, ``obstacles`` [[x, y, r], ...] the arm's obstacles; ``maps`` loads a
-    maps file, ``gains`` only the gain map of one."""
-    brain = Brain(BrainConfig(seed=seed, learn_grid=float(grid)))
+    maps file, ``gains`` only the gain map of one; ``act_stall_s`` is ``ReachingParams.act_stall_s``."""
+    config = BrainConfig(seed=seed, learn_grid=float(grid))
+    if act_stall_s is not None:
+        if not jsondoc.is_finite_number(act_stall_s):
+            raise ValueError(f"act_stall_s must be a positive time [s], got {act_stall_s!r}")
+        config = replace(config, reaching=replace(config.reaching, act_stall_s=float(act_stall_s)))
+    brain = Brain(config)
     if goals:
         brain.set_learning_goals(goals)
     if obstacles:

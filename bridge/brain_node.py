@@ -24,7 +24,7 @@ from __future__ import annotations
 import math
 import threading
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -85,6 +85,7 @@ class BrainNode(Node):
         self._telemetry_wanted = False  # someone subscribes to the telemetry (a matching listener keeps it)
         self.paused = True
         self._last_data = -math.inf
+        self._stall_logged = False  # a stall was logged and has not ended (its text grows with its time)
 
     # ---- declarations ------------------------------------------------------------------------------------------------
 
@@ -334,6 +335,18 @@ class BrainNode(Node):
             mode = mode()
         return mode if isinstance(mode, str) else None
 
+    def controller_stalled(self) -> str | None:
+        """The controller's own account of a task that does not end (the Brain's ``stalled``: a learning act past
+        its time), or None; a controller without one, or whose account fails, has none."""
+        try:
+            stalled = getattr(self.controller, "stalled", None)
+            if callable(stalled):
+                stalled = stalled()
+        except Exception:
+            self.log.debug("controller's stalled() failed", exc_info=True)
+            return None
+        return stalled[:300] if isinstance(stalled, str) and stalled else None  # a message, not a document
+
     def _status(self) -> dict[str, object]:
         return {
             "steps": self.steps,
@@ -341,7 +354,24 @@ class BrainNode(Node):
             "controller": self.controller_name,
             "controller_mode": self.current_mode() or "",
             "controller_errors": self.controller_errors,
+            "stalled": self.controller_stalled() or "",
         }
+
+    def diagnostics(self) -> codecs.Status:
+        """The node's status; a stalled task raises it to WARN with the controller's words as the message (and is
+        logged once when it begins and when it ends)."""
+        status = super().diagnostics()
+        stalled = status.values.get("stalled") or None
+        if bool(stalled) != self._stall_logged:
+            if stalled:
+                self.log.warning("controller stalled: %s", stalled)
+            else:
+                self.log.info("controller no longer stalled")
+            self._stall_logged = bool(stalled)
+        if stalled:
+            message = stalled if status.level == 0 else f"{stalled}; {status.message}"
+            status = replace(status, level=max(status.level, 1), message=message)
+        return status
 
     def _status_doc(self) -> dict:
         return {
@@ -350,6 +380,7 @@ class BrainNode(Node):
             "controller_mode": self.current_mode(),
             "steps": self.steps,
             "paused": self.paused,
+            "stalled": self.controller_stalled(),
             "body_present": self.body_present(time.monotonic()),
             "rejected": self.rejections.counts(),
         }

@@ -86,6 +86,10 @@ class ReachingParams:
     target_readout_level: float = 0.3
     boost: float = 3.0  # move hand intention -> hand target (the field's peaks need it)
     saturation: float = 0.03  # Eq. (2) has saturated when max |P (P - W)| is below this
+    # A learning act not done after this much robot time has stalled (acts take ~3-4 s): ``Brain.stalled`` says so,
+    # and the bus's diagnostics warn. The acts are generated internally, so one that never ends is always a fault
+    # (e.g. the hand out of the camera's view); nothing stops the act, which may still end.
+    act_stall_s: float = 30.0
     fovea_half: int = 2  # foveal window of the "fixated" check: 2 * fovea_half retina cells per axis
     hand_hue_deg: float = 304.0  # the hand's colour (magenta), the cue while looking at the hand
     hand_cue_gain: float = 1.6  # the hand's cue relative to an object's (the hand covers few retina cells)

@@ -66,6 +66,9 @@ class ReachingSystem:
         self.hand = np.full(2, np.nan)
         self.learning_acts = 0
         self.reaches = 0
+        self.act_steps = 0  # steps into the current learning act
+        if not (math.isfinite(params.act_stall_s) and params.act_stall_s > 0):
+            raise ValueError(f"ReachingParams.act_stall_s must be a positive time [s], got {params.act_stall_s!r}")
         self._edges = {"cos_learn": False, "cos_reach": False}
 
     # -- configuration ---------------------------------------------------------------------------------------------
@@ -75,12 +78,14 @@ class ReachingSystem:
         if task not in (None, "reach", "learn"):
             raise ValueError(f"unknown reaching task {task!r}")
         self.task = task
+        self.act_steps = 0
         self._write_tasks()
 
     def set_goals(self, goals) -> None:
         """The internally generated proprioceptive goals [m], visited in order by the learning acts."""
         self.goals = [(float(x), float(y)) for x, y in goals]
         self.goal_index = 0
+        self.act_steps = 0
         self._write_tasks()
 
     @property
@@ -96,11 +101,12 @@ class ReachingSystem:
         self.arm.phi = 0.0
         self.arm.speed = 0.0
         self.arm.at_target = False
+        self.act_steps = 0
         self.hand_target[:] = np.nan
         for k in self._edges:
             self._edges[k] = False
 
-    _STATE = ("goal_index", "task", "learning_acts", "reaches")
+    _STATE = ("goal_index", "task", "learning_acts", "reaches", "act_steps")
 
     def snapshot(self) -> dict:
         return {
@@ -158,13 +164,27 @@ class ReachingSystem:
         h, _ = centroid(sim.output("reach.hand"))
         self.hand = _values(self.hand_axes, h)
         velocity = self.arm.step(sim.dt, hand_pos[:2], self.hand_target, sim.node(name("move_hand")), self.obstacles)
+        if self.task == "learn" and self.current_goal is not None:
+            self.act_steps += 1
         if self._rising("cos_learn"):
             self.learning_acts += 1
             self.goal_index += 1
+            self.act_steps = 0
             self._write_tasks()
         if self._rising("cos_reach"):
             self.reaches += 1
         return velocity
+
+    def stalled(self) -> str | None:
+        """The current learning act in words if it has run longer than ``ReachingParams.act_stall_s``, else None."""
+        t = self.act_steps * self.sim.dt
+        goal = self.current_goal
+        if self.task != "learn" or goal is None or t <= self.p.act_stall_s:
+            return None
+        return (
+            f"learning act {self.learning_acts + 1} (goal ({goal[0]:.2f}, {goal[1]:.2f}) m) not done after "
+            f"{t:.1f} s of robot time (acts take ~3-4 s)"
+        )
 
     def look_drive(self) -> float:
         """The "move head" intention's output: the looking system's look_task."""
@@ -190,5 +210,6 @@ class ReachingSystem:
             "org.learning_acts": self.learning_acts,
             "org.reaches": self.reaches,
             "org.goals_left": max(0, len(self.goals) - self.goal_index),
+            "org.act_steps": self.act_steps,
         }
         return nodes, peaks, counters
