@@ -28,6 +28,7 @@ from brain.reaching import (
     grid_goals,
 )
 from brain.reaching.sequencing import SequencingParams, add_sequencing, at_home, homing_velocity, store_centre
+from brain.reaching.system import noise_generator
 from lookreach import jsondoc
 from lookreach.interfaces import Command, Observation, Telemetry
 from lookreach.runtime import limit_threads
@@ -89,7 +90,7 @@ class Brain:
         self.cue: float | None = None
         self._pending = Command.zero()  # latency 1: the answer to the next observation
         # In a sequence the hand returns home after each reach by the arm's heading dynamics (its own phi).
-        self._return = HeadingDynamics(config.reaching.arm)
+        self._return = HeadingDynamics(config.reaching.arm, rng=noise_generator(config.seed, 2))
         self._hand_home: np.ndarray | None = None
         self.set_mode("idle")
 
@@ -188,6 +189,7 @@ class Brain:
             "hand_home": None if self._hand_home is None else self._hand_home.copy(),
             "return_phi": self._return.phi,
             "return_speed": self._return.speed,
+            "return_rng": self._return.rng.bit_generator.state,
         }
 
     def restore(self, state: dict) -> None:
@@ -201,6 +203,8 @@ class Brain:
         self._hand_home = None if home is None else np.array(home, float)
         self._return.phi = state.get("return_phi", 0.0)
         self._return.speed = state.get("return_speed", 0.0)
+        if "return_rng" in state:
+            self._return.rng.bit_generator.state = state["return_rng"]
 
     # -- stepping --------------------------------------------------------------------------------------------------
 

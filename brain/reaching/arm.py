@@ -5,14 +5,19 @@ integrated once per control step:
 
     tau dphi/dt = -lambda_tar sin(phi - psi_tar)
                   + sum_obs lambda_obs (phi - psi_obs) exp(-(phi - psi_obs)^2 / (2 sigma_obs^2))
+                  + tau sqrt(Q) xi(t)
 
     lambda_obs = beta1 exp(-d_obs / beta2),   sigma_obs = atan(tan(dtheta) + R / (R + d_obs))
 
 psi_tar is the direction from the hand to the target, psi_obs and d_obs the direction to and the distance from an
 obstacle (distance between the surfaces of hand and obstacle), R the hand's radius, dtheta the obstacle's angular
 half-width. The target term is an attractor at psi_tar, each obstacle term a repeller of range sigma_obs whose
-strength decays with distance. The speed v is a dynamical variable too (the path-velocity dynamics of Bicho, Mallet &
-Schoener), relaxing to a desired speed set by the distance to the target and the "move hand" intention's output u:
+strength decays with distance; xi is Gaussian white noise of strength Q (``heading_noise`` = sqrt(Q)), which, as in
+Bicho et al., takes the heading off a repeller's unstable fixed point when an obstacle sits exactly on the line to
+the target (without it a perfectly symmetric layout would drive the hand straight into the post).
+
+The speed v is a dynamical variable too (the path-velocity dynamics of Bicho, Mallet & Schoener), relaxing to a
+desired speed set by the distance to the target and the "move hand" intention's output u:
 
     tau_speed dv/dt = -(v - V),   V = min(v_max, d / tau_v) u
 
@@ -59,6 +64,10 @@ class ArmParams:
     tau_speed: float = 0.05
     tolerance: float = 0.005  # the hand is "at the target" within this distance [m]
     max_substep: float = 0.005  # Euler sub-step of phi [s] (keeps dt lambda / tau small)
+    # sqrt(Q) of the heading's noise [rad / sqrt(s)] (Euler-Maruyama): heading std ~ sqrt(Q tau / (2 lambda_tar)),
+    # 0.27 deg, while it follows the target. In the arm alone with a post exactly on the line (10 seeds), the hand's
+    # surface kept 1.2 cm from the post's at least; 0.01 kept 0.8 cm, none -7.0 cm (straight through).
+    heading_noise: float = 0.03
 
 
 def wrap(a: float) -> float:
@@ -69,8 +78,12 @@ def wrap(a: float) -> float:
 class HeadingDynamics:
     """phi and its integration; ``step`` returns the planar hand velocity and whether the hand is at the target."""
 
-    def __init__(self, params: ArmParams | None = None):
+    def __init__(self, params: ArmParams | None = None, rng: np.random.Generator | None = None):
+        """``rng``: the heading noise's generator (its owner seeds it; default seed 0)."""
         self.p = params or ArmParams()
+        if not (math.isfinite(self.p.heading_noise) and self.p.heading_noise >= 0):
+            raise ValueError(f"ArmParams.heading_noise must be >= 0 [rad/sqrt(s)], got {self.p.heading_noise!r}")
+        self.rng = rng if rng is not None else np.random.default_rng(0)
         if not 0.0 < self.p.tau_speed <= self.p.tau_v / 4.0:
             raise ValueError(
                 f"ArmParams.tau_speed must be in (0, tau_v / 4] = (0, {self.p.tau_v / 4.0:g}] s (else the hand "
@@ -112,8 +125,10 @@ class HeadingDynamics:
             psi_tar = math.atan2(delta[1], delta[0])
             n = max(1, math.ceil(dt / p.max_substep))
             h = dt / n
+            kick = p.heading_noise * math.sqrt(h)
             for _ in range(n):
-                self.phi = wrap(self.phi + h * self.rate(self.phi, psi_tar, hand, obstacles))
+                noise = kick * float(self.rng.standard_normal()) if kick else 0.0
+                self.phi = wrap(self.phi + h * self.rate(self.phi, psi_tar, hand, obstacles) + noise)
             desired = min(p.v_max, d / p.tau_v) * max(0.0, min(1.0, drive))
             self.at_target = d < p.tolerance
         # Exact over the period for a desired speed held constant over it (stable for any dt).

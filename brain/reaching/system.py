@@ -31,6 +31,12 @@ from brain.reaching.arm import HeadingDynamics, Obstacle
 from brain.reaching.organisation import NODES, name
 
 
+def noise_generator(seed: int | None, stream: int) -> np.random.Generator:
+    """A generator of its own for an element outside the simulator (the arm's heading noise), from the brain's seed
+    and a stream number, so that the fields' noise is the same with or without it."""
+    return np.random.Generator(np.random.PCG64(None if seed is None else [seed, stream]))
+
+
 def _cells(axes: tuple[Axis, Axis], xy) -> tuple[float, float]:
     return axes[0].to_cell(float(xy[0])), axes[1].to_cell(float(xy[1]))
 
@@ -51,7 +57,7 @@ class ReachingSystem:
         cx, cy = X // 2, Y // 2
         f = params.fovea_half
         self._fovea = (slice(cx - f, cx + f), slice(cy - f, cy + f))
-        self.arm = HeadingDynamics(params.arm)
+        self.arm = HeadingDynamics(params.arm, rng=noise_generator(sim.seed, 1))
         self._target_sigmoid = sim.network.elements["reach.hand_target"].sigmoid
         try:
             self._target_sigmoid.inverse(params.target_readout_level)
@@ -114,6 +120,7 @@ class ReachingSystem:
             "edges": dict(self._edges),
             "phi": self.arm.phi,
             "speed": self.arm.speed,
+            "arm_rng": self.arm.rng.bit_generator.state,
             "goals": list(self.goals),
             "obstacles": list(self.obstacles),
             "at": self.arm.at_target,
@@ -124,6 +131,7 @@ class ReachingSystem:
             setattr(self, k, state[k])
         self._edges = dict(state["edges"])
         self.arm.phi, self.arm.speed, self.arm.at_target = state["phi"], state["speed"], state["at"]
+        self.arm.rng.bit_generator.state = state["arm_rng"]
         self.goals, self.obstacles = list(state["goals"]), list(state["obstacles"])
         self._write_tasks()
 

@@ -10,6 +10,8 @@ import pytest
 from brain.reaching import ArmParams, HeadingDynamics, Obstacle, grid_goals
 from brain.reaching.arm import wrap
 
+QUIET = ArmParams(heading_noise=0.0)  # the deterministic part of Eq. (3), for properties exact without noise
+
 
 def _drive(arm: HeadingDynamics, start, target, obstacles=(), dt=0.01, steps=1500):
     hand = np.array(start, float)
@@ -25,7 +27,7 @@ def _drive(arm: HeadingDynamics, start, target, obstacles=(), dt=0.01, steps=150
 
 def test_heading_relaxes_to_the_target_direction_from_any_start():
     for phi0 in (-3.0, -1.0, 0.5, 2.9):
-        arm = HeadingDynamics()
+        arm = HeadingDynamics(QUIET)
         arm.phi = phi0
         for _ in range(100):  # 1 s, with zero drive: only the heading moves
             arm.step(0.01, (0.5, 0.0), (0.5, 0.3), 0.0)
@@ -71,6 +73,36 @@ def test_a_post_right_on_the_line_is_passed_with_room_to_spare():
     assert arm.at_target
     gap = np.min(np.hypot(path[:, 0] - ob.x, path[:, 1] - ob.y)) - ob.radius - ArmParams().hand_radius
     assert gap > 0.01, gap
+
+
+def _on_the_line(params: ArmParams, seed: int) -> float:
+    """The gap [m] between the hand's and the post's surfaces on a reach with the post exactly half way on the line
+    and the heading on the line from the start: the repeller's unstable fixed point, with no asymmetry at all."""
+    start, target = np.array([0.55, -0.40]), np.array([0.60, 0.15])
+    line = (target - start) / np.linalg.norm(target - start)
+    ob = Obstacle(*((start + target) / 2), 0.03)
+    arm = HeadingDynamics(params, rng=np.random.default_rng(seed))
+    arm.phi = math.atan2(line[1], line[0])
+    path = _drive(arm, start, target, obstacles=[ob], steps=3000)
+    assert arm.at_target
+    return float(np.min(np.hypot(path[:, 0] - ob.x, path[:, 1] - ob.y)) - ob.radius - params.hand_radius)
+
+
+def test_the_heading_noise_takes_the_hand_round_a_post_exactly_on_the_line():
+    """Without noise nothing breaks the symmetry and the hand goes straight through the post; the heading's noise
+    (as in Bicho et al.) takes it off the repeller in time, to one side or the other, for every seed."""
+    assert _on_the_line(QUIET, 0) < -0.05
+    gaps = [_on_the_line(ArmParams(), seed) for seed in range(10)]
+    assert min(gaps) > 0.005 and np.median(gaps) > 0.01, gaps
+
+
+def test_the_heading_noise_is_reproducible_from_its_generator():
+    paths = [_drive(HeadingDynamics(rng=np.random.default_rng(7)), (0.45, -0.2), (0.7, 0.15)) for _ in range(2)]
+    other = _drive(HeadingDynamics(rng=np.random.default_rng(8)), (0.45, -0.2), (0.7, 0.15))
+    assert np.array_equal(paths[0], paths[1])
+    assert not np.array_equal(paths[0], other)
+    with pytest.raises(ValueError, match="heading_noise"):
+        HeadingDynamics(ArmParams(heading_noise=-0.1))
 
 
 def test_learning_goals_are_a_serpentine_grid_over_the_workspace():
@@ -126,10 +158,10 @@ def test_the_approach_does_not_overshoot():
     """tau_speed <= tau_v / 4 keeps the approach overdamped: the distance to the target never grows and ends at
     rest on the target. A longer time constant (past the check, as a counter-example) overshoots, the heading turns
     round and the hand circles the target."""
-    d = _approach(HeadingDynamics(), (0.45, -0.2), (0.7, 0.15))
+    d = _approach(HeadingDynamics(QUIET), (0.45, -0.2), (0.7, 0.15))
     assert np.all(np.diff(d) <= 1e-12) and d[-1] < 1e-4
-    slow = HeadingDynamics()
-    slow.p = ArmParams(tau_speed=0.1)
+    slow = HeadingDynamics(QUIET)
+    slow.p = ArmParams(tau_speed=0.1, heading_noise=0.0)
     d = _approach(slow, (0.45, -0.2), (0.7, 0.15))
     assert np.diff(d).max() > 1e-3 and d[-1] > ArmParams().tolerance
 
