@@ -158,7 +158,7 @@ def build_table(brain: Brain) -> tuple[Var, ...]:
             start=cfg.dt,
             min=1e-4,
         ),
-        Var("seed", "Integer", "parameter", "fixed", "seed of the field noise", start=cfg.seed, min=0),
+        Var("seed", "Integer", "parameter", "fixed", "seed of the field and heading noise", start=cfg.seed, min=0),
         Var(
             "latency",
             "Integer",

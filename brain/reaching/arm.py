@@ -66,7 +66,7 @@ class ArmParams:
     max_substep: float = 0.005  # Euler sub-step of phi [s] (keeps dt lambda / tau small)
     # sqrt(Q) of the heading's noise [rad / sqrt(s)] (Euler-Maruyama): heading std ~ sqrt(Q tau / (2 lambda_tar)),
     # 0.27 deg, while it follows the target. In the arm alone with a post exactly on the line (10 seeds), the hand's
-    # surface kept 1.2 cm from the post's at least; 0.01 kept 0.8 cm, none -7.0 cm (straight through).
+    # surface kept 1.35-2.23 cm from the post's; 0.01 kept >= 0.8 cm, 0.003 >= 0.2 cm, none -7.0 cm (straight through).
     heading_noise: float = 0.03
 
 
