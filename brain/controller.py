@@ -244,6 +244,8 @@ class Brain:
             drive = self.sim.node("seq.survey") + self.sim.node("seq.search")
             head = head + homing_velocity(self.config.sequencing, obs.head_q, drive)
             hand = hand + self._return.step(self.sim.dt, obs.hand_pos[:2], self._hand_home, drive, reaching.obstacles)
+        elif self._return.speed:  # a sequence left while its hand went home: that movement comes to rest, no jump
+            hand = hand + self._return.step(self.sim.dt, obs.hand_pos[:2], None, 0.0)
         nodes, peaks, counters = self.looking.telemetry()
         r_nodes, r_peaks, r_counters = reaching.telemetry()
         nodes.update(r_nodes)

@@ -85,7 +85,7 @@ class BrainNode(Node):
         self._telemetry_wanted = False  # someone subscribes to the telemetry (a matching listener keeps it)
         self.paused = True
         self._last_data = -math.inf
-        self._stall_logged = False  # a stall was logged and has not ended (its text grows with its time)
+        self._stall_logged: str | None = None  # the stall last logged, until it ends
 
     # ---- declarations ------------------------------------------------------------------------------------------------
 
@@ -339,9 +339,10 @@ class BrainNode(Node):
         """The controller's own account of a task that does not end (the Brain's ``stalled``: a learning act past
         its time), or None; a controller without one, or whose account fails, has none."""
         try:
-            stalled = getattr(self.controller, "stalled", None)
-            if callable(stalled):
-                stalled = stalled()
+            with self._ctrl_lock:  # not halfway through a step or a control request
+                stalled = getattr(self.controller, "stalled", None)
+                if callable(stalled):
+                    stalled = stalled()
         except Exception:
             self.log.debug("controller's stalled() failed", exc_info=True)
             return None
@@ -358,16 +359,16 @@ class BrainNode(Node):
         }
 
     def diagnostics(self) -> codecs.Status:
-        """The node's status; a stalled task raises it to WARN with the controller's words as the message (and is
-        logged once when it begins and when it ends)."""
+        """The node's status; a stalled task raises it to WARN with the controller's words as the message. A stall is
+        logged when it begins (or its words change: another act) and when it ends."""
         status = super().diagnostics()
         stalled = status.values.get("stalled") or None
-        if bool(stalled) != self._stall_logged:
+        if stalled != self._stall_logged:
             if stalled:
                 self.log.warning("controller stalled: %s", stalled)
             else:
                 self.log.info("controller no longer stalled")
-            self._stall_logged = bool(stalled)
+            self._stall_logged = stalled
         if stalled:
             message = stalled if status.level == 0 else f"{stalled}; {status.message}"
             status = replace(status, level=max(status.level, 1), message=message)

@@ -9,7 +9,8 @@ Extend it in either of two ways:
 A factory takes keyword options (from ``--option key=value`` on the command line, plus ``seed`` when the factory
 accepts it) and returns an object satisfying :class:`lookreach.interfaces.Controller`. Optional hooks the bus calls
 when present (see bridge/README.md): ``set_mode(mode: str)``, ``mode`` (attribute or property),
-``save_maps(path: str)``, ``load_maps(path: str)``.
+``save_maps(path: str)``, ``load_maps(path: str)``, ``stalled`` (attribute, property or method: a task that does not
+end, in words, or None; the diagnostics warn with it).
 """
 
 from __future__ import annotations

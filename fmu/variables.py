@@ -128,6 +128,15 @@ def telemetry_keys(brain: Brain) -> tuple[tuple[str, ...], tuple[str, ...], dict
     return tuple(tel.nodes), tuple(tel.gates), {k: len(v) for k, v in tel.peaks.items()}, tuple(tel.counters)
 
 
+def counter_description(name: str) -> str:
+    if name == "org.act_steps":
+        return (
+            "internal steps into the current learning act (0 outside learning): past ReachingParams.act_stall_s "
+            "(30 s) the act has stalled"
+        )
+    return f"event counter {name} (e.g. saccades, learning acts, reaches done since the start)"
+
+
 def peak_unit(name: str) -> str | None:
     """Unit of a telemetry peak from its name's suffix (the brain names peaks ``..._rad``, ``..._cells``, ``..._m``)."""
     for suffix, unit in (("_rad", "rad"), ("_cells", "cell"), ("_m", "m")):
@@ -317,14 +326,5 @@ def build_table(brain: Brain) -> tuple[Var, ...]:
             )
         )
         v.append(Var(f"peak_valid.{p}", "Boolean", "output", "discrete", f"true while peak {p} exists"))
-    v += [
-        Var(
-            f"counters.{c}",
-            "Integer",
-            "output",
-            "discrete",
-            f"event counter {c} (e.g. saccades, learning acts, reaches done since the start)",
-        )
-        for c in counters
-    ]
+    v += [Var(f"counters.{c}", "Integer", "output", "discrete", counter_description(c)) for c in counters]
     return tuple(v)

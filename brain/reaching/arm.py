@@ -70,6 +70,11 @@ class ArmParams:
     heading_noise: float = 0.03
 
 
+#: Below this speed [m/s] the hand is at rest: the speed is set to zero, so that a resting arm commands exactly zero
+#: (the relaxation alone only approaches it).
+REST_SPEED = 1e-6
+
+
 def wrap(a: float) -> float:
     """Angle into [-pi, pi)."""
     return (a + math.pi) % (2.0 * math.pi) - math.pi
@@ -133,6 +138,8 @@ class HeadingDynamics:
             self.at_target = d < p.tolerance
         # Exact over the period for a desired speed held constant over it (stable for any dt).
         self.speed = desired + (self.speed - desired) * math.exp(-dt / p.tau_speed)
+        if self.speed < REST_SPEED and desired == 0.0:
+            self.speed = 0.0
         self.velocity[0] = self.speed * math.cos(self.phi)
         self.velocity[1] = self.speed * math.sin(self.phi)
         self.velocity[2] = 0.0

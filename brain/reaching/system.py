@@ -83,8 +83,9 @@ class ReachingSystem:
         """``"reach"``, ``"learn"`` or None: which network of Fig. 4 its task input switches on."""
         if task not in (None, "reach", "learn"):
             raise ValueError(f"unknown reaching task {task!r}")
+        if task != self.task:  # the same task again (a mode re-sent) goes on with its act and its time
+            self.act_steps = 0
         self.task = task
-        self.act_steps = 0
         self._write_tasks()
 
     def set_goals(self, goals) -> None:
@@ -96,7 +97,8 @@ class ReachingSystem:
 
     @property
     def current_goal(self) -> tuple[float, float] | None:
-        return self.goals[self.goal_index] if self.goal_index < len(self.goals) else None
+        goals, i = self.goals, self.goal_index  # read once: the bus's status thread asks too
+        return goals[i] if i < len(goals) else None
 
     def _write_tasks(self) -> None:
         learning = self.task == "learn" and self.current_goal is not None
@@ -189,9 +191,11 @@ class ReachingSystem:
         goal = self.current_goal
         if self.task != "learn" or goal is None or t <= self.p.act_stall_s:
             return None
+        # The same words for the whole stall (the time so far is the counter org.act_steps): a reader can tell a
+        # new stall from the old one by its text.
         return (
             f"learning act {self.learning_acts + 1} (goal ({goal[0]:.2f}, {goal[1]:.2f}) m) not done after "
-            f"{t:.1f} s of robot time (acts take ~3-4 s)"
+            f"{self.p.act_stall_s:g} s of robot time (acts take ~3-4 s)"
         )
 
     def look_drive(self) -> float:

@@ -36,9 +36,11 @@ def test_a_learning_act_past_its_time_warns_in_diagnostics_until_it_ends(procs, 
     running = [body, brain]
     wait_until(lambda: (_brain_status(diags) or (0, "", {}))[0] == 1, 60, "a WARN for the stalled act", running)
     level, message, values = _brain_status(diags)
-    assert message.startswith("learning act 1 (goal (0.60, 0.00) m) not done after"), message
     assert values["stalled"] == message and values["rejected_total"] == "0"
-    wait_until(lambda: "not done after 2." in _brain_status(diags)[1], 10, "the account to go on", running)
+    assert message == "learning act 1 (goal (0.60, 0.00) m) not done after 1 s of robot time (acts take ~3-4 s)"
+    warned = lambda: sum(1 for _, a in diags for st in a.status if st.name == "lookreach/brain" and st.level == 1)  # noqa: E731
+    n = warned()
+    wait_until(lambda: warned() >= n + 2, 10, "two more WARN periods", running)
     assert brain.log().count("controller stalled: learning act 1") == 1  # logged once, not every period
     # The act ends (its CoS): OK again, and the stall is gone from the values.
     wait_until(lambda: _brain_status(diags)[0] == 0, 60, "the act to end and the warning to clear", running)

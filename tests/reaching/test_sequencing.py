@@ -230,3 +230,29 @@ def test_the_gaze_is_centred_on_the_neighbour_it_landed_on(neighbour_landing):
     ev = neighbour_landing
     assert "eof" in ev, ev
     assert ev["eof"]["near"] < 0.6 and ev["eof"]["near"] < 0.5 * ev["done"]["near"], ev
+
+
+def test_a_sequence_left_while_the_hand_goes_home_lets_that_movement_come_to_rest():
+    """The return home is Eq. (3) with its own speed: leaving the sequence mid-way (another mode) must not cut the
+    hand's velocity to zero in one period, but let it relax to rest (tau_speed), and then command exactly zero."""
+    from fmu.variables import retina_of
+    from lookreach.interfaces import Observation
+
+    brain = Brain(BrainConfig(seed=0, latency=0))
+    brain.set_mode("reach", None)  # a sequence
+    retina = retina_of(brain.config)
+    obs = Observation(
+        0.0,
+        np.zeros(retina.shape, np.uint8),
+        retina.intrinsics(np.pi / 3),
+        np.array([0.0, 0.9]),
+        np.zeros(7),
+        np.array([0.55, -0.4, 0.15]),
+    )
+    brain._return.phi, brain._return.speed = 0.5, 0.2  # as on its way home at 0.2 m/s
+    brain.set_mode("idle")
+    arm = brain.config.reaching.arm
+    speeds = [float(np.linalg.norm(brain.step(obs)[0].hand_velocity)) for _ in range(100)]
+    assert speeds[0] == pytest.approx(0.2 * np.exp(-brain.config.dt / arm.tau_speed), rel=1e-9)
+    assert all(b < a for a, b in zip(speeds[:40], speeds[1:41], strict=True))  # relaxing, no jump
+    assert speeds[-1] == 0.0

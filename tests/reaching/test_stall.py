@@ -18,18 +18,23 @@ def test_a_learning_act_past_its_time_is_reported_until_the_act_ends():
     dt = brain.config.dt
     first_report = None
     steps_at_end = None
+    words = set()
     for k in range(1, 2001):
         tel = rig.step()
         if tel.counters["org.learning_acts"] == 1:
             steps_at_end = k
             break
         assert tel.counters["org.act_steps"] == k
-        if brain.stalled and first_report is None:
-            first_report = (k, brain.stalled)
+        if brain.stalled:
+            words.add(brain.stalled)
+            if first_report is None:
+                first_report = (k, brain.stalled)
+                brain.set_mode("learn")  # the mode re-sent: the act goes on, and so does its time
     assert steps_at_end is not None, "the first act did not end within 20 s of robot time"
     k, message = first_report
     assert k == math.floor(1.0 / dt) + 1  # the first step past 1 s
-    assert "learning act 1" in message and "(0.60, 0.00)" in message and "1.0 s" in message
+    assert message.startswith("learning act 1 (goal (0.60, 0.00) m) not done after 1 s of robot time"), message
+    assert words == {message}  # the same words for the whole stall
     assert brain.stalled is None and tel.counters["org.act_steps"] == 0
     for _ in range(50):
         tel = rig.step()
