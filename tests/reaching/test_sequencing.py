@@ -115,12 +115,22 @@ def test_at_home_needs_the_head_and_the_hand():
     assert at_home(p, np.array(p.home_gaze), None, None)  # no hand home given: the head alone
 
 
+def _blank_observation(brain: Brain):
+    """A black retina image, the head and hand in the initial posture."""
+    from fmu.variables import retina_of
+    from lookreach.interfaces import Observation
+
+    retina = retina_of(brain.config)
+    zeros = np.zeros(retina.shape, np.uint8)
+    return Observation(
+        0.0, zeros, retina.intrinsics(np.pi / 3), np.array([0.0, 0.9]), np.zeros(7), np.array([0.55, -0.4, 0.15])
+    )
+
+
 def test_the_colour_memory_reads_where_the_error_field_selected_the_target():
     """seq.fovea follows the post-saccadic target (centre + error) within the selection radius, and sits at the
     image centre without one or beyond it."""
     from brain.reaching.sequencing import store_centre
-    from fmu.variables import retina_of
-    from lookreach.interfaces import Observation
 
     centre = np.array([31.5, 23.5])
     radius = SequencingParams().selection_radius
@@ -131,15 +141,7 @@ def test_the_colour_memory_reads_where_the_error_field_selected_the_target():
 
     brain = Brain(BrainConfig(seed=0))
     brain.set_mode("reach", None)  # no cue: a sequence
-    retina = retina_of(brain.config)
-    obs = Observation(
-        0.0,
-        np.zeros(retina.shape, np.uint8),
-        retina.intrinsics(np.pi / 3),
-        np.array([0.0, 0.9]),
-        np.zeros(7),
-        np.array([0.55, -0.4, 0.15]),
-    )
+    obs = _blank_observation(brain)
 
     def peak_of_store_pattern():
         pattern = brain.sim.output("seq.fovea")[..., 0]
@@ -235,20 +237,9 @@ def test_the_gaze_is_centred_on_the_neighbour_it_landed_on(neighbour_landing):
 def test_a_sequence_left_while_the_hand_goes_home_lets_that_movement_come_to_rest():
     """The return home is Eq. (3) with its own speed: leaving the sequence mid-way (another mode) must not cut the
     hand's velocity to zero in one period, but let it relax to rest (tau_speed), and then command exactly zero."""
-    from fmu.variables import retina_of
-    from lookreach.interfaces import Observation
-
     brain = Brain(BrainConfig(seed=0, latency=0))
     brain.set_mode("reach", None)  # a sequence
-    retina = retina_of(brain.config)
-    obs = Observation(
-        0.0,
-        np.zeros(retina.shape, np.uint8),
-        retina.intrinsics(np.pi / 3),
-        np.array([0.0, 0.9]),
-        np.zeros(7),
-        np.array([0.55, -0.4, 0.15]),
-    )
+    obs = _blank_observation(brain)
     brain._return.phi, brain._return.speed = 0.5, 0.2  # as on its way home at 0.2 m/s
     brain.set_mode("idle")
     arm = brain.config.reaching.arm
