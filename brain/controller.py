@@ -341,10 +341,8 @@ def make_brain(
     ``grid`` / ``goals`` set the learning goals, ``obstacles`` [[x, y, r], ...] the arm's obstacles; ``maps`` loads a
     maps file, ``gains`` only the gain map of one; ``act_stall_s`` is ``ReachingParams.act_stall_s``."""
     config = BrainConfig(seed=seed, learn_grid=float(grid))
-    if act_stall_s is not None:
-        if not jsondoc.is_finite_number(act_stall_s):
-            raise ValueError(f"act_stall_s must be a positive time [s], got {act_stall_s!r}")
-        config = replace(config, reaching=replace(config.reaching, act_stall_s=float(act_stall_s)))
+    if act_stall_s is not None:  # checked by the reaching system, as any ReachingParams value
+        config = replace(config, reaching=replace(config.reaching, act_stall_s=act_stall_s))
     brain = Brain(config)
     if goals:
         brain.set_learning_goals(goals)

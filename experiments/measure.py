@@ -9,10 +9,15 @@ import numpy as np
 from body.kinematics import Kinematics
 
 
-def camera_pose(kin: Kinematics, head_q) -> np.ndarray:
+def with_head(kin: Kinematics, head_q) -> np.ndarray:
+    """kin's current configuration with the head at ``head_q``."""
     q = kin.q.copy()
     q[kin.head_index] = head_q
-    return kin.camera_pose(q)
+    return q
+
+
+def camera_pose(kin: Kinematics, head_q) -> np.ndarray:
+    return kin.camera_pose(with_head(kin, head_q))
 
 
 def gaze_error_deg(kin: Kinematics, head_q, point) -> float:
@@ -25,9 +30,7 @@ def gaze_error_deg(kin: Kinematics, head_q, point) -> float:
 
 def pixel_error(kin: Kinematics, head_q, point) -> float:
     """Distance of ``point``'s projection from the principal point [px] (inf if behind the camera)."""
-    q = kin.q.copy()
-    q[kin.head_index] = head_q
-    uv = kin.project(np.asarray(point, float), q)
+    uv = kin.project(np.asarray(point, float), with_head(kin, head_q))
     K = kin.intrinsics
     d = float(np.hypot(uv[0] - K.cx, uv[1] - K.cy))
     return d if math.isfinite(d) else math.inf
@@ -41,9 +44,7 @@ def gaze_difference_deg(a, b) -> float:
 def in_view(kin: Kinematics, head_q, point) -> bool:
     """Whether ``point`` projects into the camera image with the head at ``head_q`` (kin's configuration kept)."""
     current = kin.q.copy()
-    q = current.copy()
-    q[kin.head_index] = head_q
-    uv = kin.project(np.asarray(point, float), q)
+    uv = kin.project(np.asarray(point, float), with_head(kin, head_q))
     kin.update(current)
     K = kin.intrinsics
     return bool(np.isfinite(uv).all() and 0 <= uv[0] < K.width and 0 <= uv[1] < K.height)

@@ -29,6 +29,7 @@ from brain.rate_code import Axis, activation_centroid, centroid
 from brain.reaching.architecture import ReachingParams, gaze_axes
 from brain.reaching.arm import HeadingDynamics, Obstacle
 from brain.reaching.organisation import NODES, name
+from lookreach import jsondoc
 
 
 def noise_generator(seed: int | None, stream: int) -> np.random.Generator:
@@ -73,7 +74,7 @@ class ReachingSystem:
         self.learning_acts = 0
         self.reaches = 0
         self.act_steps = 0  # steps into the current learning act
-        if not (math.isfinite(params.act_stall_s) and params.act_stall_s > 0):
+        if not (jsondoc.is_finite_number(params.act_stall_s) and params.act_stall_s > 0):
             raise ValueError(f"ReachingParams.act_stall_s must be a positive time [s], got {params.act_stall_s!r}")
         self._edges = {"cos_learn": False, "cos_reach": False}
 
