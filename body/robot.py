@@ -5,9 +5,10 @@ One control period (``BodyConfig.dt``) does, in order:
 1. read the joint state from the multibody simulation;
 2. head: clamp the commanded pan/tilt velocities to the velocity limits and to what keeps the joint references within
    the position limits;
-3. arm: advance the hand reference by the commanded hand velocity (clamped to ``max_hand_speed``; while vz = 0 the
-   reference height returns to ``hand_height``), and turn the velocity into joint velocities with the velocity IK
-   (``body.ik``: damped least squares, null-space posture, limits never exceeded);
+3. arm: advance the hand reference by the commanded hand velocity (clamped to ``max_hand_speed``, and changing by at
+   most ``max_hand_accel`` dt a period, so a step in the command is followed as a ramp; while vz = 0 the reference
+   height returns to ``hand_height``), and turn the velocity into joint velocities with the velocity IK (``body.ik``:
+   damped least squares, null-space posture, limits never exceeded);
 4. integrate the joint references and step the Exudyn servos one period (``body.multibody``);
 5. forward kinematics (``body.kinematics``) and, if asked, render the camera image (``body.camera``).
 
@@ -58,6 +59,9 @@ class BodyConfig:
     initial_head: tuple[float, float] = (0.0, 0.9)  # (pan, tilt) at reset: looking at the workspace
     arm_rest_deg: tuple[float, ...] = ARM_REST_DEG
     max_hand_speed: float = 0.5  # |v| of a hand command is clamped to this [m/s]
+    # |dv/dt| of the hand velocity the body follows [m/s^2]: a jump in the command becomes a ramp (0 -> 0.5 m/s in
+    # 50 ms), as a real arm's Cartesian servo limits it. The DNF brain's commands stay below ~4.1 m/s^2.
+    max_hand_accel: float = 10.0
     max_reference_lead: float = 0.005  # the hand reference stays within this of the hand (no wind-up) [m]
     height_return_speed: float = 0.10  # speed at which the reference height returns to hand_height [m/s]
     hand_bounds: tuple[tuple[float, float], ...] = ((0.15, 1.05), (-0.55, 0.55), (0.05, 0.60))  # reference box [m]
@@ -67,6 +71,10 @@ class BodyConfig:
     def __post_init__(self) -> None:
         if not (self.dt > 0 and math.isfinite(self.dt)):
             raise ValueError(f"BodyConfig.dt: must be positive, got {self.dt}")
+        for name in ("max_hand_speed", "max_hand_accel"):
+            value = getattr(self, name)
+            if not (value > 0 and math.isfinite(value)):
+                raise ValueError(f"BodyConfig.{name}: must be a positive finite number, got {value}")
         if len(self.arm_rest_deg) != 7:
             raise ValueError(f"BodyConfig.arm_rest_deg: expected 7 angles, got {len(self.arm_rest_deg)}")
         if len(self.initial_hand) != 2 or len(self.initial_head) != 2:
@@ -133,6 +141,7 @@ class Body:
         self.time = 0.0
         self.q_ref = self._q0.copy()
         self._holding = False
+        self._hand_v = np.zeros(3)  # the hand velocity followed in the last period (after every limit)
         self.kinematics.update(self._q0)
         self.hand_ref = self.kinematics.hand_position()
         self._render()
@@ -221,6 +230,7 @@ class Body:
             if not self._holding:
                 self.q_ref = np.clip(self.multibody.stopping_point(), self._lower, self._upper)
                 self.hand_ref = kin.hand_state(self.q_ref)[0].copy()
+                self._hand_v = np.zeros(3)
                 self._holding = True
             self.multibody.step(self.q_ref, np.zeros_like(self.q_ref))
             self.time = self.multibody.time
@@ -261,13 +271,20 @@ class Body:
 
         # Arm: hand reference, then the velocity IK.
         v = np.array(hand_cmd, dtype=float)
+        keep_height = v[2] == 0.0
         speed = float(np.linalg.norm(v))
         if speed > cfg.max_hand_speed:
             v *= cfg.max_hand_speed / speed
             self.clamped["hand_speed"] += 1
+        # The whole change of velocity is scaled, not each axis: the ramp keeps the direction of the jump.
+        dv = v - self._hand_v
+        jump = float(np.linalg.norm(dv))
+        if jump > cfg.max_hand_accel * dt:
+            v = self._hand_v + dv * (cfg.max_hand_accel * dt / jump)
+            self.clamped["hand_accel"] += 1
         p, R, J = kin.hand_state(q)
         ref = self.hand_ref + v * dt
-        if v[2] == 0.0:
+        if keep_height:
             # Hold the constant height: the reference returns to it at a bounded speed.
             dz = cfg.hand_height - ref[2]
             ref[2] += float(np.clip(dz, -cfg.height_return_speed * dt, cfg.height_return_speed * dt))
@@ -285,6 +302,7 @@ class Body:
         )
         qd[arm] = ik.solve(J, p, R, v, ref, q[arm], self.arm_rest, bounds, cfg.ik)
         self.hand_ref = ref
+        self._hand_v = v
 
         self.multibody.step(self.q_ref, qd)
         self.q_ref = self.q_ref + qd * dt

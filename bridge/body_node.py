@@ -320,8 +320,11 @@ class BodyNode(Node):
             "stale_command_stops": self.stale_stops,
             "resends": self.resends,
         }
-        for reason, count in dict(getattr(self.body, "rejected", {}) or {}).items():
-            values[f"body/{reason}"] = count
+        # The body's own counts: commands it rejected (NaN, wrong length) and limits it applied (speed, acceleration,
+        # joint and workspace bounds); a body without them (a stand-in) has none.
+        for counts in (getattr(self.body, "rejected", None), getattr(self.body, "clamped", None)):
+            for reason, count in dict(counts or {}).items():
+                values[f"body/{reason}"] = count
         return values
 
     def _status_doc(self) -> dict:

@@ -159,6 +159,46 @@ def test_out_of_limit_commands_are_clamped(body):
     assert body.hand_position[0] - body.config.initial_hand[0] < 60 * 0.01 * body.config.max_hand_speed + 1e-3
 
 
+def _hand_path(body, commands) -> np.ndarray:
+    """Hand positions after each of ``commands`` (hand velocities), from the initial posture."""
+    body.reset()
+    return np.array([body.step(Command([0, 0], v), render=False).hand_pos for v in commands])
+
+
+def _peak_accel(path: np.ndarray, dt: float = 0.01) -> float:
+    return float(np.linalg.norm(np.diff(path, 2, axis=0), axis=1).max() / dt**2)
+
+
+def test_a_step_in_the_hand_command_is_followed_as_a_ramp(body):
+    """A jump from rest to 0.4 m/s and a reversal to -0.4 m/s: the velocity the body follows changes by at most
+    max_hand_accel dt a period. The servos' tracking adds to the hand's measured acceleration (it rings at both
+    corners of a ramp), so that stays within twice the limit; without the limit the same commands accelerate the
+    hand more than twice as hard again."""
+    a_max, dt = body.config.max_hand_accel, body.config.dt
+    v = np.array([0.0, 0.4, 0.0])
+    commands = [v] * 40 + [-v] * 60
+    n = body.clamped["hand_accel"]
+    path = _hand_path(body, commands)
+    ramp_up, ramp_back = int(np.ceil(0.4 / (a_max * dt))), int(np.ceil(0.8 / (a_max * dt)))
+    # Each period of a ramp is limited (its last one may just fit within the step).
+    assert ramp_up + ramp_back - 2 <= body.clamped["hand_accel"] - n <= ramp_up + ramp_back
+    peak = _peak_accel(path)
+    assert peak < 2 * a_max
+    # After each ramp the hand moves at the commanded velocity (within 2 %).
+    np.testing.assert_allclose((path[39] - path[29]) / (10 * dt), v, atol=0.02 * 0.4)
+    np.testing.assert_allclose((path[99] - path[89]) / (10 * dt), -v, atol=0.02 * 0.4)
+    unlimited = Body(BodyConfig(max_hand_accel=1e6), scene=body.scene)
+    assert _peak_accel(_hand_path(unlimited, commands)) > 2 * peak
+
+
+@pytest.mark.parametrize("value", [0.0, -1.0, float("nan"), float("inf")])
+def test_a_hand_limit_that_is_no_positive_number_is_refused(value):
+    with pytest.raises(ValueError, match="max_hand_accel"):
+        BodyConfig(max_hand_accel=value)
+    with pytest.raises(ValueError, match="max_hand_speed"):
+        BodyConfig(max_hand_speed=value)
+
+
 def test_arm_joint_limits_hold_when_pushed_out_of_reach(body):
     body.reset()
     kin = body.kinematics

@@ -8,6 +8,7 @@ import numpy as np
 import rostypes
 from conftest import free_port, wait_until
 
+from body import BodyConfig
 from bridge.keys import Keys
 
 KEYS = Keys("caren")
@@ -58,4 +59,20 @@ def test_twist_moves_hand_in_its_direction_and_head_command_moves_head(procs, pr
     _drive(probe, KEYS.head_command, rostypes.head([0.5, -0.3]), 0.5)
     dq = np.asarray(_latest(joints).position[:2]) - q0
     assert dq[0] > 0.1 and dq[1] < -0.06, f"head moved {dq} for command (+0.5, -0.3) rad/s over 0.5 s"
+
+    # A jump to 3 m/s: the body follows at most max_hand_speed, reached as a ramp, and says so in its diagnostics.
+    diags = probe.record(KEYS.diagnostics, rostypes.decode("diagnostic_msgs/msg/DiagnosticArray"))
+    start = hand()
+    _drive(probe, KEYS.hand_twist, rostypes.twist([-3.0, 0.0, 0.0]), 0.3)
+    assert 0.01 < start[0] - hand()[0] < 0.3 * BodyConfig().max_hand_speed + 0.01
+
+    def body_counts() -> dict[str, str]:
+        for _, arr in reversed(diags):
+            for status in getattr(arr, "status", ()):
+                if status.name == "lookreach/body":
+                    return {kv.key: kv.value for kv in status.values}
+        return {}
+
+    wait_until(lambda: int(body_counts().get("body/hand_speed", 0)) > 0, 3, "clamp counts in diagnostics", [body])
+    assert int(body_counts().get("body/hand_accel", 0)) > 0
     assert body.alive()

@@ -50,6 +50,11 @@ def test_the_hand_went_to_each_goal_in_order_and_the_gaze_followed_it(learned_re
     assert np.sign(pans[2] - pans[0]) == -np.sign(pans[5] - pans[3])
 
 
+def test_the_hand_moves_within_the_bodys_acceleration_limit_while_learning(learned_reach):
+    _, _, rig = learned_reach
+    assert rig.body.clamped["hand_accel"] == 0 and rig.body.clamped["hand_speed"] == 0
+
+
 def test_each_act_measures_how_far_its_gaze_was_from_the_hand(learned_reach):
     """The fixation figure of every act is the robot model's geometry (optical axis against the hand), and a short
     gain adaptation still fixates each hand well within the tolerance (a gaze elsewhere would be tens of cm off)."""
@@ -90,6 +95,8 @@ def test_reaching_between_the_learned_nodes_lands_within_the_bound(learned_reach
     errors = [r["error_m"] for r in report["targets"]]
     assert max(errors) < ERROR_BOUND_M, errors
     assert np.mean(errors) < MEAN_ERROR_BOUND_M, errors
+    # The arm's speed dynamics start and stop each reach smoothly: the body's acceleration limit never acts on it.
+    assert rig.body.clamped["hand_accel"] == 0
     # the gaze went to the object, not somewhere else: its table point is beyond the object along the line of sight
     for r in report["targets"]:
         g, t = np.array(r["gaze_on_table"]), np.array([r["target"]["x"], r["target"]["y"]])
