@@ -29,6 +29,7 @@ import numpy as np
 from body import SceneObject
 from body.scene import NAMED_COLOURS
 from brain.perception import hue_of_rgb
+from brain.reaching import ReachingParams
 from experiments.colours import visible
 from experiments.measure import in_view
 
@@ -62,8 +63,9 @@ class LearnConfig:
     max_steps: int = 200_000
     trace_every: int = 1  # record the node activations every this many steps
     # An act not done after this much robot time has stalled: the run stops and says where (an act takes ~3.1-3.6 s;
-    # one whose hand the camera cannot see would otherwise wait for it until max_steps, ~33 min of robot time).
-    max_act_s: float = 30.0
+    # one whose hand the camera cannot see would otherwise wait for it until max_steps, ~33 min of robot time). The
+    # default is the brain's own stall limit, after which a brain on its own reports the act.
+    max_act_s: float = ReachingParams.act_stall_s
 
 
 def _onsets(trace: list[dict], key: str, t0: float, t1: float) -> tuple[float | None, float | None]:
