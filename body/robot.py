@@ -6,9 +6,10 @@ One control period (``BodyConfig.dt``) does, in order:
 2. head: clamp the commanded pan/tilt velocities to the velocity limits and to what keeps the joint references within
    the position limits;
 3. arm: advance the hand reference by the commanded hand velocity (clamped to ``max_hand_speed``, and changing by at
-   most ``max_hand_accel`` dt a period, so a step in the command is followed as a ramp; while vz = 0 the reference
-   height returns to ``hand_height``), and turn the velocity into joint velocities with the velocity IK (``body.ik``:
-   damped least squares, null-space posture, limits never exceeded);
+   most ``max_hand_accel`` dt a period, so a step in the command is followed as a ramp; the reference stays in
+   ``hand_bounds``, whose sides stop it at once; while vz = 0 the reference height returns to ``hand_height``), and turn
+   the velocity into joint velocities with the velocity IK (``body.ik``: damped least squares, null-space posture,
+   limits never exceeded);
 4. integrate the joint references and step the Exudyn servos one period (``body.multibody``);
 5. forward kinematics (``body.kinematics``) and, if asked, render the camera image (``body.camera``).
 
@@ -213,7 +214,8 @@ class Body:
         self, head_velocity, hand_velocity, dt: float | None = None, *, render: bool | None = None
     ) -> Observation:
         """Like :meth:`step` for raw arrays (from the bus). A malformed array (not 2 / 3 finite numbers) is rejected:
-        that part of the command becomes zero velocity, ``rejected[reason]`` is counted and a warning logged."""
+        that part of the command becomes zero velocity (for the hand reached within ``max_hand_accel``, as any
+        command is), ``rejected[reason]`` is counted and a warning logged."""
         head = self._validated("head_velocity", head_velocity, 2)
         hand = self._validated("hand_velocity", hand_velocity, 3)
         return self.step(Command(head, hand), dt, render=render)
@@ -276,6 +278,12 @@ class Body:
         if speed > cfg.max_hand_speed:
             v *= cfg.max_hand_speed / speed
             self.clamped["hand_speed"] += 1
+        # At a side of the reference box a push outward cannot be followed: drop it before the acceleration limit,
+        # which then ramps only what the hand can do (arriving at a side still stops the hand there at once).
+        for i, (a, b) in enumerate(cfg.hand_bounds):
+            if (v[i] < 0.0 and self.hand_ref[i] <= a) or (v[i] > 0.0 and self.hand_ref[i] >= b):
+                v[i] = 0.0
+                self.clamped["hand_bounds"] += 1
         # The whole change of velocity is scaled, not each axis: the ramp keeps the direction of the jump.
         dv = v - self._hand_v
         jump = float(np.linalg.norm(dv))

@@ -64,7 +64,7 @@ class LearnConfig:
     trace_every: int = 1  # record the node activations every this many steps
     # An act not done after this much robot time has stalled: the run stops and says where (an act takes ~3.1-3.6 s;
     # one whose hand the camera cannot see would otherwise wait for it until max_steps, ~33 min of robot time). The
-    # default is the brain's own stall limit, after which a brain on its own reports the act.
+    # same default as ReachingParams.act_stall_s, after which a brain on its own reports the act.
     max_act_s: float = ReachingParams.act_stall_s
 
 

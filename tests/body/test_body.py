@@ -191,6 +191,27 @@ def test_a_step_in_the_hand_command_is_followed_as_a_ramp(body):
     assert _peak_accel(_hand_path(unlimited, commands)) > 2 * peak
 
 
+def test_pushing_against_a_side_of_the_reference_box_leaves_the_acceleration_limit_alone(body):
+    """Held against the box's side the hand comes to rest there. Once it rests, the push is counted as a clamp of the
+    bounds every period but no longer as one of the acceleration (what cannot be followed is dropped before the
+    limit), and leaving the side ramps up from rest."""
+    body.reset()
+    low = body.config.hand_bounds[1][0]
+    push = Command([0, 0], [0.0, -0.5, 0.0])
+    for _ in range(100):  # 0.3 s to the side, then the servos ring down
+        body.step(push, render=False)
+    n_acc, n_box = body.clamped["hand_accel"], body.clamped["hand_bounds"]
+    for _ in range(100):
+        body.step(push, render=False)
+    assert body.hand_ref[1] == low and abs(body.hand_position[1] - low) < 1e-3
+    assert body.clamped["hand_bounds"] - n_box == 100
+    assert body.clamped["hand_accel"] == n_acc
+    for _ in range(30):
+        body.step(Command([0, 0], [0.0, 0.3, 0.0]), render=False)
+    assert 2 <= body.clamped["hand_accel"] - n_acc <= 3  # 0 -> 0.3 m/s in three periods of at most 0.1 m/s
+    assert body.hand_position[1] > low + 0.05
+
+
 @pytest.mark.parametrize("value", [0.0, -1.0, float("nan"), float("inf")])
 def test_a_hand_limit_that_is_no_positive_number_is_refused(value):
     with pytest.raises(ValueError, match="max_hand_accel"):

@@ -96,7 +96,7 @@ def test_reaching_between_the_learned_nodes_lands_within_the_bound(learned_reach
     assert max(errors) < ERROR_BOUND_M, errors
     assert np.mean(errors) < MEAN_ERROR_BOUND_M, errors
     # The arm's speed dynamics start and stop each reach smoothly: the body's acceleration limit never acts on it.
-    assert rig.body.clamped["hand_accel"] == 0
+    assert rig.body.clamped["hand_accel"] == 0 and rig.body.clamped["hand_speed"] == 0
     # the gaze went to the object, not somewhere else: its table point is beyond the object along the line of sight
     for r in report["targets"]:
         g, t = np.array(r["gaze_on_table"]), np.array([r["target"]["x"], r["target"]["y"]])
