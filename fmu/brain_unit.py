@@ -38,7 +38,7 @@ import numpy as np
 from brain.controller import Brain, BrainConfig
 from brain.looking import LookingParams
 from brain.maps import MapsError
-from fmu import exit_guard
+from fmu import exit_guard, state_bytes
 from fmu.variables import LOOKING_PARAMETERS, MODES, Var, build_table, retina_of
 from lookreach.interfaces import Observation
 
@@ -387,8 +387,24 @@ class BrainUnit:
         }
 
     def set_state(self, state: dict) -> None:
+        """Back to ``state`` (from :meth:`get_state`, or deserialised by :mod:`fmu.state_bytes`). A state that does
+        not restore - unreadable bytes, a dict of something else, one that fails half way - is refused, and the unit
+        keeps everything it had (it is put back from a copy taken first)."""
+        if isinstance(state, state_bytes.Unreadable):
+            raise UnitError(f"set FMU state: {state.reason}; the unit keeps its state")
         if not isinstance(state, dict) or "brain" not in state:
-            raise UnitError("set FMU state: not a state of this unit")
+            raise UnitError("set FMU state: not a state of this unit; the unit keeps its state")
+        backup, pending = self.get_state(), self.pending
+        try:
+            self._set_state(state)
+        except Exception as err:  # noqa: BLE001 - whatever broke, the state set must not be half of one
+            self._set_state(backup)
+            self.pending = pending
+            raise UnitError(
+                f"set FMU state: it does not restore ({type(err).__name__}: {err}); the unit keeps its state"
+            ) from err
+
+    def _set_state(self, state: dict) -> None:
         self.pending = []  # a rollback replaces everything since the state was taken
         if state["config"] != self.brain.config:
             # A state taken before initialisation rebuilt the brain with other parameters.

@@ -10,7 +10,6 @@ brain. Outputs are ``initial="exact"`` (zero before the first step), so ModelStr
 
 from __future__ import annotations
 
-import pickle
 from xml.etree.ElementTree import Element, SubElement
 
 import numpy as np
@@ -18,6 +17,7 @@ from pythonfmu import Fmi2Causality, Fmi2Initial, Fmi2Slave, Fmi2Variability
 from pythonfmu.enums import Fmi2Status
 from pythonfmu.variables import Boolean, Integer, Real, String
 
+from fmu import state_bytes
 from fmu.brain_unit import BrainUnit, UnitError
 from fmu.variables import MODEL_NAME, UNITS, Var
 
@@ -113,7 +113,10 @@ class LookReachBrain(Fmi2Slave):
     def get_integer(self, vrs):
         if len(vrs) == 1 and vrs[0] % 2**32 == STATUS_VR:  # pythonfmu hands value references over as signed ints
             rejected, self._rejected = self._rejected, False
-            return [int(rejected)]
+            unreadable = state_bytes.take_unreadable()  # a deserialise just before (it runs on the class)
+            if unreadable:
+                self.log(f"deserialise FMU state: {unreadable}; nothing changed", Fmi2Status.error)
+            return [int(rejected or unreadable is not None)]
         return self._guard(lambda: [int(x) for x in self._get(vrs, "Integer")], default=[0] * len(vrs))
 
     def set_integer(self, vrs, values):
@@ -159,15 +162,14 @@ class LookReachBrain(Fmi2Slave):
     def _set_fmu_state(self, state):
         self._guard(self.unit.set_state, state)
 
+    # pythonfmu calls these two on the class, not the instance; neither raises (fmu.state_bytes).
     @staticmethod
     def _fmu_state_to_bytes(state) -> bytes:
-        # The state holds numpy arrays and the brain's snapshot objects: pickle, not pythonfmu's JSON. Bytes come back
-        # only from the same host that serialised them (FMI's serialise/deserialise round trip).
-        return pickle.dumps(state, protocol=pickle.HIGHEST_PROTOCOL)
+        return state_bytes.to_bytes(state)
 
     @staticmethod
     def _fmu_state_from_bytes(data: bytes):
-        return pickle.loads(data)
+        return state_bytes.from_bytes(data)
 
     # -- model description ----------------------------------------------------------------------------------------
 

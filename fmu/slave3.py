@@ -7,7 +7,6 @@ and the whole brain is saved and restored by get/set FMU state.
 
 from __future__ import annotations
 
-import pickle
 from xml.etree.ElementTree import Element
 
 import numpy as np
@@ -16,6 +15,7 @@ from pythonfmu3.fmi3slave import Fmi3StepResult
 from pythonfmu3.unit import Unit
 from pythonfmu3.variables import Boolean, Dimension, Float64, Int32, String
 
+from fmu import state_bytes
 from fmu.brain_unit import BrainUnit, UnitError
 from fmu.variables import MODEL_NAME, UNITS, Var
 
@@ -152,14 +152,14 @@ class LookReachBrain(Fmi3Slave):
     def _set_fmu_state(self, state):
         self._guard(self.unit.set_state, state)
 
+    # pythonfmu calls these two on the class, not the instance; neither raises (fmu.state_bytes).
     @staticmethod
     def _fmu_state_to_bytes(state) -> bytes:
-        # numpy arrays and the brain's snapshot objects: pickle (see fmu.slave2).
-        return pickle.dumps(state, protocol=pickle.HIGHEST_PROTOCOL)
+        return state_bytes.to_bytes(state)
 
     @staticmethod
     def _fmu_state_from_bytes(data: bytes):
-        return pickle.loads(data)
+        return state_bytes.from_bytes(data)
 
     # -- model description ----------------------------------------------------------------------------------------
 

@@ -68,3 +68,24 @@ def test_fmi3_nan_input_makes_the_next_step_an_error(unit3):
     rows = _run(slave, vr, shape, 5, 10)  # the unit goes on with the last good values
     assert np.all(np.isfinite(rows))
     assert slave.getInt32([vr["steps"]])[0] == 10
+
+
+def test_fmi3_bytes_that_are_no_state_are_refused_and_change_nothing(unit3):
+    """pythonfmu3 turns an exception in deserialise into fmi3Fatal: the unit gives a state it refuses when set
+    instead (logged with status Error; the next step fails once, as after any refused call), and keeps its own."""
+    slave, vr, shape = unit3
+    _run(slave, vr, shape, 0, 30)
+    state = slave.getFMUState()
+    data = slave.serializeFMUState(state)
+    reference = _run(slave, vr, shape, 30, 50)
+    slave.setFMUState(state)
+    for bad in (data[: len(data) // 2], b"\x00" * 64):
+        foreign = slave.deserializeFMUState(bad)
+        slave.setFMUState(foreign)
+        slave.freeFMUState(foreign)
+        with pytest.raises(FMICallException, match="status 3"):
+            slave.doStep(currentCommunicationPoint=30 * DT, communicationStepSize=DT)
+        assert slave.getInt32([vr["steps"]])[0] == 30  # still at its own state
+    slave.setFMUState(state)
+    slave.freeFMUState(state)
+    np.testing.assert_array_equal(_run(slave, vr, shape, 30, 50), reference)

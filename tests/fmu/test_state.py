@@ -1,8 +1,14 @@
-"""FMU state (get/set, serialise), two instances in one process, and fmi2Reset."""
+"""FMU state (get/set, serialise; bytes that are no state), two instances in one process, and fmi2Reset."""
 
 from __future__ import annotations
 
+import dataclasses
+import pathlib
+import pickle
+
 import numpy as np
+import pytest
+from fmpy.fmi1 import FMICallException
 
 from .inproc import Unit2
 
@@ -47,6 +53,88 @@ def test_serialised_state_round_trip(fmu2):
         u.slave.freeFMUstate(restored)
     assert len(data) > 1000
     np.testing.assert_array_equal(again, first)
+
+
+class _Touch:
+    """Unpickled by plain pickle, this would create a file: what a state's bytes must not be able to do."""
+
+    def __init__(self, path: pathlib.Path):
+        self.path = path
+
+    def __reduce__(self):
+        return (pathlib.Path.touch, (self.path,))
+
+
+def _serialised(u: Unit2) -> bytes:
+    state = u.slave.getFMUstate()
+    data = bytes(u.slave.serializeFMUstate(state))
+    u.slave.freeFMUstate(state)
+    return data
+
+
+def _assert_same(a, b, where: str = "state") -> None:
+    """Equal values all the way down (arrays element by element; the bytes of two equal states can differ in how
+    pickle shares objects)."""
+    assert type(a) is type(b), where
+    if isinstance(a, dict):
+        assert a.keys() == b.keys(), where
+        for k in a:
+            _assert_same(a[k], b[k], f"{where}[{k!r}]")
+    elif isinstance(a, list | tuple):
+        assert len(a) == len(b), where
+        for i, (x, y) in enumerate(zip(a, b, strict=True)):
+            _assert_same(x, y, f"{where}[{i}]")
+    elif isinstance(a, np.ndarray):
+        np.testing.assert_array_equal(a, b, err_msg=where)
+    elif dataclasses.is_dataclass(a):
+        for f in dataclasses.fields(a):
+            _assert_same(getattr(a, f.name), getattr(b, f.name), f"{where}.{f.name}")
+    else:
+        assert a == b, where
+
+
+def _state(u: Unit2):
+    return pickle.loads(_serialised(u).split(b"\n", 1)[1])
+
+
+def test_bytes_that_are_no_state_are_refused_with_an_error_and_change_nothing(fmu2, tmp_path):
+    """Truncated, foreign, of another version, or naming a callable: fmi2DeSerializeFMUstate returns fmi2Error (not
+    pythonfmu's fmi2Fatal, after which the instance crashed the host), nothing they name runs, and the unit's state
+    is what it was; a tampered state that deserialises is refused by fmi2SetFMUstate, and the unit is put back."""
+    with Unit2(fmu2) as u:
+        _run(u, 0, 35)
+        data = _serialised(u)
+        reference = _run(u, 35, 50)
+        good = u.slave.deSerializeFMUstate(data)
+        u.slave.setFMUstate(good)  # back at step 35
+        before = _state(u)
+        header, body = data.split(b"\n", 1)
+        marker = tmp_path / "ran"
+        unreadable = {
+            "truncated": data[: len(data) // 2],
+            "no header": body,
+            "garbage": b"\x00" * 64,
+            "another version": header.rsplit(b" ", 1)[0] + b" 0.0.1\n" + body,
+            "names a callable": header + b"\n" + pickle.dumps(_Touch(marker)),
+        }
+        for name, bad in unreadable.items():
+            with pytest.raises(FMICallException, match="status 3"):
+                u.slave.deSerializeFMUstate(bad)
+            _assert_same(_state(u), before, name)
+        assert not marker.exists()
+        tampered = u.slave.deSerializeFMUstate(header + b"\n" + pickle.dumps({"brain": {}, "config": None}))
+        with pytest.raises(FMICallException, match="status 3"):
+            u.slave.setFMUstate(tampered)
+        u.slave.freeFMUstate(tampered)
+        _assert_same(_state(u), before)
+        # like any rejected call that no value corrects, the refused set fails the next step once (fmu/README.md)
+        u.set_inputs(35)
+        with pytest.raises(FMICallException, match="status 3"):
+            u.step(35 * DT, DT)
+        # still a working unit: from the good state it steps on exactly as it did before any of this
+        u.slave.setFMUstate(good)
+        u.slave.freeFMUstate(good)
+        np.testing.assert_array_equal(_run(u, 35, 50), reference)
 
 
 def test_two_instances_in_one_process_are_independent(fmu2):
