@@ -330,6 +330,8 @@ def _load_targets(path: Path) -> list[tuple[float, float]]:
 
     try:
         doc = jsondoc.parse(path.read_text(encoding="utf-8"))
+    except UnicodeDecodeError as err:
+        raise CliError(f"--targets: {path} is not UTF-8 text: {err}") from None
     except (OSError, ValueError) as err:
         raise CliError(f"--targets: {err}") from None
     items = doc.get("targets") if isinstance(doc, dict) else doc

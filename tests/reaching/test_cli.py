@@ -284,6 +284,13 @@ def test_a_targets_file_too_deep_or_with_a_number_beyond_float_is_an_error(tmp_p
     assert expected in _fails(argv, capsys)
 
 
+def test_a_targets_file_that_is_not_text_is_an_error(tmp_path, capsys):
+    targets = tmp_path / "t.json"
+    targets.write_bytes(b"\xff\xfe[]")
+    argv = ["reach", "--maps", "m.npz", "--targets", str(targets), "--report", str(tmp_path / "r.json")]
+    assert f"--targets: {targets} is not UTF-8 text" in _fails(argv, capsys)
+
+
 def _maps_file(path, reach: str):
     """A maps file with the brain's gain map and a gaze -> hand map that is ``"none"`` (absent), ``"zeros"`` or
     ``"learned"`` (some weights, as a learning run leaves them; nothing here reaches with it)."""
