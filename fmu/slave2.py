@@ -97,6 +97,7 @@ class LookReachBrain(Fmi2Slave):
 
     def _guard(self, fn, *args, default=None):
         self._rejected = False
+        state_bytes.forget_unreadable()
         try:
             return fn(*args)
         except Exception as err:  # noqa: BLE001
@@ -143,6 +144,7 @@ class LookReachBrain(Fmi2Slave):
         self._guard(self.unit.initialize)
 
     def do_step(self, current_time, step_size):
+        state_bytes.forget_unreadable()
         try:
             self.unit.do_step(current_time, step_size)
             return True

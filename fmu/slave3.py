@@ -95,6 +95,7 @@ class LookReachBrain(Fmi3Slave):
     # Every call from pythonfmu3 goes through _guard: no exception may reach it (see fmu.brain_unit).
 
     def _guard(self, fn, *args, default=None):
+        state_bytes.forget_unreadable()
         try:
             return fn(*args)
         except Exception as err:  # noqa: BLE001
@@ -135,6 +136,7 @@ class LookReachBrain(Fmi3Slave):
         self._guard(self.unit.initialize)
 
     def do_step(self, current_time, step_size):
+        state_bytes.forget_unreadable()
         try:
             self.unit.do_step(current_time, step_size)
             return Fmi3StepResult()

@@ -48,6 +48,7 @@ _last = threading.local()
 
 def to_bytes(state) -> bytes:
     """The header and a pickle of ``state``."""
+    forget_unreadable()  # a call of its own (the front library checks it): no earlier reason may show in it
     header = f"{MAGIC.decode()} {FORMAT} {__version__}\n".encode()
     try:
         return header + pickle.dumps(state, protocol=pickle.HIGHEST_PROTOCOL)
@@ -94,7 +95,13 @@ def _read(data: bytes):
 
 def take_unreadable() -> str | None:
     """The reason the last :func:`from_bytes` of this thread gave an :class:`Unreadable` (None if it read a state);
-    cleared on reading."""
+    cleared on reading. The FMI 2 unit's front library asks right after the deserialise call it checks."""
     reason = getattr(_last, "unreadable", None)
     _last.unreadable = None
     return reason
+
+
+def forget_unreadable() -> None:
+    """Clear the reason: every other call into a unit does, so that a reason nobody asked for at once (an FMI 3
+    unit's, or one built without the front library) is not reported by the next unit that is asked."""
+    _last.unreadable = None

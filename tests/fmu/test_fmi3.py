@@ -89,3 +89,16 @@ def test_fmi3_bytes_that_are_no_state_are_refused_and_change_nothing(unit3):
     slave.setFMUState(state)
     slave.freeFMUState(state)
     np.testing.assert_array_equal(_run(slave, vr, shape, 30, 50), reference)
+
+
+def test_a_state_refused_by_one_unit_is_not_reported_by_another(unit3, fmu2):
+    """The FMI 3 unit keeps the reason a deserialise failed (for the FMI 2 unit's front library, which asks right
+    after the call): the next call into any unit clears it, so an FMI 2 unit built next does not report it."""
+    from .inproc import Unit2
+
+    slave, _, _ = unit3
+    slave.deserializeFMUState(b"\x00" * 64)  # fmi3OK: refused only when set
+    with Unit2(fmu2) as u:  # instantiate, set up, initialise: each checked by the front library
+        u.set_inputs(0)
+        u.step(0.0, DT)
+        assert u.get("steps") == 1
