@@ -398,11 +398,16 @@ class BrainUnit:
         try:
             self._set_state(state)
         except Exception as err:  # noqa: BLE001 - whatever broke, the state set must not be half of one
-            self._set_state(backup)
+            reason = f"{type(err).__name__}: {err}"
+            try:
+                self._set_state(backup)
+            except Exception as again:  # noqa: BLE001 - reported, never raised past the adapters
+                raise UnitError(
+                    f"set FMU state: it does not restore ({reason}), and the unit's own state could not be put "
+                    f"back ({type(again).__name__}: {again}); reset or instantiate the unit again"
+                ) from err
             self.pending = pending
-            raise UnitError(
-                f"set FMU state: it does not restore ({type(err).__name__}: {err}); the unit keeps its state"
-            ) from err
+            raise UnitError(f"set FMU state: it does not restore ({reason}); the unit keeps its state") from err
 
     def _set_state(self, state: dict) -> None:
         self.pending = []  # a rollback replaces everything since the state was taken

@@ -37,6 +37,7 @@ class LookReachBrain(Fmi2Slave):
     version = "0.1.0"
 
     def __init__(self, **kwargs):
+        state_bytes.forget_unreadable()  # instantiate and reset are calls too
         super().__init__(**kwargs)
         self.modelName = MODEL_NAME
         self.unit = BrainUnit(self.resources)
@@ -136,6 +137,9 @@ class LookReachBrain(Fmi2Slave):
         self._guard(self._set, vrs, values, "String")
 
     # -- life cycle ------------------------------------------------------------------------------------------------
+
+    def enter_initialization_mode(self):
+        state_bytes.forget_unreadable()
 
     def setup_experiment(self, start_time, stop_time=None, tolerance=None):
         self._guard(self.unit.setup, start_time)

@@ -24,6 +24,7 @@ _TYPES = {"Real": Float64, "Integer": Int32, "Boolean": Boolean, "String": Strin
 
 class LookReachBrain(Fmi3Slave):
     def __init__(self, **kwargs):
+        state_bytes.forget_unreadable()  # instantiate and reset are calls too
         super().__init__(**kwargs)
         self.modelName = MODEL_NAME
         self.author = "lookreach"

@@ -10,6 +10,8 @@ import numpy as np
 import pytest
 from fmpy.fmi1 import FMICallException
 
+from fmu import state_bytes
+
 from .inproc import Unit2
 
 DT = 0.01
@@ -94,15 +96,21 @@ def _assert_same(a, b, where: str = "state") -> None:
 
 
 def _state(u: Unit2):
-    return pickle.loads(_serialised(u).split(b"\n", 1)[1])
+    state = state_bytes.from_bytes(_serialised(u))
+    assert isinstance(state, dict), state
+    return state
 
 
-def test_bytes_that_are_no_state_are_refused_with_an_error_and_change_nothing(fmu2, tmp_path):
-    """Truncated, foreign, of another version, or naming a callable: fmi2DeSerializeFMUstate returns fmi2Error (not
-    pythonfmu's fmi2Fatal, after which the instance crashed the host), nothing they name runs, and the unit's state
-    is what it was; a tampered state that deserialises is refused by fmi2SetFMUstate, and the unit is put back."""
+def test_bytes_that_are_no_state_are_refused_with_an_error_and_change_nothing(fmu2, tmp_path, capsys):
+    """Truncated, foreign, of another version, naming a callable, a module of the project or numpy's own array
+    pickle (whose dtype state can point an array anywhere): fmi2DeSerializeFMUstate returns fmi2Error (not
+    pythonfmu's fmi2Fatal, after which the instance crashed the host), nothing they name is imported or called, and
+    the unit's state is what it was. A state that deserialises but fails half way through fmi2SetFMUstate (one of
+    step 20 with its variables cut short) is refused, and the unit is put back to where it was (step 35)."""
     with Unit2(fmu2) as u:
-        _run(u, 0, 35)
+        _run(u, 0, 20)
+        early = _state(u)
+        _run(u, 20, 35)
         data = _serialised(u)
         reference = _run(u, 35, 50)
         good = u.slave.deSerializeFMUstate(data)
@@ -110,19 +118,23 @@ def test_bytes_that_are_no_state_are_refused_with_an_error_and_change_nothing(fm
         before = _state(u)
         header, body = data.split(b"\n", 1)
         marker = tmp_path / "ran"
+        capsys.readouterr()
         unreadable = {
             "truncated": data[: len(data) // 2],
             "no header": body,
             "garbage": b"\x00" * 64,
             "another version": header.rsplit(b" ", 1)[0] + b" 0.0.1\n" + body,
             "names a callable": header + b"\n" + pickle.dumps(_Touch(marker)),
+            "names a module of the project": header + b"\nclookreach.__main__\nmain\n.",  # would run the CLI
+            "numpy's own pickle": header + b"\n" + pickle.dumps(np.zeros(3)),
         }
         for name, bad in unreadable.items():
             with pytest.raises(FMICallException, match="status 3"):
                 u.slave.deSerializeFMUstate(bad)
             _assert_same(_state(u), before, name)
-        assert not marker.exists()
-        tampered = u.slave.deSerializeFMUstate(header + b"\n" + pickle.dumps({"brain": {}, "config": None}))
+        assert not marker.exists() and "usage" not in capsys.readouterr().out
+        early["reals"] = early["reals"][:3]  # the brain restores, then the variables do not
+        tampered = u.slave.deSerializeFMUstate(state_bytes.to_bytes(early))
         with pytest.raises(FMICallException, match="status 3"):
             u.slave.setFMUstate(tampered)
         u.slave.freeFMUstate(tampered)
@@ -135,6 +147,25 @@ def test_bytes_that_are_no_state_are_refused_with_an_error_and_change_nothing(fm
         u.slave.setFMUstate(good)
         u.slave.freeFMUstate(good)
         np.testing.assert_array_equal(_run(u, 35, 50), reference)
+
+
+def test_states_of_every_mode_read_back_as_they_were():
+    """The restricted reading takes every state a brain has (look, learn, reach with obstacles and maps, idle),
+    values and types as written."""
+    from benchmarks.brain import _observation
+    from brain.controller import Brain, BrainConfig
+
+    obs = _observation()
+    for mode in ("look", "learn", "reach", "idle"):
+        brain = Brain(BrainConfig(seed=1))
+        brain.set_mode(mode)
+        brain.set_obstacles([[0.6, 0.0, 0.03]])
+        for _ in range(40):
+            brain.step(obs)
+        state = {"brain": brain.snapshot(), "config": brain.config, "reals": np.arange(3.0), "x": np.float64(2)}
+        back = state_bytes.from_bytes(state_bytes.to_bytes(state))
+        assert not isinstance(back, state_bytes.Unreadable), back
+        _assert_same(back, state, mode)
 
 
 def test_two_instances_in_one_process_are_independent(fmu2):
