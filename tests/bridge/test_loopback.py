@@ -25,6 +25,8 @@ def test_every_topic_decodes_with_rosbags(procs, probe_factory, rosbags_store):
         return all(len(v) >= 3 for v in received.values())
 
     wait_until(enough, 30, "samples on every topic", [body, brain])
+    # One copy of every list at one moment: the probe keeps recording while the test reads.
+    received = {suffix: list(samples) for suffix, samples in received.items()}
     for suffix, samples in received.items():
         errors = [v for _, v in samples if isinstance(v, Exception)]
         assert not errors, f"{suffix}: {errors[:3]}"
@@ -53,12 +55,13 @@ def test_every_topic_decodes_with_rosbags(procs, probe_factory, rosbags_store):
     steps = np.diff(clocks)
     assert len(steps) > 3 and np.all(steps == steps[0]) and steps[0] == 10_000_000
 
-    # Each twist answers an observation stamp the body published (the probe may have joined a few periods late).
+    # Each twist answers an observation stamp the body published (the probe may have joined a few periods late, and
+    # the answer to the newest observation can reach it before that observation's joint states).
     js_stamps = {m.header.stamp.sec * 10**9 + m.header.stamp.nanosec for _, m in received["joint_states"]}
     tw_stamps = {
         m.header.stamp.sec * 10**9 + m.header.stamp.nanosec for _, m in received["servo_node/delta_twist_cmds"]
     }
-    tw_stamps = {s for s in tw_stamps if s >= min(js_stamps)}
+    tw_stamps = {s for s in tw_stamps if min(js_stamps) <= s <= max(js_stamps)}
     assert tw_stamps and tw_stamps <= js_stamps
     assert body.alive() and brain.alive()
 
