@@ -65,9 +65,9 @@ def test_twist_moves_hand_in_its_direction_and_head_command_moves_head(procs, pr
     start = hand()
     _drive(probe, KEYS.hand_twist, rostypes.twist([-3.0, 0.0, 0.0]), 0.3)
     time.sleep(0.3)  # stale after 0.2 s: the hand has stopped
-    # at most max_hand_speed for the 0.3 s of commands and the 0.2 s until they went stale (unclamped: 0.4 m, to the
-    # reference box's side)
-    assert 0.01 < start[0] - hand()[0] < 0.5 * BodyConfig().max_hand_speed + 0.01
+    # at most max_hand_speed for the 0.3 s of commands and the 0.2 s until they went stale, with 0.1 s to spare for
+    # a late delivery (unclamped: 0.4 m, to the reference box's side)
+    assert 0.01 < start[0] - hand()[0] < 0.6 * BodyConfig().max_hand_speed
 
     def body_counts() -> dict[str, str]:
         for _, arr in reversed(diags):

@@ -106,10 +106,13 @@ def test_brain_mode_and_maps_call_the_controller_hooks(procs, probe_factory, tmp
     assert _ask(probe, keys.CONTROL_BRAIN_MODE) == {"ok": True, "mode": "idle"}
     assert telemetry[-1][1]["gates"]["learn"] == 0.0
     assert _ask(probe, keys.CONTROL_BRAIN_MODE, {"mode": "learn"}) == {"ok": True, "mode": "learn"}
-    n = len(telemetry)
-    wait_until(lambda: len(telemetry) > n + 2, 5, "telemetry after the switch", [brain])
-    last = telemetry[-1][1]
-    assert last["mode"] == "learn" and last["gates"]["learn"] == 1.0
+    # Telemetry rides a low-priority lane: messages from before the switch may still arrive after the reply.
+    wait_until(
+        lambda: (d := telemetry[-1][1])["mode"] == "learn" and d["gates"]["learn"] == 1.0,
+        5,
+        "telemetry of learn mode after the switch",
+        [brain],
+    )
 
     saved = tmp_path / "maps.json"
     reply = _ask(probe, keys.CONTROL_BRAIN_SAVE, {"path": str(saved)})

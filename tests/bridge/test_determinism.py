@@ -25,6 +25,11 @@ def _run(procs, probe_factory, seed: int) -> dict[int, np.ndarray]:
     body.popen.wait(60)
     assert body.popen.returncode == 0, body.log()[-3000:]
     brain.stop()
+    # The body has published every period; the probe may still be receiving the last ones. Copy the joint states
+    # first: each one's pose was published before it on the same lane, so it is in the copy of the poses taken next.
+    last = STEPS * 10_000_000
+    wait_until(lambda: any(rostypes.stamp_ns(m) == last for _, m in list(joints)), 10, "the last period", [])
+    joints, poses = list(joints), list(poses)
     trajectory: dict[int, np.ndarray] = {}
     hands = {rostypes.stamp_ns(m): m.pose.position for _, m in poses}
     for _, m in joints:

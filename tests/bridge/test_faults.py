@@ -197,37 +197,32 @@ def test_garbage_on_every_key_is_rejected_counted_and_harmless(procs, probe_fact
     print(sent)
 
     t_after = _clock_s(clocks)
-    time.sleep(1.2)  # two diagnostics periods
-    assert body.alive() and brain.alive()
-    assert _clock_s(clocks) > t_after + 0.1, "lockstep must keep running through the garbage"
+    body_of = {"head_controller/commands", "servo_node/delta_twist_cmds"} | {s for s in sent if "scene/" in s}
 
-    body_diag = _latest_status(diags, "lookreach/body")
-    brain_diag = _latest_status(diags, "lookreach/brain")
-    consumers = {
-        "head_controller/commands": body_diag,
-        "servo_node/delta_twist_cmds": body_diag,
-        "control/scene/add": body_diag,
-        "control/scene/move": body_diag,
-        "control/scene/remove": body_diag,
-        "camera/camera_info": brain_diag,
-        "joint_states": brain_diag,
-        "hand/pose": brain_diag,
-        "control/brain/mode": brain_diag,
-        "control/brain/maps/save": brain_diag,
-        "camera/image_raw": brain_diag,
-    }
-    for suffix, reasons in sent.items():
-        diag = consumers[suffix]
-        for reason, count in reasons.items():
-            got = int(diag.get(f"rejected/{suffix}:{reason}", 0))
-            if suffix == "camera/image_raw":
-                # latest-only: a garbage frame overwritten by a newer one before it was looked at is dropped, not
-                # rejected; at least one of each kind must have been seen and counted
-                assert 1 <= got <= count, (suffix, reason, got, count)
-            else:
-                assert got == count, f"{suffix}:{reason}: {got} counted, {count} sent"
-    # nothing but the garbage was rejected (the real body's own messages all passed)
-    expected_total = sum(sum(r.values()) for s, r in sent.items() if consumers[s] is body_diag)
-    assert int(body_diag["rejected_total"]) == expected_total
+    def mismatches() -> list[str]:
+        """What the latest diagnostics of both nodes do not count as sent (diagnostics come every 0.5 s on a lane
+        that may drop one, so the test waits for a pair that has caught up)."""
+        diag = {"body": _latest_status(diags, "lookreach/body"), "brain": _latest_status(diags, "lookreach/brain")}
+        if None in diag.values():
+            return ["no diagnostics yet"]
+        wrong = []
+        for suffix, reasons in sent.items():
+            values = diag["body" if suffix in body_of else "brain"]
+            for reason, count in reasons.items():
+                got = int(values.get(f"rejected/{suffix}:{reason}", 0))
+                # camera/image_raw is latest-only: a garbage frame overwritten by a newer one before it was looked
+                # at is dropped, not rejected; at least one of each kind must have been seen and counted
+                ok = 1 <= got <= count if suffix == "camera/image_raw" else got == count
+                if not ok:
+                    wrong.append(f"{suffix}:{reason}: {got} counted, {count} sent")
+        # nothing but the garbage was rejected (the real body's own messages all passed)
+        total = sum(sum(r.values()) for s, r in sent.items() if s in body_of)
+        if int(diag["body"]["rejected_total"]) != total:
+            wrong.append(f"body rejected_total {diag['body']['rejected_total']}, {total} sent to it")
+        return wrong
+
+    wait_until(lambda: not mismatches(), 10, "diagnostics counting every rejection", [body, brain])
+    wait_until(lambda: _clock_s(clocks) > t_after + 0.1, 10, "lockstep running on through the garbage", [body, brain])
+    assert body.alive() and brain.alive()
     for proc in (body, brain):
         assert "Traceback" not in proc.log()

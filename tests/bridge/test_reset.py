@@ -73,7 +73,11 @@ def test_body_reset_returns_the_hand_and_lockstep_goes_on_from_the_reset_observa
 
     wait_until(lambda: len(restarted()) > 30, 30, "telemetry after the reset", both)
     times = restarted()
-    assert np.allclose(np.diff(times), 0.01, atol=1e-6), f"the brain skipped or repeated a period: {times[:40]}"
+    # Period after period from 0: strictly increasing whole periods. Telemetry may be dropped under congestion (its
+    # lane's policy), so a gap is allowed, but not many.
+    periods = np.diff(times) / 0.01
+    assert np.all(periods > 0.5) and np.allclose(periods, np.round(periods), atol=1e-4), times[:40]
+    assert len(times) >= 0.9 * (round(times[-1] / 0.01) + 1), f"most periods missing: {times[:40]}"
     zero = [d for d in after() if d["time"] == 0.0]
     assert zero and zero[0]["stamp_ns"] == 0  # the brain answered the reset observation
 

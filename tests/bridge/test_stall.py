@@ -34,8 +34,16 @@ def test_a_learning_act_past_its_time_warns_in_diagnostics_until_it_ends(procs, 
     options = ["--option", 'mode="learn"', "--option", "goals=[[0.6, 0.0]]", "--option", "act_stall_s=1.0"]
     brain = procs.brain(brain_port, body_port, "realtime", *options, controller="dnf", seed=3)
     running = [body, brain]
-    wait_until(lambda: (_brain_status(diags) or (0, "", {}))[0] == 1, 60, "a WARN for the stalled act", running)
-    level, message, values = _brain_status(diags)
+    seen = []  # the status the wait saw (a newer one could already be past the act)
+
+    def warning() -> bool:
+        status = _brain_status(diags)
+        if status and status[0] == 1:
+            seen.append(status)
+        return bool(seen)
+
+    wait_until(warning, 60, "a WARN for the stalled act", running)
+    level, message, values = seen[0]
     assert values["stalled"] == message and values["rejected_total"] == "0"
     assert message == "learning act 1 (goal (0.60, 0.00) m) not done after 1 s of robot time (acts take ~3-4 s)"
     warned = lambda: sum(1 for _, a in diags for st in a.status if st.name == "lookreach/brain" and st.level == 1)  # noqa: E731
