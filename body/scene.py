@@ -24,6 +24,7 @@ Scene file (JSON, UTF-8)::
 - ``stand`` (optional): height [m] of a thin grey post the object sits on, in [0, 0.30], default 0 (on the table
   top). Grey has no colour strength, so the brain sees only the object, raised to the stand's height: the gaze ->
   hand map is learned where the gaze meets the hand, and an object seen at that height is reached without parallax.
+  ``lookreach sequence`` puts coloured objects lying on the table top on such a stand unless ``--stands as-given``.
 
 Any other key, a missing key, a wrong type or value raises :class:`SceneError` (a ValueError) whose message starts with
 the field's path, e.g. ``objects[2].position: ...``.

@@ -66,6 +66,13 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--report", type=Path, required=True, help="JSON report to write")
     p.add_argument("--seed", type=seed, default=0)
     p.add_argument("--in-process", action="store_true", help="brain and body in this process (no bus)")
+    p.add_argument(
+        "--stands",
+        choices=("auto", "as-given"),
+        default="auto",
+        help="auto (default): objects lying on the table get a grey stand that brings their centre to the height "
+        "the maps relate gaze to the hand at, as 'reach' places its targets; as-given: the scene's heights",
+    )
     p.set_defaults(func=_sequence)
 
     p = sub.add_parser(
@@ -394,17 +401,23 @@ def _sequence(args: argparse.Namespace) -> int:
     from tqdm import tqdm
 
     from body import load_scene
-    from body.scene import scene_path
+    from body.scene import Scene, scene_path
     from experiments.colours import check_sequence_colours
-    from experiments.reach import SequenceConfig, parallax_warnings, run_sequence
+    from experiments.reach import SequenceConfig, on_stands, parallax_warnings, run_sequence
     from lookreach.cli import CliError, distinct_paths, output_file
 
     try:
         objects = list(load_scene(args.scene).objects)
         check_sequence_colours(objects)
+        raised: list[str] = []
+        if args.stands == "auto":
+            objects, raised = on_stands(objects)
+            Scene.of(objects)  # a raised object must not reach into another
     except ValueError as err:  # a SceneError, or a scene whose colours a sequence cannot tell apart
         raise CliError(f"--scene: {err}") from None
     distinct_paths({"--report": args.report}, inputs={"--maps": args.maps, "--scene": scene_path(args.scene)})
+    for text in raised:
+        print(f"lookreach sequence: {text} (--stands as-given keeps it on the table)", file=sys.stderr)
     warnings = parallax_warnings(objects)
     for text in warnings:
         print(f"lookreach sequence: warning: {text}", file=sys.stderr)
@@ -415,6 +428,7 @@ def _sequence(args: argparse.Namespace) -> int:
     with rig, tqdm(total=cfg.reaches, desc="reaches", unit="reach") as bar:
         report = run_sequence(rig, objects, cfg, progress=lambda n: bar.update(n - bar.n))
     report["scene"] = args.scene
+    report["stands"] = {"mode": args.stands, "raised": raised}
     report["warnings"] = warnings
     write_json(args.report, report)
     s = report["summary"]

@@ -21,6 +21,7 @@ return (the colour just fixated is inhibited for a few seconds) moves it on to t
 
 from __future__ import annotations
 
+import dataclasses
 import time
 from dataclasses import asdict, dataclass
 
@@ -329,6 +330,24 @@ def parallax_warnings(objects, height: float = HAND_GAZE_HEIGHT, tolerance: floa
                 "puts its centre there)"
             )
     return out
+
+
+def on_stands(objects, height: float = HAND_GAZE_HEIGHT, tolerance: float = PARALLAX_TOLERANCE):
+    """The objects as a sequence presents them by default: each visible object lying on the table top (no stand)
+    whose centre is more than ``tolerance`` below ``height`` is put on a grey stand that brings its centre there, as
+    ``lookreach reach`` places its targets, since the maps relate gaze to the hand at that height (see
+    :func:`parallax_warnings`). Objects on stands, grey / white / black ones and tall ones are kept as they are.
+    Returns the objects and one line per object raised."""
+    out, notes = [], []
+    for obj in objects:
+        stand = height - 0.5 * obj.own_height
+        if visible(obj.colour) and obj.stand == 0.0 and obj.centre[2] < height - tolerance and stand > 0.0:
+            obj = dataclasses.replace(obj, stand=round(stand, 4))
+            notes.append(
+                f"object {obj.name!r} put on a stand of {obj.stand:.3f} m (its centre at {100 * height:.1f} cm)"
+            )
+        out.append(obj)
+    return out, notes
 
 
 @dataclass(frozen=True)

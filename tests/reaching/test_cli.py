@@ -203,21 +203,43 @@ def test_demo_refuses_an_output_folder_that_is_a_file(tmp_path, capsys):
     assert target.read_text() == "not a folder"
 
 
-def test_a_sequence_warns_of_objects_off_the_height_the_map_was_learned_at(tmp_path, capsys):
-    # A ball lying on the table is seen 13 cm below where the gaze met the hand while learning: it is reached short by
-    # parallax, and the user is told so before the run (the run itself would start after the warning; here the
-    # unreadable maps file stops it right after).
+def test_a_sequence_puts_objects_lying_on_the_table_on_stands_or_warns(tmp_path, capsys):
+    # A ball lying on the table is seen 13 cm below where the gaze met the hand while learning: reached as it lies,
+    # it is reached short by parallax (9.6-14 cm in sequences). By default a sequence puts it on a stand, as 'reach'
+    # places its targets, and says so; with --stands as-given it stays on the table and the user is warned. Both are
+    # said before the run (the unreadable maps file stops it right after).
     scene = tmp_path / "low.json"
     low = {"name": "low", "colour": "red", "shape": "sphere", "size": 0.05, "position": [0.6, 0.1]}
     raised = {**low, "name": "raised", "colour": "blue", "position": [0.6, -0.1], "stand": 0.129}
     scene.write_text(json.dumps({"objects": [low, raised]}))
     maps = tmp_path / "m.npz"
     maps.write_bytes(b"not a maps file")
-    err = _fails(["sequence", "--maps", str(maps), "--scene", str(scene), "--report", str(tmp_path / "r.json")], capsys)
+    argv = ["sequence", "--maps", str(maps), "--scene", str(scene), "--report", str(tmp_path / "r.json")]
+    err = _fails(argv, capsys)
+    assert "object 'low' put on a stand of 0.129 m (its centre at 15.4 cm)" in err, err
+    assert "warning" not in err and "'raised'" not in err, err
+    err = _fails([*argv, "--stands", "as-given"], capsys)
     assert "warning: object 'low': its centre is 12.9 cm below" in err, err
-    assert "'raised'" not in err, err
+    assert "put on a stand" not in err and "'raised'" not in err, err
     err = _fails(["sequence", "--maps", str(maps), "--scene", "three", "--report", str(tmp_path / "r.json")], capsys)
-    assert "warning" not in err, err
+    assert "warning" not in err and "stand" not in err, err
+
+
+def test_on_stands_raises_only_coloured_objects_lying_low_on_the_table():
+    from body import SceneObject, load_scene
+    from experiments.reach import HAND_GAZE_HEIGHT, on_stands, parallax_warnings
+
+    shipped = list(load_scene("three").objects) + list(load_scene("arc").objects)
+    assert on_stands(shipped) == (shipped, [])  # on stands already
+    ball = SceneObject("ball", "red", "sphere", (0.05,), (0.5, 0.1))
+    box = SceneObject("box", "green", "box", (0.06, 0.06, 0.04), (0.5, -0.1))
+    post = SceneObject("post", "grey", "cylinder", (0.06, 0.15), (0.6, 0.0))  # an obstacle, never a target
+    tall = SceneObject("tall", "blue", "cylinder", (0.05, 0.30), (0.7, 0.0))  # centre at 15 cm already
+    objects, notes = on_stands([ball, box, post, tall])
+    assert [o.stand for o in objects] == [0.129, 0.134, 0.0, 0.0] and len(notes) == 2, notes
+    for obj in objects[:2]:
+        assert abs(obj.centre[2] - HAND_GAZE_HEIGHT) < 1e-4 and obj.position == (0.5, obj.position[1])
+    assert parallax_warnings(objects) == [] and len(parallax_warnings([ball, box])) == 2
 
 
 def test_parallax_warnings_name_the_stand_that_fixes_them():
