@@ -412,7 +412,8 @@ def _sequence(args: argparse.Namespace) -> int:
         raised: list[str] = []
         if args.stands == "auto":
             objects, raised = on_stands(objects)
-            Scene.of(objects)  # a raised object must not reach into another
+            if raised:
+                Scene.of(objects)  # a raised object must not reach into another (the file's were checked)
     except ValueError as err:  # a SceneError, or a scene whose colours a sequence cannot tell apart
         raise CliError(f"--scene: {err}") from None
     distinct_paths({"--report": args.report}, inputs={"--maps": args.maps, "--scene": scene_path(args.scene)})

@@ -21,9 +21,8 @@ return (the colour just fixated is inhibited for a few seconds) moves it on to t
 
 from __future__ import annotations
 
-import dataclasses
 import time
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, replace
 
 import numpy as np
 
@@ -313,6 +312,11 @@ def run_reach(rig, cfg: ReachConfig, progress=None) -> dict:
 PARALLAX_TOLERANCE = 0.03
 
 
+def stand_to(obj, height: float = HAND_GAZE_HEIGHT) -> float:
+    """The stand that puts ``obj``'s centre at ``height`` (0 for an object whose centre is already above it) [m]."""
+    return max(0.0, height - 0.5 * obj.own_height)
+
+
 def parallax_warnings(objects, height: float = HAND_GAZE_HEIGHT, tolerance: float = PARALLAX_TOLERANCE) -> list[str]:
     """One message per visible object whose centre lies more than ``tolerance`` above or below ``height``, where
     the map relates gaze to the hand: the brain reaches where its gaze line meets that height (the module docstring),
@@ -326,8 +330,8 @@ def parallax_warnings(objects, height: float = HAND_GAZE_HEIGHT, tolerance: floa
             out.append(
                 f"object {obj.name!r}: its centre is {100 * abs(dz):.1f} cm {where} the height the maps relate gaze "
                 f"to the hand at ({100 * height:.1f} cm above the table): expect it to be reached up to about "
-                f"{100 * abs(dz):.0f} cm short or long (a stand of {max(0.0, height - 0.5 * obj.own_height):.3f} m "
-                "puts its centre there)"
+                f"{100 * abs(dz):.0f} cm short or long (a stand of {stand_to(obj, height):.3f} m puts its centre "
+                "there)"
             )
     return out
 
@@ -340,9 +344,8 @@ def on_stands(objects, height: float = HAND_GAZE_HEIGHT, tolerance: float = PARA
     Returns the objects and one line per object raised."""
     out, notes = [], []
     for obj in objects:
-        stand = height - 0.5 * obj.own_height
-        if visible(obj.colour) and obj.stand == 0.0 and obj.centre[2] < height - tolerance and stand > 0.0:
-            obj = dataclasses.replace(obj, stand=round(stand, 4))
+        if visible(obj.colour) and obj.stand == 0.0 and obj.centre[2] < height - tolerance:
+            obj = replace(obj, stand=round(stand_to(obj, height), 4))
             notes.append(
                 f"object {obj.name!r} put on a stand of {obj.stand:.3f} m (its centre at {100 * height:.1f} cm)"
             )
