@@ -10,6 +10,9 @@ from pathlib import Path
 
 from lookreach.argtypes import finite_float
 
+#: The shipped scenes' names, read from body/scenes/ (body.scene.shipped_scenes, without importing numpy here).
+_SHIPPED = sorted(p.stem for p in (Path(__file__).resolve().parent / "scenes").glob("*.json"))
+
 
 def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("scene", help="scenes on CAREN's table (render, list)")
@@ -19,7 +22,7 @@ def register(sub: argparse._SubParsersAction) -> None:
         "--scene",
         default="three",
         metavar="FILE_OR_NAME",
-        help="a shipped scene name (one, three, arc, grid) or a scene JSON file (default: three)",
+        help=f"a shipped scene name ({', '.join(_SHIPPED)}) or a scene JSON file (default: three)",
     )
     r.add_argument("--out", required=True, type=Path, metavar="DIR", help="output directory (created if missing)")
     r.add_argument(

@@ -89,7 +89,9 @@ def _session_args(p: argparse.ArgumentParser) -> None:
 
 def _body_args(p: argparse.ArgumentParser, for_run: bool = False) -> None:
     p.add_argument("--scene", default="three", help="shipped scene name or path to a scene JSON file")
-    p.add_argument("--seed", type=seed, default=0)
+    p.add_argument(
+        "--seed", type=seed, default=0, help="passed to a --body-factory (the built-in body is deterministic)"
+    )
     p.add_argument("--steps", type=positive_int, default=None, help="stop after this many control periods")
     p.add_argument("--duration", type=positive_float, default=None, help="stop after this many wall seconds")
     p.add_argument(
@@ -178,16 +180,12 @@ def _run_node(node) -> int:
 def make_body(scene: str, seed: int, factory: str | None):
     """The body for ``lookreach body``: body.Body on a loaded scene, or ``factory(scene=, seed=)``."""
     if factory:
-        from bridge.controllers import _resolve
+        from bridge.controllers import resolve
 
-        return _resolve(factory)(scene=scene, seed=seed)
-    import dataclasses
-
+        return resolve(factory)(scene=scene, seed=seed)
     from body import Body, BodyConfig, load_scene
 
-    fields = {f.name for f in dataclasses.fields(BodyConfig)}
-    config = BodyConfig(seed=seed) if "seed" in fields else BodyConfig()
-    return Body(config, scene=load_scene(scene))
+    return Body(BodyConfig(), scene=load_scene(scene))
 
 
 def _run_body(args) -> int:
@@ -246,15 +244,28 @@ def _run_brain(args) -> int:
 
 
 def _run_both(args) -> int:
+    from bridge.controllers import controller_factory, resolve
     from bridge.launcher import LaunchConfig, launch
     from lookreach.cli import CliError
 
-    if not args.body_factory:  # the body would refuse it after the launch: say so before either process starts
+    # What a child would refuse after the launch is said before either process starts: a scene the built-in body
+    # cannot load, a --body-factory or --controller that does not import (building them is the children's work).
+    if not args.body_factory:
         from body import load_scene
 
         try:
             load_scene(args.scene)
         except ValueError as err:
             raise CliError(f"--scene: {err}") from None
+    else:
+        try:
+            resolve(args.body_factory)
+        except (ImportError, AttributeError, ValueError) as err:
+            raise CliError(f"--body-factory: {err}") from None
+    try:
+        controller_factory(args.controller)
+    except (KeyError, ImportError, AttributeError, ValueError) as err:
+        reason = err.args[0] if isinstance(err, KeyError) and err.args else err
+        raise CliError(f"--controller: {reason}") from None
     _setup_logging(args.log_level)
     return launch(LaunchConfig.from_args(args))

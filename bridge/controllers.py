@@ -66,11 +66,24 @@ def available_controllers() -> list[str]:
     return sorted(set(BUILTIN) | set(_registered))
 
 
-def _resolve(spec: str) -> ControllerFactory:
+def resolve(spec: str) -> Callable:
+    """The callable that ``package.module:name`` names (imports the module; ImportError, AttributeError or
+    ValueError if it does not resolve)."""
     module, _, attr = spec.partition(":")
     if not module or not attr:
-        raise ValueError(f"controller spec {spec!r} must look like 'package.module:factory'")
+        raise ValueError(f"spec {spec!r} must look like 'package.module:name'")
     return getattr(importlib.import_module(module), attr)
+
+
+def controller_factory(name: str) -> ControllerFactory:
+    """The factory of controller ``name`` (a registered name, or ``module:factory``), without building one."""
+    if name in _registered:
+        return _registered[name]
+    if name in BUILTIN:
+        return resolve(BUILTIN[name])
+    if ":" in name:
+        return resolve(name)
+    raise KeyError(f"unknown controller {name!r}; available: {', '.join(available_controllers())}")
 
 
 def make_controller(name: str, **options) -> Controller:
@@ -78,14 +91,7 @@ def make_controller(name: str, **options) -> Controller:
 
     ``seed`` is passed only to factories that accept it, so that ``--seed`` works with every controller.
     """
-    if name in _registered:
-        factory = _registered[name]
-    elif name in BUILTIN:
-        factory = _resolve(BUILTIN[name])
-    elif ":" in name:
-        factory = _resolve(name)
-    else:
-        raise KeyError(f"unknown controller {name!r}; available: {', '.join(available_controllers())}")
+    factory = controller_factory(name)
     if "seed" in options and not _accepts(factory, "seed"):
         options = {k: v for k, v in options.items() if k != "seed"}
     controller = factory(**options)

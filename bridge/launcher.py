@@ -37,7 +37,7 @@ class LaunchConfig:
     steps: int | None = None
     duration: float | None = None
     body_factory: str | None = None
-    controller: str = "idle"
+    controller: str = "dnf"  # as `lookreach run --controller`
     options: tuple[str, ...] = ()
     telemetry_every: int = 1
     log_level: str = "INFO"

@@ -122,6 +122,8 @@ class BusRig:
         self._dt = BodyConfig().dt  # the period of the body process the rig starts (its default configuration)
         self.procs: dict[str, subprocess.Popen] = {}
         self.session = None
+        self.bad_telemetry = 0  # telemetry messages this rig could not decode (skipped)
+        self._bad_telemetry_reason = ""
         try:
             self._start(ns, seed, brain_options or {}, startup_timeout)
         except BaseException:
@@ -196,8 +198,9 @@ class BusRig:
 
         try:
             self._telemetry.put(decode_telemetry(sample.payload.to_bytes()))
-        except Exception:  # a malformed message is the bus's business (counted there); skip it here
-            pass
+        except Exception as err:  # skip it, but keep count: a rig that waits in vain says what it got instead
+            self.bad_telemetry += 1
+            self._bad_telemetry_reason = f"{type(err).__name__}: {str(err)[:200]}"
 
     def _check_alive(self) -> None:
         for name, proc in self.procs.items():
@@ -240,7 +243,13 @@ class BusRig:
                 self._check_alive()
                 waited += wait
                 if waited >= self.step_timeout:
-                    raise RigError(f"no telemetry for {self.step_timeout} s") from None
+                    got = ""
+                    if self.bad_telemetry:
+                        got = (
+                            f" ({self.bad_telemetry} telemetry messages could not be decoded, the last: "
+                            f"{self._bad_telemetry_reason})"
+                        )
+                    raise RigError(f"no telemetry for {self.step_timeout} s{got}") from None
                 if self._granted:
                     self._grant(self._granted)
                 continue

@@ -123,13 +123,21 @@ class FmuController:
             modelIdentifier=md.coSimulation.modelIdentifier,
             instanceName=instance_name,
         )
-        self.slave.instantiate(loggingOn=True)
+        try:
+            self.slave.instantiate(loggingOn=True)
+        except BaseException:
+            shutil.rmtree(self._unzipped, ignore_errors=True)
+            raise
         self._closed = False
         self._parameters = dict(parameters or {})
         if cue_hue is not None:
             self._parameters.update(use_cue=True, cue_hue=float(cue_hue))
         self._mode = MODES.index(mode)
-        self._initialize()
+        try:
+            self._initialize()
+        except BaseException:  # a refused parameter, say: free the instance and the unzipped unit before raising
+            self.close(terminate=False)
+            raise
         self._inputs = (
             [f"head_q[{i}]" for i in (1, 2)]
             + [f"arm_q[{i}]" for i in range(1, 8)]
@@ -212,16 +220,24 @@ class FmuController:
             self.set("cue_hue", float(cue_hue))
 
     def reset(self) -> None:
-        """fmi2Reset (the unit goes back to its instantiated state), then the same initialisation as at the start."""
+        """fmi2Reset (the unit goes back to its instantiated state), then the same initialisation as at the start.
+        Unlike ``Brain.reset``, what the unit learned since then is gone: it starts again from ``maps_path``."""
         self.slave.reset()
         self._initialize()
 
-    def close(self) -> None:
+    def close(self, terminate: bool = True) -> None:
+        """fmi2Terminate (which writes ``maps_save_path``), then free the instance and remove the unzipped unit, also
+        if terminating fails."""
         if not self._closed:
             self._closed = True
-            self.slave.terminate()
-            self.slave.freeInstance()
-            shutil.rmtree(self._unzipped, ignore_errors=True)
+            try:
+                if terminate:
+                    self.slave.terminate()
+            finally:
+                try:
+                    self.slave.freeInstance()
+                finally:
+                    shutil.rmtree(self._unzipped, ignore_errors=True)
 
     def __enter__(self) -> FmuController:
         return self
@@ -270,8 +286,8 @@ class MasterRig:
             self.body.scene.remove(name)
 
     def reset(self) -> None:
-        """The unit (fmi2Reset, then initialised again; its maps are parameters and stay) and the body back to the
-        start."""
+        """The unit (fmi2Reset, then initialised again) and the body back to the start. The unit's maps come from its
+        ``maps_path`` parameter again: unlike the other rigs' reset, it forgets what it learned since the start."""
         self.brain.reset()
         self.obs = self.body.reset()
 

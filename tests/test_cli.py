@@ -123,6 +123,26 @@ def test_run_refuses_a_bad_scene_before_either_process_starts(tmp_path, capsys, 
     assert "is not UTF-8 text" in capsys.readouterr().err
 
 
+@pytest.mark.parametrize(
+    ("args", "expected"),
+    [
+        (["--body-factory", "no_such_module_here:make"], "--body-factory: No module named 'no_such_module_here'"),
+        (["--body-factory", "os:no_such_function"], "--body-factory: module 'os' has no attribute"),
+        (["--body-factory", "os.getcwd"], "--body-factory: spec 'os.getcwd' must look like"),
+        (["--controller", "no_such_controller"], "--controller: unknown controller 'no_such_controller'; available:"),
+        (["--controller", "no_such_module_here:make"], "--controller: No module named 'no_such_module_here'"),
+    ],
+)
+def test_run_refuses_a_factory_that_does_not_import_before_either_process_starts(capsys, monkeypatch, args, expected):
+    import bridge.launcher
+
+    monkeypatch.setattr(bridge.launcher, "launch", lambda cfg: pytest.fail("the processes were launched"))
+    with pytest.raises(SystemExit) as exc:
+        main(["run", *args, "--steps", "1"])
+    assert exc.value.code == 2
+    assert expected in capsys.readouterr().err
+
+
 def test_log_levels_are_taken_in_any_case():
     import argparse
 

@@ -53,3 +53,21 @@ def test_master_runs_the_learn_mode_as_the_in_process_brain(fmu2, body):
     assert ref.nodes["org.move_hand"].max() > 0.5
     np.testing.assert_allclose(got.hand_pos, ref.hand_pos, rtol=0, atol=1e-9)
     np.testing.assert_allclose(got.hand_velocity, ref.hand_velocity, rtol=0, atol=1e-9)
+
+
+def test_a_unit_that_refuses_its_parameters_leaves_no_unzipped_folder_behind(fmu2, monkeypatch):
+    import os
+
+    import fmpy
+
+    unzipped = []
+
+    def extract(path, *args, **kwargs):
+        unzipped.append(real_extract(path, *args, **kwargs))
+        return unzipped[-1]
+
+    real_extract = fmpy.extract
+    monkeypatch.setattr(fmpy, "extract", extract)
+    with pytest.raises(Exception, match="fmi2SetReal failed"):
+        FmuController(fmu2, dt=0.01, parameters={"dt": -1.0})
+    assert len(unzipped) == 1 and not os.path.exists(unzipped[0])
