@@ -62,10 +62,6 @@ class TrivialBody:
         return Observation(self.steps * 0.01, self.image, self.intrinsics, self.head, np.zeros(7), self.hand)
 
 
-def make_trivial_body(scene: str | None = None, seed: int = 0) -> TrivialBody:
-    return TrivialBody()
-
-
 def _child_env() -> dict:
     root = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
     env = dict(os.environ)

@@ -89,16 +89,6 @@ class Kinematics:
         T = self.data.oMf[self.frame_ids[M.HAND_FRAME]]
         return T.translation.copy(), T.rotation.copy()
 
-    def frame_jacobian(self, name: str, q: np.ndarray | None = None) -> np.ndarray:
-        """6 x nq frame Jacobian (LOCAL_WORLD_ALIGNED): [v; omega] of the frame = J @ qdot."""
-        q = self.q if q is None else q
-        fid = self.frame_ids.get(name, None)
-        if fid is None:
-            fid = self.model.getFrameId(name)
-        J = pin.computeFrameJacobian(self.model, self.data, q, fid, pin.LOCAL_WORLD_ALIGNED)
-        self._stale = True
-        return J
-
     def hand_state(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(position, rotation, 6 x 7 arm Jacobian) of hand_tcp in one pass (the velocity IK's inputs).
 

@@ -307,9 +307,6 @@ class BodyNode(Node):
             twist.value if twist is not None else np.zeros(3),
         )
 
-    def _before_close(self) -> None:
-        pass
-
     # ---- experiment control --------------------------------------------------------------------------------------
 
     def _status(self) -> dict[str, object]:

@@ -18,7 +18,6 @@ import numpy as np
 LITTLE_ENDIAN = b"\x00\x01\x00\x00"
 
 _U32 = struct.Struct("<I")
-_I32 = struct.Struct("<i")
 _STAMP = struct.Struct("<iI")
 AFTER_STAMP = len(LITTLE_ENDIAN) + _STAMP.size  # where a stamped message's header goes on after its stamp
 
@@ -44,10 +43,6 @@ class Writer:
     def u32(self, value: int) -> None:
         self.align(4)
         self.buf += _U32.pack(value)
-
-    def i32(self, value: int) -> None:
-        self.align(4)
-        self.buf += _I32.pack(value)
 
     def stamp(self, ns: int) -> None:
         sec, nanosec = divmod(int(ns), 1_000_000_000)

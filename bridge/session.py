@@ -186,13 +186,3 @@ def _bindable(host: str, port: int) -> int | None:
         except OSError:
             return None
         return s.getsockname()[1]
-
-
-def endpoint_port(endpoint: str) -> int | None:
-    """The port of ``tcp/HOST:PORT`` (None if there is none)."""
-    _, _, rest = endpoint.rpartition("/")
-    host_port = rest.split("#")[0]
-    try:
-        return int(host_port.rsplit(":", 1)[1])
-    except (IndexError, ValueError):
-        return None

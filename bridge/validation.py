@@ -39,7 +39,3 @@ class Rejections:
     def counts(self) -> dict[str, int]:
         with self._lock:
             return dict(self._counts)
-
-    def total(self) -> int:
-        with self._lock:
-            return sum(self._counts.values())

@@ -14,9 +14,9 @@ over the 35 acts of the 10 cm grid), which is what the map associates gaze with:
 short or long by parallax (about 1 cm along x per cm of height). A small object also gives the saccade one place to
 land (on a standing 25 cm cylinder it landed anywhere along it, sd 3 cm of height).
 
-``run_sequence``: the objects of a scene stay on the table and the brain chooses among them (Fig. 9); inhibition of
-return (the colour just fixated is inhibited for a few seconds) moves it on to the next object. The shipped scenes
-``three`` and ``arc`` hold balls on stands like ``run_reach``'s, each of its own hue.
+``run_sequence``: the objects of a scene stay on the table and the brain chooses among them (Fig. 9); its memory of
+the colours already reached (``seq.reached``, brain/reaching/sequencing.py) moves it on to the next object. The
+shipped scenes ``three`` and ``arc`` hold balls on stands like ``run_reach``'s, each of its own hue.
 """
 
 from __future__ import annotations
@@ -361,10 +361,11 @@ class SequenceConfig:
 
 def run_sequence(rig, objects, cfg: SequenceConfig = SequenceConfig(), progress=None) -> dict:
     """Autonomous sequence (the paper's Fig. 9): the objects stay on the table, the brain in mode ``reach`` with no
-    colour cue picks one after the other (the target field's foveal inhibition keeps it from picking the object it
-    already looks at), looks and reaches; per reach the hand is compared with the nearest object. After each reach
-    the hand returns to where it was when the sequence began (``SequencingParams.home_hand``), so start from the
-    initial posture (a fresh or reset rig), where the arm hides none of the objects."""
+    colour cue picks one after the other (the memory of the colours already reached, ``seq.reached``, keeps it from
+    picking one again before all were reached), looks and reaches; per reach the hand is compared with the nearest
+    object. After each reach the hand returns to where it was when the sequence began
+    (``SequencingParams.home_hand``), so start from the initial posture (a fresh or reset rig), where the arm hides
+    none of the objects."""
     kin = rig.kinematics
     for obj in objects:
         rig.add(obj)

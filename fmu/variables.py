@@ -30,7 +30,7 @@ MODEL_NAME = "LookReachBrain"
 #: brain gains are appended there, so the integers of existing ones keep their meaning.
 MODES: tuple[str, ...] = tuple(ALL_MODES)
 
-#: Unit name -> (exponents of SI base units, factor, offset), as FMI ``UnitDefinitions/BaseUnit`` writes them.
+#: Unit name -> (exponents of SI base units, factor), as FMI ``UnitDefinitions/BaseUnit`` writes them (no offsets).
 UNITS: dict[str, tuple[dict[str, int], float]] = {
     "s": ({"s": 1}, 1.0),
     "m": ({"m": 1}, 1.0),

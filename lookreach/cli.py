@@ -19,7 +19,6 @@ from lookreach import __version__
 COMMAND_MODULES = (
     "lookreach.demo",
     "experiments.cli",
-    "brain.cli",
     "body.cli",
     "bridge.cli",
     "fmu.cli",

@@ -279,7 +279,7 @@ def _merge_reach(parts: list[dict]) -> dict:
     }
 
 
-def _after_learning(args, maps: Path, reaching: Path, stages: dict) -> dict:
+def _after_learning(args, maps: Path, stages: dict) -> dict:
     """Reach parts and both sequences, ``jobs`` at a time (threads: the work is in the bus processes)."""
     from tqdm import tqdm
 
@@ -640,7 +640,7 @@ def _run(args: argparse.Namespace) -> int:
 
     # reaching on the test grid and the two sequences
     if not summary["failures"]:
-        runs = _after_learning(args, maps, reaching, stages)
+        runs = _after_learning(args, maps, stages)
         got, failures = _reach_outputs(runs, reaching, args.learn_grid, _sequences(args))
         summary.update(got)
         summary["failures"].update(failures)

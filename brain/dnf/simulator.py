@@ -554,9 +554,6 @@ class Simulator:
         for _ in range(n):
             self.step()
 
-    def run_for(self, seconds: float) -> None:
-        self.run(int(round(seconds / self.dt)))
-
     # -- reading --------------------------------------------------------------------------------------------------
 
     def _check_name(self, name: str) -> None:

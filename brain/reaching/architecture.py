@@ -32,7 +32,8 @@ class ReachingParams:
     nodes, one gain map, maps of the 10 cm grid: mean / max error 1.92 / 4.52 cm with 4 cm margin, 1.65 / 3.69 cm
     with 10 cm; 2.5 cm cells with 10 cm margin, a smaller field than before, 1.81 / 3.86 cm).
     Gaze space: the head directions that look at the workspace (CAREN: pan +-0.56 rad, tilt 0.58-0.93 rad) with
-    margin, 0.033 x 0.0125 rad cells: finer than the looking system's gaze space, which must cover the whole table."""
+    margin, pan in 0.033 rad cells, tilt on a log-scaled axis (``gaze_tilt``, below): finer than the looking
+    system's gaze space, which must cover the whole table."""
 
     hand_x: Axis = Axis(0.30, 0.90, 30)
     hand_y: Axis = Axis(-0.40, 0.40, 40)

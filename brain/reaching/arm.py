@@ -81,7 +81,8 @@ def wrap(a: float) -> float:
 
 
 class HeadingDynamics:
-    """phi and its integration; ``step`` returns the planar hand velocity and whether the hand is at the target."""
+    """The heading phi and the speed v of Eq. (3) and their integration; ``step`` returns the hand velocity (a
+    3-vector in the table plane, vz = 0), and ``at_target`` / ``distance`` say where the hand stands."""
 
     def __init__(self, params: ArmParams | None = None, rng: np.random.Generator | None = None):
         """``rng``: the heading noise's generator (its owner seeds it; default seed 0)."""

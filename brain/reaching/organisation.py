@@ -1,8 +1,10 @@
 """Behavioural organisation (paper Sec. III-D, Fig. 4; Richter, Sandamirskaya & Schoener 2012), as engine nodes.
 
 Each elementary behaviour is an intention node (on while the behaviour is pursued) and a condition-of-satisfaction
-(CoS) node (on when it is done). All are nodes of Eq. (1) with h = -5 and tau = 0.1 s; intentions excite themselves
-with 1, CoS nodes with 5 (once satisfied, a CoS holds as long as its task is on). Couplings: task -> intention +6,
+(CoS) node (on when it is done). All are nodes of Eq. (1) with h = -5 and tau = 0.1 s (the preconditions and
+``fixated`` 0.03 s, below); intentions excite themselves with 1, CoS nodes with 5 (once satisfied, a CoS holds as
+long as its task is on), except the joint CoS ``cos_reach`` and the learning window's ``learn_window`` and
+``learn_done``, which follow their inputs. Couplings: task -> intention +6,
 task -> CoS +1, intention -> CoS +3, CoS -> intention -6, sensor signal -> CoS +3.
 
 The two networks of Fig. 4 share the elementary behaviours "move head" (look) and "move hand" and differ in the
