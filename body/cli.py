@@ -8,7 +8,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from lookreach.argtypes import finite_float
+from lookreach.argtypes import finite_float, path_arg
 
 #: The shipped scenes' names, read from body/scenes/ (body.scene.shipped_scenes, without importing numpy here).
 _SHIPPED = sorted(p.stem for p in (Path(__file__).resolve().parent / "scenes").glob("*.json"))
@@ -24,7 +24,7 @@ def register(sub: argparse._SubParsersAction) -> None:
         metavar="FILE_OR_NAME",
         help=f"a shipped scene name ({', '.join(_SHIPPED)}) or a scene JSON file (default: three)",
     )
-    r.add_argument("--out", required=True, type=Path, metavar="DIR", help="output directory (created if missing)")
+    r.add_argument("--out", required=True, type=path_arg, metavar="DIR", help="output directory (created if missing)")
     r.add_argument(
         "--look-at",
         nargs=2,
@@ -49,14 +49,16 @@ def _list(args: argparse.Namespace) -> int:
 
 
 def _render(args: argparse.Namespace) -> int:
-    from lookreach.cli import CliError, output_folder
+    from lookreach.cli import CliError, distinct_paths, output_folder
 
     try:
-        from body.scene import SceneError, load_scene
+        from body.scene import SceneError, load_scene, scene_path
 
         scene = load_scene(args.scene)
     except SceneError as err:
         raise CliError(str(err)) from None
+    images = {name: args.out / name for name in ("camera.png", "overview.png")}
+    distinct_paths({f"--out's {n}": p for n, p in images.items()}, inputs={"--scene": scene_path(args.scene)})
 
     import cv2
 
@@ -69,7 +71,10 @@ def _render(args: argparse.Namespace) -> int:
     except ValueError as err:
         raise CliError(str(err)) from None
     if args.look_at is not None:
-        pan, tilt = body.kinematics.look_at((args.look_at[0], args.look_at[1], 0.0), body.head_q)
+        try:
+            pan, tilt = body.kinematics.look_at((args.look_at[0], args.look_at[1], 0.0), body.head_q)
+        except ValueError as err:  # a point behind the camera
+            raise CliError(f"--look-at {args.look_at}: {err}") from None
         lo, hi = body.kinematics.lower[body.kinematics.head_index], body.kinematics.upper[body.kinematics.head_index]
         if not (lo[0] <= pan <= hi[0] and lo[1] <= tilt <= hi[1]):
             raise CliError(
@@ -82,7 +87,7 @@ def _render(args: argparse.Namespace) -> int:
     camera = body.render_camera()
     overview = render_overview(body)
     for name, img in (("camera.png", camera), ("overview.png", overview)):
-        path = args.out / name
+        path = images[name]
         if not cv2.imwrite(str(path), cv2.cvtColor(img, cv2.COLOR_RGB2BGR)):
             raise CliError(f"could not write {path}")
         print(path)

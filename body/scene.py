@@ -384,13 +384,17 @@ def load_scene(name_or_path: str | Path) -> Scene:
     """A shipped scene by name (``"three"``) or a scene file by path. Raises :class:`SceneError` on a bad file."""
     path = scene_path(name_or_path)
     try:
-        data = jsondoc.parse(path.read_text(encoding="utf-8"))
+        text = jsondoc.read_text(path)
     except FileNotFoundError:
         raise SceneError(f"scene: no such file {path}") from None
     except UnicodeDecodeError as err:
         raise SceneError(f"scene: {path} is not UTF-8 text: {err}") from None
-    except ValueError as err:  # malformed JSON, or nested too deeply
-        raise SceneError(f"scene: {path} is not valid JSON: {err}") from None
+    except ValueError as err:  # too large to be a scene
+        raise SceneError(f"scene: {err}") from None
     except OSError as err:  # a folder, no permission, ...
         raise SceneError(f"scene: cannot read {path}: {err.strerror or err}") from None
+    try:
+        data = jsondoc.parse(text)
+    except ValueError as err:  # malformed JSON, or nested too deeply
+        raise SceneError(f"scene: {path} is not valid JSON: {err}") from None
     return scene_from_dict(data, str(path))

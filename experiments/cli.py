@@ -11,7 +11,7 @@ from pathlib import Path
 
 from experiments import LEARN_LOOK_SACCADES
 from lookreach import jsondoc
-from lookreach.argtypes import finite_float, positive_float, positive_int, seed
+from lookreach.argtypes import finite_float, path_arg, positive_float, positive_int, seed
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -24,8 +24,8 @@ def register(sub: argparse._SubParsersAction) -> None:
         "--colour", default="red", type=str.lower, help="colour of the target object (a named colour, default red)"
     )
     p.add_argument("--seed", type=seed, default=0, help="seed of object placement and neural noise")
-    p.add_argument("--report", type=Path, required=True, help="JSON report to write")
-    p.add_argument("--out", type=Path, required=True, help="folder for figures and the learned gain map")
+    p.add_argument("--report", type=path_arg, required=True, help="JSON report to write")
+    p.add_argument("--out", type=path_arg, required=True, help="folder for figures and the learned gain map")
     p.add_argument(
         "--in-process",
         action="store_true",
@@ -35,9 +35,9 @@ def register(sub: argparse._SubParsersAction) -> None:
 
     p = sub.add_parser("learn", help="look-and-learn the gaze -> hand map over a grid of hand goals (Figs. 5, 7)")
     p.add_argument("--grid", type=positive_float, default=0.10, help="spacing of the hand goals [m] (default 0.10)")
-    p.add_argument("--out", type=Path, required=True, help="maps file to write (gain map and gaze -> hand map)")
-    p.add_argument("--report", type=Path, required=True, help="JSON report to write (figures go beside it)")
-    p.add_argument("--gains", type=Path, help="a learned gain map (maps file); without it learn-look runs first")
+    p.add_argument("--out", type=path_arg, required=True, help="maps file to write (gain map and gaze -> hand map)")
+    p.add_argument("--report", type=path_arg, required=True, help="JSON report to write (figures go beside it)")
+    p.add_argument("--gains", type=path_arg, help="a learned gain map (maps file); without it learn-look runs first")
     p.add_argument(
         "--saccades",
         type=positive_int,
@@ -49,9 +49,9 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.set_defaults(func=_learn)
 
     p = sub.add_parser("reach", help="reach for objects placed at given targets with learned maps (Figs. 6, 8)")
-    p.add_argument("--maps", type=Path, required=True, help="maps file written by 'lookreach learn'")
-    p.add_argument("--targets", type=Path, required=True, help='JSON file: [{"x": .., "y": ..}, ...] [m]')
-    p.add_argument("--report", type=Path, required=True, help="JSON report to write (a figure goes beside it)")
+    p.add_argument("--maps", type=path_arg, required=True, help="maps file written by 'lookreach learn'")
+    p.add_argument("--targets", type=path_arg, required=True, help='JSON file: [{"x": .., "y": ..}, ...] [m]')
+    p.add_argument("--report", type=path_arg, required=True, help="JSON report to write (a figure goes beside it)")
     p.add_argument(
         "--colour", default="red", type=str.lower, help="colour of the objects (a named colour, default red)"
     )
@@ -61,9 +61,9 @@ def register(sub: argparse._SubParsersAction) -> None:
 
     p = sub.add_parser("sequence", help="autonomous looking and reaching among the objects of a scene (Fig. 9)")
     p.add_argument("--scene", required=True, help="scene with the objects (three, arc, or a JSON file)")
-    p.add_argument("--maps", type=Path, required=True, help="maps file written by 'lookreach learn'")
+    p.add_argument("--maps", type=path_arg, required=True, help="maps file written by 'lookreach learn'")
     p.add_argument("--reaches", type=positive_int, default=9, help="number of reaches (default 9)")
-    p.add_argument("--report", type=Path, required=True, help="JSON report to write")
+    p.add_argument("--report", type=path_arg, required=True, help="JSON report to write")
     p.add_argument("--seed", type=seed, default=0)
     p.add_argument("--in-process", action="store_true", help="brain and body in this process (no bus)")
     p.add_argument(
@@ -80,8 +80,8 @@ def register(sub: argparse._SubParsersAction) -> None:
         help="reach past a declared obstacle on the straight path, and a control run "
         "without it (report, top-view figure)",
     )
-    p.add_argument("--maps", type=Path, required=True, help="maps file written by 'lookreach learn'")
-    p.add_argument("--report", type=Path, required=True, help="JSON report to write (a figure goes beside it)")
+    p.add_argument("--maps", type=path_arg, required=True, help="maps file written by 'lookreach learn'")
+    p.add_argument("--report", type=path_arg, required=True, help="JSON report to write (a figure goes beside it)")
     p.add_argument(
         "--target",
         type=finite_float,
@@ -176,8 +176,9 @@ def _learn_look(args: argparse.Namespace) -> int:
     except ValueError as err:
         raise CliError(f"--scene: {err}") from None
     gains = args.out / "gains.npz"
+    pngs = {tag: args.out / f"{tag}.png" for tag in ("saccade_errors", "gain_map", "saccade_profile")}
     distinct_paths(
-        {"--report": args.report, "the gain map (--out)": gains},
+        {"--report": args.report, "the gain map (--out)": gains, **{f"--out's {t}.png": p for t, p in pngs.items()}},
         {"--out": args.out},
         {"--scene": scene_path(args.scene) if args.scene else None},
     )
@@ -194,11 +195,9 @@ def _learn_look(args: argparse.Namespace) -> int:
     report["gain_map"] = str(gains)
     snapshots, profile = saccade_snapshots(gains, cfg.colour, seed=args.seed)
     report["figures"] = {
-        "errors": str(figures.saccade_errors(report, args.out / "saccade_errors.png")),
-        "gain_map": str(
-            figures.gain_map(maps["gain_map"], tuple(meta["looking"]["naive_gains"]), args.out / "gain_map.png")
-        ),
-        "saccade": str(figures.saccade_profile(profile, snapshots, args.out / "saccade_profile.png")),
+        "errors": str(figures.saccade_errors(report, pngs["saccade_errors"])),
+        "gain_map": str(figures.gain_map(maps["gain_map"], tuple(meta["looking"]["naive_gains"]), pngs["gain_map"])),
+        "saccade": str(figures.saccade_profile(profile, snapshots, pngs["saccade_profile"])),
     }
     write_json(args.report, report)
     s = report["summary"]
@@ -277,7 +276,12 @@ def _learn(args: argparse.Namespace) -> int:
     distinct_paths({"--out": args.out, "--report": args.report})
     # --out may be the --gains file (relearning in place): it is read when the rig starts, replaced atomically at
     # the end.
-    distinct_paths({"--report": args.report}, inputs={"--gains": args.gains})
+    figures = {tag: beside(args.report, tag) for tag in ("intentions", "map")}
+    distinct_paths(
+        {"--report": args.report, **{f"--report's {tag} figure": p for tag, p in figures.items()}},
+        inputs={"--gains": args.gains},
+    )
+    distinct_paths({"--out": args.out, **{f"--report's {tag} figure": p for tag, p in figures.items()}})
     output_file(args.out, "--out")
     output_file(args.report, "--report")
     rig = _brain_rig(args.in_process, args.seed, args.grid, args.gains, gains_only=True)
@@ -317,10 +321,9 @@ def _learn(args: argparse.Namespace) -> int:
         return 1
     report["maps"] = str(args.out)
     maps, _ = load_maps(args.out)
-    base = args.report.with_suffix("")
     report["figures"] = {
-        "intentions": str(reach_figures.intentions(report, base.with_name(base.name + "_intentions.png"))),
-        "map": str(reach_figures.map_tiles(maps["reach_map"], base.with_name(base.name + "_map.png"))),
+        "intentions": str(reach_figures.intentions(report, figures["intentions"])),
+        "map": str(reach_figures.map_tiles(maps["reach_map"], figures["map"])),
     }
     write_json(args.report, report)
     s = report["summary"]
@@ -331,12 +334,18 @@ def _learn(args: argparse.Namespace) -> int:
     return 0
 
 
+def beside(report: Path, tag: str) -> Path:
+    """The figure ``tag`` written beside a report: ``r.json`` -> ``r_<tag>.png``."""
+    base = report.with_suffix("")
+    return base.with_name(f"{base.name}_{tag}.png")
+
+
 def _load_targets(path: Path) -> list[tuple[float, float]]:
     """``[{"x": .., "y": ..}, ...]`` [m] (or ``{"targets": [...]}``); anything else is a CliError naming the entry."""
     from lookreach.cli import CliError
 
     try:
-        doc = jsondoc.parse(path.read_text(encoding="utf-8"))
+        doc = jsondoc.parse(jsondoc.read_text(path))
     except UnicodeDecodeError as err:
         raise CliError(f"--targets: {path} is not UTF-8 text: {err}") from None
     except (OSError, ValueError) as err:
@@ -380,15 +389,18 @@ def _reach(args: argparse.Namespace) -> int:
         cfg = ReachConfig(targets=tuple(targets), colour=args.colour)
     except ValueError as err:
         raise CliError(f"--targets: {err}") from None
-    distinct_paths({"--report": args.report}, inputs={"--maps": args.maps, "--targets": args.targets})
+    errors_png = beside(args.report, "errors")
+    distinct_paths(
+        {"--report": args.report, "--report's errors figure": errors_png},
+        inputs={"--maps": args.maps, "--targets": args.targets},
+    )
     check_reach_maps(args.maps)
     output_file(args.report, "--report")
     rig = _brain_rig(args.in_process, args.seed, maps=args.maps)
     with rig, tqdm(total=len(targets), desc="reaches", unit="target") as bar:
         report = run_reach(rig, cfg, progress=lambda n: bar.update(n - bar.n))
     report["maps"] = str(args.maps)
-    base = args.report.with_suffix("")
-    report["figures"] = {"errors": str(reach_figures.reach_errors(report, base.with_name(base.name + "_errors.png")))}
+    report["figures"] = {"errors": str(reach_figures.reach_errors(report, errors_png))}
     write_json(args.report, report)
     s = report["summary"]
     mean = "-" if s["mean_error_m"] is None else f"{100 * s['mean_error_m']:.1f} cm"
@@ -475,7 +487,8 @@ def _obstacle(args: argparse.Namespace) -> int:
         scene_objects(cfg)  # both objects must stand on the table
     except ValueError as err:
         raise CliError(f"--target: {err}") from None
-    distinct_paths({"--report": args.report}, inputs={"--maps": args.maps})
+    paths_png = beside(args.report, "paths")
+    distinct_paths({"--report": args.report, "--report's paths figure": paths_png}, inputs={"--maps": args.maps})
     check_reach_maps(args.maps)
     output_file(args.report, "--report")
     ns = f"caren/obstacle{os.getpid()}"
@@ -497,9 +510,8 @@ def _obstacle(args: argparse.Namespace) -> int:
     report["maps"] = str(args.maps)
     report["seed"] = args.seed
     report["rig"] = "in-process" if args.in_process else "bus"
-    base = args.report.with_suffix("")
     args.report.parent.mkdir(parents=True, exist_ok=True)
-    report["figures"] = {"paths": str(figure(report, base.with_name(base.name + "_paths.png")))}
+    report["figures"] = {"paths": str(figure(report, paths_png))}
     write_json(args.report, report)
     s = report["summary"]
     print(

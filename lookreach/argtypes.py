@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import argparse
 import math
+from pathlib import Path
 
 #: The largest seed: numpy's generators take any non-negative integer, the FMU's parameter is an FMI Integer (int32).
 MAX_SEED = 2**31 - 1
@@ -52,3 +53,10 @@ def positive_float(text: str) -> float:
 
 def finite_float(text: str) -> float:
     return _number(text, "a finite number", positive=False)
+
+
+def path_arg(text: str) -> Path:
+    """A file or folder path: not empty (``--report ""`` would name the current folder)."""
+    if not text.strip():
+        raise argparse.ArgumentTypeError("expected a path, got an empty one")
+    return Path(text)

@@ -68,6 +68,9 @@ def distinct_paths(
         except (OSError, RuntimeError) as err:  # RuntimeError: a symlink loop (Python 3.11)
             raise CliError(f"{flag}: {path}: {err}") from None
 
+    for flag, p in files.items():
+        if Path(p).is_dir():  # said first: "a file, but ... would lie inside it" would name the wrong problem
+            raise CliError(f"{flag}: {p} is a folder, not a file")
     given = {flag: p for flag, p in (inputs or {}).items() if p is not None and Path(p).is_file()}
     out_files = {flag: resolved(flag, p) for flag, p in files.items()}
     named = [(flag, resolved(flag, p)) for flag, p in given.items()]

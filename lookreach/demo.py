@@ -39,7 +39,7 @@ import numpy as np
 
 from brain.dnf import Architecture, Field, GaussInput, Kernel, Simulator
 from experiments import LEARN_LOOK_SACCADES
-from lookreach.argtypes import positive_float, positive_int, seed
+from lookreach.argtypes import path_arg, positive_float, positive_int, seed
 
 N = 100
 REGIMES = {
@@ -61,7 +61,7 @@ OBSTACLE_RUNS = {"obstacle_declared": True, "obstacle_control": False}  # job na
 
 def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("demo", help="run the main demonstration and write its figures and reports")
-    p.add_argument("--out", type=Path, default=Path("results"), help="output folder (default: results)")
+    p.add_argument("--out", type=path_arg, default=Path("results"), help="output folder (default: results)")
     p.add_argument("--seed", type=seed, default=1, help="noise seed (default: 1)")
     p.add_argument(
         "--saccades",

@@ -12,6 +12,11 @@ from __future__ import annotations
 import json
 import math
 import numbers
+from pathlib import Path
+
+#: A scene or targets file is a few kB (10,000 targets ~ 0.4 MB): anything far larger is not one, and a stream that
+#: never ends (``/dev/zero``) must not be read into memory whole.
+MAX_FILE_BYTES = 16 * 1024 * 1024
 
 
 def _unique_keys(pairs: list[tuple[str, object]]) -> dict:
@@ -30,6 +35,16 @@ def parse(text: str | bytes) -> object:
         return json.loads(text, object_pairs_hook=_unique_keys)
     except RecursionError:
         raise ValueError("nested too deeply to be read") from None
+
+
+def read_text(path: str | Path, limit: int = MAX_FILE_BYTES) -> str:
+    """The UTF-8 text of a file a user names, read up to ``limit`` bytes: a longer file (or an endless stream) raises
+    ValueError saying so, text that is not UTF-8 UnicodeDecodeError, a file that cannot be read OSError."""
+    with open(path, "rb") as f:
+        data = f.read(limit + 1)
+    if len(data) > limit:
+        raise ValueError(f"{path} is larger than {limit // (1024 * 1024)} MB: not a file of this kind")
+    return data.decode("utf-8")
 
 
 def is_finite_number(value: object) -> bool:

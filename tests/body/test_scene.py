@@ -120,6 +120,8 @@ def test_bad_file_level(tmp_path):
         load_scene(p)
     with pytest.raises(SceneError, match="cannot read"):
         load_scene(tmp_path)  # a folder
+    with pytest.raises(SceneError, match="is larger than 16 MB"):  # was read whole until memory ran out
+        load_scene("/dev/zero")
     p.write_text('{"objects": ' + "[" * 100_000 + "]" * 100_000 + "}")  # was a RecursionError traceback
     with pytest.raises(SceneError, match="not valid JSON: nested too deeply"):
         load_scene(p)

@@ -313,6 +313,11 @@ def test_a_targets_file_that_is_not_text_is_an_error(tmp_path, capsys):
     assert f"--targets: {targets} is not UTF-8 text" in _fails(argv, capsys)
 
 
+def test_a_targets_file_that_never_ends_is_an_error_not_read_into_memory(tmp_path, capsys):
+    argv = ["reach", "--maps", "m.npz", "--targets", "/dev/zero", "--report", str(tmp_path / "r.json")]
+    assert "--targets: /dev/zero is larger than 16 MB" in _fails(argv, capsys)
+
+
 def _maps_file(path, reach: str):
     """A maps file with the brain's gain map and a gaze -> hand map that is ``"none"`` (absent), ``"zeros"`` or
     ``"learned"`` (some weights, as a learning run leaves them; nothing here reaches with it)."""
@@ -449,3 +454,30 @@ def test_learn_look_refuses_a_scene_it_cannot_place_its_ball_in(tmp_path, capsys
     err = _fails([*argv, "--in-process"], capsys)
     assert expected in err, err
     assert not (tmp_path / "o").exists()
+
+
+def test_a_figure_written_beside_the_report_must_not_be_an_input(tmp_path, capsys):
+    """``reach --report r.json`` also writes ``r_errors.png``: an input of that name was overwritten silently."""
+    targets = tmp_path / "t.json"
+    targets.write_text('[{"x": 0.6, "y": 0.1}]')
+    maps = tmp_path / "col_errors.png"
+    maps.write_bytes(b"maps")
+    argv = ["reach", "--maps", str(maps), "--targets", str(targets), "--report", str(tmp_path / "col.json")]
+    assert f"--report's errors figure: {maps} is also --maps" in _fails(argv, capsys)
+    argv = ["reach", "--maps", "m.npz", "--targets", str(targets), "--report", str(tmp_path / "t.json")]
+    assert "is also --targets" in _fails(argv, capsys)
+    scene = tmp_path / "look" / "gain_map.png"
+    scene.parent.mkdir()
+    scene.write_text('{"objects": []}')
+    argv = ["learn-look", "--out", str(scene.parent), "--report", str(tmp_path / "l.json"), "--scene", str(scene)]
+    assert f"--out's gain_map.png: {scene} is also --scene" in _fails(argv, capsys)
+    assert maps.read_bytes() == b"maps" and scene.read_text() == '{"objects": []}'
+
+
+def test_a_report_that_is_a_folder_or_empty_is_named_as_such(tmp_path, capsys):
+    targets = tmp_path / "t.json"
+    targets.write_text('[{"x": 0.6, "y": 0.1}]')
+    argv = ["reach", "--maps", "m.npz", "--targets", str(targets), "--report", str(tmp_path)]
+    assert f"--report: {tmp_path} is a folder, not a file" in _fails(argv, capsys)
+    argv = ["reach", "--maps", "m.npz", "--targets", str(targets), "--report", ""]
+    assert "argument --report: expected a path, got an empty one" in _fails(argv, capsys)
