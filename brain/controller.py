@@ -282,9 +282,14 @@ class Brain:
         """Write the learned maps atomically (see :mod:`brain.maps`)."""
         if self.looking.intrinsics is None:
             raise MapsError("nothing learned yet: the brain has not seen a camera image")
+        return save_maps(path, self.maps(), self.maps_meta())
+
+    def maps_meta(self) -> dict:
+        """What a maps file records of the architecture its maps were learned with (checked by :meth:`load_maps`)."""
         lp, rp = self.config.looking, self.config.reaching
-        meta = {
-            "looking": {"retina": list(lp.retina.shape), "naive_gains": list(self.looking.gain.naive)},
+        naive = self.looking.gain.naive  # None until the first camera image sets the intrinsics
+        return {
+            "looking": {"retina": list(lp.retina.shape), "naive_gains": None if naive is None else list(naive)},
             "reaching": {
                 "axes": ["pan", "tilt", "x_hand", "y_hand"],
                 **self._reach_code(),
@@ -292,7 +297,6 @@ class Brain:
                 "learning_acts": self.reaching.learning_acts,
             },
         }
-        return save_maps(path, self.maps(), meta)
 
     def load_maps(self, path: str | Path, reach: bool = True) -> None:
         """Load maps written by :meth:`save_maps` (a gain-map-only file leaves the reach map as it is); a missing,
@@ -300,6 +304,11 @@ class Brain:
         map in the file (``lookreach learn --gains``: learning starts from the learned saccades, not from another
         run's reach map, which may even have been learned over other axes)."""
         maps, meta = load_maps(path, expect={"gain_map": self.looking.gain.W.shape})
+        looking = meta.get("looking")
+        retina = list(self.config.looking.retina.shape)
+        if not isinstance(looking, dict) or looking.get("retina") != retina:
+            got = looking.get("retina") if isinstance(looking, dict) else looking
+            raise MapsError(f"{path}: gain map learned on retina {jsondoc.shorten(got)}, this brain's: {retina}")
         if not reach:
             maps.pop("reach_map", None)
         if "reach_map" in maps:
@@ -312,7 +321,9 @@ class Brain:
             if not isinstance(learned, dict):
                 raise MapsError(f"{path}: the reach map's metadata 'reaching' is not a JSON object")
             for key, ours in self._reach_code().items():
-                if key in learned and learned[key] != ours:
+                if key not in learned:  # what the map means cannot be checked: not a map of this architecture
+                    raise MapsError(f"{path}: the reach map's metadata lacks '{key}' (reaching: {sorted(learned)})")
+                if learned[key] != ours:
                     raise MapsError(
                         f"{path}: reach map learned with {key.replace('_', ' ')} {learned[key]}, this brain's: {ours}"
                     )

@@ -54,6 +54,37 @@ def save_maps(path: str | Path, maps: dict[str, np.ndarray], meta: dict) -> Path
     return path
 
 
+#: A map is at most this large (the 4-D reach map is ~15 MB): an array header claiming more is not a map, and must
+#: not be allocated (a crafted file could claim terabytes).
+MAX_MAP_BYTES = 1 << 30
+
+
+_HEADER_READERS = {(1, 0): np.lib.format.read_array_header_1_0, (2, 0): np.lib.format.read_array_header_2_0}
+
+
+def _check_members(path: Path, archive: zipfile.ZipFile) -> None:
+    """Each array's header against the archive: a claimed size beyond ``MAX_MAP_BYTES`` or beyond what the member
+    holds is refused before anything is allocated."""
+    for info in archive.infolist():
+        with archive.open(info) as fh:
+            try:
+                version = np.lib.format.read_magic(fh)
+                read_header = _HEADER_READERS.get(version)
+                if read_header is None:  # numpy writes 1.0, or 2.0 for very large headers
+                    raise ValueError(f"array format version {version}")
+                shape, _, dtype = read_header(fh)
+            except (ValueError, SyntaxError, TypeError) as err:
+                raise MapsError(f"{path}: not a readable lookreach maps file ({info.filename}: {err})") from None
+        count = int(np.prod(shape, dtype=object))
+        size = count * dtype.itemsize
+        if dtype.kind in "fiu" and (size > MAX_MAP_BYTES or size > info.file_size):
+            name = info.filename.removesuffix(".npy")
+            raise MapsError(
+                f"{path}: map '{name}' claims shape {tuple(shape)} ({size} bytes), but its entry holds "
+                f"{info.file_size} bytes (at most {MAX_MAP_BYTES} are read): not a readable lookreach maps file"
+            )
+
+
 def load_maps(path: str | Path, expect: dict[str, tuple[int, ...]] | None = None) -> tuple[dict[str, np.ndarray], dict]:
     """Maps and metadata; ``expect`` gives the shapes this architecture needs (a mismatch is an error)."""
     path = Path(path)
@@ -67,24 +98,43 @@ def load_maps(path: str | Path, expect: dict[str, tuple[int, ...]] | None = None
     if magic[:2] != b"PK":  # an .npz is a zip archive; numpy would try other formats and talk of pickles
         raise MapsError(f"{path}: not a readable lookreach maps file (not an .npz archive)")
     try:
+        with zipfile.ZipFile(path) as archive:
+            _check_members(path, archive)
         with np.load(path, allow_pickle=False) as data:
-            meta = jsondoc.parse(str(data["meta"]))
+            raw = data["meta"]
+            if raw.dtype.kind != "U" or raw.shape != ():
+                raise MapsError(f"{path}: not a readable lookreach maps file (its meta is not text)")
+            try:
+                meta = jsondoc.parse(str(raw))
+            except ValueError as err:
+                raise MapsError(f"{path}: not a readable lookreach maps file (its meta is not JSON: {err})") from None
             maps = {k: data[k] for k in data.files if k != "meta"}
-    except (OSError, EOFError, ValueError, KeyError, zipfile.BadZipFile) as err:
+    except MapsError:
+        raise
+    except (OSError, EOFError, ValueError, KeyError, MemoryError, zipfile.BadZipFile) as err:
         raise MapsError(f"{path}: not a readable lookreach maps file ({err or type(err).__name__})") from None
     if not isinstance(meta, dict):
         raise MapsError(f"{path}: not a readable lookreach maps file (its meta is not a JSON object)")
     if meta.get("format") != FORMAT:
-        raise MapsError(f"{path}: not a lookreach maps file (format {meta.get('format')!r})")
-    if meta.get("format_version") != FORMAT_VERSION:
+        raise MapsError(f"{path}: not a lookreach maps file (format {jsondoc.shorten(meta.get('format'))})")
+    version = meta.get("format_version")
+    if type(version) is not int or version != FORMAT_VERSION:  # not True, 1.0 or "1"
         raise MapsError(
-            f"{path}: maps format version {meta.get('format_version')}, this lookreach reads {FORMAT_VERSION}"
+            f"{path}: maps format version {jsondoc.shorten(version)}, this lookreach reads {FORMAT_VERSION}"
         )
     for name, arr in maps.items():
         if arr.dtype.kind not in "fiu":  # complex, strings, ...: a map holds real weights
             raise MapsError(f"{path}: map '{name}' holds {arr.dtype} values, not real numbers")
         if not np.all(np.isfinite(arr)):
             raise MapsError(f"{path}: map '{name}' contains NaN or inf")
+    shapes = meta.get("shapes")
+    if not isinstance(shapes, dict) or set(shapes) != set(maps):
+        raise MapsError(f"{path}: its meta's 'shapes' does not list the maps it holds ({sorted(maps)})")
+    for name, arr in maps.items():
+        if shapes[name] != list(arr.shape):
+            raise MapsError(
+                f"{path}: map '{name}' has shape {arr.shape}, its meta says {jsondoc.shorten(shapes[name])}"
+            )
     for name, shape in (expect or {}).items():
         if name not in maps:
             raise MapsError(f"{path}: map '{name}' is missing (has {sorted(maps)})")

@@ -74,13 +74,19 @@ def test_files_that_numpy_or_json_read_but_are_no_maps_are_rejected(tmp_path, ma
         load_maps(path)
 
 
+def _looking(brain) -> dict:
+    return {"looking": {"retina": list(brain.config.looking.retina.shape), "naive_gains": [1.0, 1.0]}}
+
+
 def test_reach_metadata_that_is_not_an_object_is_rejected(tmp_path):
     from brain.controller import Brain, BrainConfig
 
     brain = Brain(BrainConfig())
     gain = brain.looking.gain.W
     reach = brain.sim.weights("reach.map")
-    path = save_maps(tmp_path / "m.npz", {"gain_map": gain, "reach_map": reach}, {"reaching": ["pan", "tilt"]})
+    path = save_maps(
+        tmp_path / "m.npz", {"gain_map": gain, "reach_map": reach}, {**_looking(brain), "reaching": ["pan", "tilt"]}
+    )
     with pytest.raises(MapsError, match="'reaching' is not a JSON object"):
         brain.load_maps(path)
 
@@ -94,3 +100,69 @@ def test_a_folder_a_text_file_and_an_unwritable_place_are_named_as_such(tmp_path
         load_maps(text)  # numpy's own message spoke of pickles and allow_pickle
     with pytest.raises(MapsError, match=r"^/proc/x.npz: cannot write there"):
         save_maps("/proc/x.npz", {"gain_map": np.ones(2)}, {})  # not the temporary file's name
+
+
+def _header(version, shapes=None) -> str:
+    import json
+
+    doc = {"format": "lookreach-maps", "format_version": version}
+    if shapes is not None:
+        doc["shapes"] = shapes
+    return json.dumps(doc)
+
+
+@pytest.mark.parametrize(
+    ("make", "expected"),
+    [
+        (lambda p: _npz(p, _header(True, {"gain_map": [2]}), gain_map=np.ones(2)), "maps format version True"),
+        (lambda p: _npz(p, _header(1.0, {"gain_map": [2]}), gain_map=np.ones(2)), "maps format version 1.0"),
+        (lambda p: _npz(p, _header("1", {"gain_map": [2]}), gain_map=np.ones(2)), "maps format version '1'"),
+        (lambda p: _npz(p, _header(1), gain_map=np.ones(2)), "'shapes' does not list the maps it holds"),
+        (lambda p: _npz(p, _header(1, {"gain_map": [3]}), gain_map=np.ones(2)), r"has shape \(2,\), its meta says"),
+        (lambda p: np.savez(p, meta=np.ones(3), gain_map=np.ones(2)) or p, "its meta is not text"),
+        (lambda p: _npz(p, "not json at all", gain_map=np.ones(2)), "its meta is not JSON"),
+    ],
+)
+def test_metadata_that_does_not_describe_the_file_is_rejected(tmp_path, make, expected):
+    with pytest.raises(MapsError, match=expected):
+        load_maps(make(tmp_path / "m.npz"))
+
+
+def test_an_array_header_that_claims_more_than_its_entry_holds_is_refused_before_allocating(tmp_path):
+    """A crafted header claiming 8 TB gave numpy's MemoryError traceback; it is refused from the header alone."""
+    import io
+    import zipfile
+
+    small = io.BytesIO()
+    np.lib.format.write_array(small, np.zeros(8))
+    raw = small.getvalue().replace(b"(8,)", b"(1000000000000,)")
+    path = tmp_path / "bomb.npz"
+    with zipfile.ZipFile(path, "w") as z:
+        z.writestr("meta.npy", _npy(np.array(_header(1, {"gain_map": [10**12]}))))
+        z.writestr("gain_map.npy", raw)
+    with pytest.raises(MapsError, match=r"map 'gain_map' claims shape \(1000000000000,\) \(8000000000000 bytes\)"):
+        load_maps(path)
+
+
+def _npy(arr) -> bytes:
+    import io
+
+    buf = io.BytesIO()
+    np.lib.format.write_array(buf, arr)
+    return buf.getvalue()
+
+
+def test_a_brain_refuses_maps_whose_architecture_it_cannot_check(tmp_path):
+    from brain.controller import Brain, BrainConfig
+
+    brain = Brain(BrainConfig())
+    maps = {"gain_map": brain.looking.gain.W, "reach_map": brain.sim.weights("reach.map")}
+    meta = brain.maps_meta()
+    del meta["reaching"]["gaze_axes"]
+    with pytest.raises(MapsError, match="the reach map's metadata lacks 'gaze_axes'"):
+        brain.load_maps(save_maps(tmp_path / "a.npz", maps, meta))
+    meta = brain.maps_meta()
+    meta["looking"]["retina"] = [32, 24, 16]
+    with pytest.raises(MapsError, match=r"gain map learned on retina \[32, 24, 16\], this brain's: \[64, 48, 16\]"):
+        brain.load_maps(save_maps(tmp_path / "b.npz", {"gain_map": maps["gain_map"]}, meta))
+    brain.load_maps(save_maps(tmp_path / "c.npz", maps, brain.maps_meta()))  # the same, complete: taken

@@ -34,7 +34,7 @@ def scaled_maps(tmp_path_factory):
         )
     )
     path = tmp_path_factory.mktemp("maps") / "scaled.npz"
-    save_maps(path, {"gain_map": 1.5 * brain.maps()["gain_map"]}, {})
+    save_maps(path, {"gain_map": 1.5 * brain.maps()["gain_map"]}, brain.maps_meta())
     return path
 
 

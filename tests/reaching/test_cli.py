@@ -332,7 +332,7 @@ def _maps_file(path, reach: str):
         assert not maps["reach_map"].any()
         if reach == "learned":
             maps["reach_map"].flat[::97] = 0.5
-    return save_maps(path, maps, {})
+    return save_maps(path, maps, brain.maps_meta())
 
 
 @pytest.mark.parametrize("reach", ["none", "zeros"], ids=["gain map only", "reach map of zeros"])

@@ -142,17 +142,18 @@ def test_maps_round_trip_with_the_coupling(learned_reach, tmp_path):
     assert np.array_equal(fresh.sim.weights("reach.map"), W)
     assert np.array_equal(fresh.looking.gain.W, maps["gain_map"])
     # a gain-map-only file (learn-look's) keeps the coupling as it is
-    only_gains = save_maps(tmp_path / "gains.npz", {"gain_map": maps["gain_map"]}, {})
+    only_gains = save_maps(tmp_path / "gains.npz", {"gain_map": maps["gain_map"]}, {"looking": meta["looking"]})
     fresh.load_maps(only_gains)
     assert np.array_equal(fresh.sim.weights("reach.map"), W)
     # a coupling of another shape is refused
-    bad = save_maps(tmp_path / "bad.npz", {"gain_map": maps["gain_map"], "reach_map": W[:, :, :-1]}, {})
+    architecture = {"looking": meta["looking"], "reaching": meta["reaching"]}
+    bad = save_maps(tmp_path / "bad.npz", {"gain_map": maps["gain_map"], "reach_map": W[:, :, :-1]}, architecture)
     with pytest.raises(MapsError, match="reach_map"):
         fresh.load_maps(bad)
 
     def learned_with(name: str, **reaching):
         """The learned maps in a file whose metadata says they were learned with other reaching parameters."""
-        meta_out = {"reaching": {**meta["reaching"], **reaching}}
+        meta_out = {"looking": meta["looking"], "reaching": {**meta["reaching"], **reaching}}
         return save_maps(tmp_path / name, {"gain_map": maps["gain_map"], "reach_map": W}, meta_out)
 
     # a coupling of the right shape learned over other gaze axes is refused too (same cells, other meaning) ...
