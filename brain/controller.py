@@ -8,6 +8,7 @@ from the paper's modules into one network: looking (brain.looking), reaching and
 from __future__ import annotations
 
 import math
+import numbers
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 
@@ -30,6 +31,7 @@ from brain.reaching import (
 from brain.reaching.sequencing import SequencingParams, add_sequencing, at_home, homing_velocity, store_centre
 from brain.reaching.system import noise_generator
 from lookreach import jsondoc
+from lookreach.argtypes import MAX_SEED
 from lookreach.interfaces import Command, Observation, Telemetry
 from lookreach.runtime import limit_threads
 
@@ -71,6 +73,16 @@ class Brain:
             raise ValueError(f"BrainConfig.dt must be positive, got {config.dt}")
         if config.latency not in (0, 1):
             raise ValueError(f"BrainConfig.latency must be 0 or 1 control periods, got {config.latency!r}")
+        if (
+            isinstance(config.seed, bool)
+            or not isinstance(config.seed, numbers.Integral)
+            or not 0 <= config.seed <= MAX_SEED
+        ):
+            raise ValueError(
+                f"BrainConfig.seed must be an integer in 0..{MAX_SEED}, got {jsondoc.shorten(config.seed)}"
+            )
+        if not jsondoc.is_finite_number(config.learn_grid):
+            raise ValueError(f"BrainConfig.learn_grid must be a number [m], got {jsondoc.shorten(config.learn_grid)}")
         low, high = GRID_SPACING_RANGE
         if not low <= config.learn_grid <= high:  # NaN too; a tiny spacing would mean millions of goals
             raise ValueError(f"BrainConfig.learn_grid must be in [{low:g}, {high:g}] m, got {config.learn_grid}")
@@ -102,8 +114,9 @@ class Brain:
         (the reach network of Fig. 4a: look at an object of hue ``cue_hue``, then reach for it)."""
         if mode not in ALL_MODES:
             raise ValueError(f"unknown brain mode {mode!r} (known: {', '.join(ALL_MODES)})")
-        if cue_hue is not None and not jsondoc.is_finite_number(cue_hue):  # checked before anything changes
-            raise ValueError(f"cue_hue must be a finite hue [deg] or None, got {cue_hue!r}")
+        if cue_hue is not None and not (jsondoc.is_finite_number(cue_hue) and 0 <= cue_hue <= 360):
+            # checked before anything changes; the FMU's cue_hue has the same range
+            raise ValueError(f"cue_hue must be a hue in 0..360 deg or None, got {jsondoc.shorten(cue_hue)}")
         self.mode = mode
         self.cue = cue_hue
         self._hand_home = None  # a sequence takes its hand home from its first observation
@@ -158,7 +171,16 @@ class Brain:
         """Obstacles for the arm's heading dynamics: (x, y[, radius]) [m] in the table plane (given, not perceived:
         the experiment declares them, like a known fixture). All are checked before any is set: a non-finite value
         or a radius <= 0 raises ValueError and leaves the obstacles as they were."""
-        new = [o if isinstance(o, Obstacle) else Obstacle(*map(float, o)) for o in obstacles]
+        if not isinstance(obstacles, (list, tuple)):
+            raise ValueError(f"obstacles: expected a list of [x, y, radius] [m], got {jsondoc.shorten(obstacles)}")
+        new = []
+        for i, o in enumerate(obstacles):
+            if not isinstance(o, Obstacle):
+                values = list(o) if isinstance(o, (list, tuple)) else None
+                if values is None or len(values) not in (2, 3) or not all(jsondoc.is_finite_number(v) for v in values):
+                    raise ValueError(f"obstacle {i}: expected [x, y] or [x, y, radius] in m, got {jsondoc.shorten(o)}")
+                o = Obstacle(*map(float, values))
+            new.append(o)
         for i, ob in enumerate(new):
             if not all(math.isfinite(v) for v in (ob.x, ob.y, ob.radius)) or ob.radius <= 0:
                 raise ValueError(f"obstacle {i}: expected finite (x, y) and a radius > 0, got {ob}")
@@ -351,13 +373,16 @@ def make_brain(
     """Factory for the bus's controller registry (``lookreach brain --controller dnf --option mode=look``);
     ``grid`` / ``goals`` set the learning goals, ``obstacles`` [[x, y, r], ...] the arm's obstacles; ``maps`` loads a
     maps file, ``gains`` only the gain map of one; ``act_stall_s`` is ``ReachingParams.act_stall_s``."""
-    config = BrainConfig(seed=seed, learn_grid=float(grid))
+    for option, value in (("maps", maps), ("gains", gains)):
+        if value is not None and not isinstance(value, str):
+            raise ValueError(f"{option}: expected a file path, got {jsondoc.shorten(value)}")
+    config = BrainConfig(seed=seed, learn_grid=grid)
     if act_stall_s is not None:  # checked by the reaching system, as any ReachingParams value
         config = replace(config, reaching=replace(config.reaching, act_stall_s=act_stall_s))
     brain = Brain(config)
-    if goals:
+    if goals is not None:
         brain.set_learning_goals(goals)
-    if obstacles:
+    if obstacles is not None:
         brain.set_obstacles(obstacles)
     brain.set_mode(mode, cue_hue)
     if gains:

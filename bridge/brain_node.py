@@ -403,10 +403,8 @@ class BrainNode(Node):
         with self._ctrl_lock:
             if "cue_hue" in req:  # a colour to look for [deg], for controllers that take one
                 cue = req["cue_hue"]
-                if cue is not None and not jsondoc.is_finite_number(cue):
-                    raise ControlError(
-                        f"'cue_hue' must be a finite number of degrees or null, got {jsondoc.shorten(cue)}"
-                    )
+                if cue is not None and not (jsondoc.is_finite_number(cue) and 0 <= cue <= 360):
+                    raise ControlError(f"'cue_hue' must be a hue in 0..360 deg or null, got {jsondoc.shorten(cue)}")
                 hook(mode, cue)
             else:
                 hook(mode)

@@ -90,8 +90,25 @@ class ReachingSystem:
         self._write_tasks()
 
     def set_goals(self, goals) -> None:
-        """The internally generated proprioceptive goals [m], visited in order by the learning acts."""
-        self.goals = [(float(x), float(y)) for x, y in goals]
+        """The internally generated proprioceptive goals [m], visited in order by the learning acts. All are checked
+        before any is set: each a pair of finite numbers inside the hand field (a goal outside it has no blob to
+        learn), at least one; else ValueError, and the goals stay as they were."""
+        try:
+            new = [(x, y) for x, y in goals]
+        except (TypeError, ValueError):
+            raise ValueError(f"goals: expected a list of (x, y) pairs [m], got {jsondoc.shorten(goals)}") from None
+        if not new:
+            raise ValueError("goals: no goals")
+        (x_ax, y_ax) = self.hand_axes
+        for i, (x, y) in enumerate(new):
+            if not (jsondoc.is_finite_number(x) and jsondoc.is_finite_number(y)):
+                raise ValueError(f"goals[{i}]: expected two finite numbers [m], got {jsondoc.shorten((x, y))}")
+            if not (x_ax.low <= x <= x_ax.high and y_ax.low <= y <= y_ax.high):
+                raise ValueError(
+                    f"goals[{i}]: ({x:g}, {y:g}) m lies outside the hand field "
+                    f"(x {x_ax.low:g}..{x_ax.high:g}, y {y_ax.low:g}..{y_ax.high:g} m)"
+                )
+        self.goals = [(float(x), float(y)) for x, y in new]
         self.goal_index = 0
         self.act_steps = 0
         self._write_tasks()

@@ -165,7 +165,7 @@ def test_a_request_nested_too_deeply_is_a_bad_request_not_a_crash():
     assert parse_request(b'{"mode": "reach"}') == {"mode": "reach"}
 
 
-@pytest.mark.parametrize("cue", [b"1e999", b"true", b'"red"', b"1" + b"0" * 400])
+@pytest.mark.parametrize("cue", [b"1e999", b"true", b'"red"', b"1" + b"0" * 400, b"400", b"-1", b"1e308"])
 def test_a_mode_request_whose_cue_is_no_finite_hue_is_refused_and_changes_nothing(cue):
     """Such a cue used to reach Brain.set_mode, which had switched the mode before it failed on the hue."""
     from brain.controller import Brain, BrainConfig
@@ -173,7 +173,7 @@ def test_a_mode_request_whose_cue_is_no_finite_hue_is_refused_and_changes_nothin
     from bridge.session import SessionConfig
 
     node = BrainNode(Brain(BrainConfig()), BrainNodeConfig(), SessionConfig())  # the handler alone: no session opens
-    with pytest.raises(ControlError, match="'cue_hue' must be a finite number of degrees or null"):
+    with pytest.raises(ControlError, match="'cue_hue' must be a hue in 0..360 deg or null"):
         node._ctl_mode(parse_request(b'{"mode": "reach", "cue_hue": ' + cue + b"}"))
     assert node.controller.mode == "idle" and node.controller.cue is None
     assert node._ctl_mode(parse_request(b'{"mode": "reach", "cue_hue": 0}'))["mode"] == "reach"
@@ -184,7 +184,7 @@ def test_brain_set_mode_checks_the_cue_before_it_switches():
     from brain.controller import Brain, BrainConfig
 
     brain = Brain(BrainConfig())
-    for bad in (float("nan"), float("inf"), 10**400, True, "red"):
-        with pytest.raises(ValueError, match="cue_hue must be a finite hue"):
+    for bad in (float("nan"), float("inf"), 10**400, True, "red", 400.0, -0.5):
+        with pytest.raises(ValueError, match="cue_hue must be a hue in 0..360 deg"):
             brain.set_mode("reach", bad)
         assert brain.mode == "idle" and brain.cue is None
