@@ -450,6 +450,11 @@ def _sequence(args: argparse.Namespace) -> int:
         f"{s['n']} reaches, per object {s['per_object']}; distance to the nearest object mean {mean}; "
         f"report {args.report}"
     )
+    if s["n"] >= len(objects) and s["never_nearest"]:
+        print(f"lookreach sequence: warning: never reached: {', '.join(s['never_nearest'])}", file=sys.stderr)
+    if s["stopped"] is not None:
+        print(f"lookreach sequence: stopped: {s['stopped']}", file=sys.stderr)
+        return 1
     return 0
 
 

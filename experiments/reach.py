@@ -374,7 +374,7 @@ def run_sequence(rig, objects, cfg: SequenceConfig = SequenceConfig(), progress=
     results = []
     reaches = None
     tel = rig.step()
-    t0 = tel.time
+    start = t0 = tel.time
     for _ in range(cfg.max_steps):
         tel = rig.step()
         n = tel.counters.get("org.reaches", 0)
@@ -403,6 +403,14 @@ def run_sequence(rig, objects, cfg: SequenceConfig = SequenceConfig(), progress=
                 break
     err = np.array([r["error_m"] for r in results])
     counts = {o.name: sum(r["nearest"] == o.name for r in results) for o in objects}
+    stopped = None
+    if len(results) < cfg.reaches:  # the robot-time limit came first: say so, the report alone would look complete
+        limit = f"the sequence's limit of {cfg.max_steps} steps ({tel.time - start:.0f} s of robot time)"
+        stopped = (
+            f"{len(results)} of {cfg.reaches} reaches in {limit}; none in its last {tel.time - t0:.0f} s"
+            if results
+            else f"no reach in {limit}"
+        )
     return {
         "experiment": "sequence",
         "config": asdict(cfg),
@@ -410,6 +418,8 @@ def run_sequence(rig, objects, cfg: SequenceConfig = SequenceConfig(), progress=
         "summary": {
             "n": len(results),
             "per_object": counts,
+            "never_nearest": [name for name, c in counts.items() if c == 0],
+            "stopped": stopped,
             "mean_error_m": float(err.mean()) if err.size else None,
             "max_error_m": float(err.max()) if err.size else None,
         },

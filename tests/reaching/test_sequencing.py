@@ -247,3 +247,31 @@ def test_a_sequence_left_while_the_hand_goes_home_lets_that_movement_come_to_res
     assert speeds[0] == pytest.approx(0.2 * np.exp(-brain.config.dt / arm.tau_speed), rel=1e-9)
     assert all(b < a for a, b in zip(speeds[:40], speeds[1:41], strict=True))  # relaxing, no jump
     assert speeds[-1] == 0.0
+
+
+def test_a_sequence_that_runs_out_of_robot_time_says_so():
+    """Without a learned map the brain never completes a reach: the report must not look like a finished run."""
+    report = run_sequence(InProcessRig(Brain(BrainConfig())), BALLS, SequenceConfig(reaches=3, max_steps=150))
+    s = report["summary"]
+    assert s["n"] == 0 and s["never_nearest"] == ["yellow", "cyan", "red"]
+    assert s["stopped"] == "no reach in the sequence's limit of 150 steps (2 s of robot time)"
+
+
+def test_the_sequence_command_exits_1_when_it_stops_short(tmp_path, capsys, monkeypatch):
+    import functools
+    import json
+
+    import experiments.cli
+    import experiments.reach
+    from lookreach.cli import main
+    from tests.reaching.test_cli import _maps_file
+
+    maps = _maps_file(tmp_path / "m.npz", "learned")
+    monkeypatch.setattr(experiments.reach, "SequenceConfig", functools.partial(SequenceConfig, max_steps=100))
+    monkeypatch.setattr(experiments.cli, "_brain_rig", lambda *a, **k: InProcessRig(Brain(BrainConfig())))
+    report = tmp_path / "s.json"
+    argv = ["sequence", "--scene", "three", "--maps", str(maps), "--report", str(report), "--reaches", "3"]
+    assert main(argv) == 1
+    err = capsys.readouterr().err
+    assert "lookreach sequence: stopped: no reach in the sequence's limit of 100 steps" in err
+    assert json.loads(report.read_text())["summary"]["stopped"].startswith("no reach")
