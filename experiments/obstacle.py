@@ -91,15 +91,32 @@ def segment_clearance(a, b, centre, radius: float, hand_radius: float) -> float:
     return float(np.hypot(*(a + s * ab - c))) - radius - hand_radius
 
 
-def scene_objects(cfg: ObstacleConfig) -> tuple[SceneObject, SceneObject]:
+#: The post's centre must lie at least this much beyond touching the hand (hand radius + post radius) from the
+#: hand's start and from the target: closer, the hand starts against the post or cannot stop at the target without
+#: touching it, and the run tests nothing (targets 14-18 cm from the start, the post halfway, orbited it for 30 s).
+ROOM = 0.03
+
+
+def scene_objects(cfg: ObstacleConfig, hand_radius: float | None = None) -> tuple[SceneObject, SceneObject]:
     """The post and the target object (a SceneError, a ValueError, naming the one that is off the table: the target
-    first, since the post's place follows from it; or the two intersecting, a target too near the hand's start)."""
+    first, since the post's place follows from it; or the two intersecting, or a post with no room for the hand
+    around it: a target too near the hand's start)."""
     target = SceneObject(OBJECT, cfg.colour, "sphere", cfg.size, tuple(map(float, cfg.target)), stand=cfg.stand)
     try:
         post = SceneObject(POST, POST_COLOUR, "cylinder", (2.0 * cfg.radius, cfg.height), cfg.obstacle)
         Scene.of((post, target))
     except ValueError as err:
         raise type(err)(f"the post, halfway from the hand's start to the target: {err}") from None
+    R = ArmParams().hand_radius if hand_radius is None else hand_radius
+    need = R + cfg.radius + ROOM
+    for what, point in (("the hand's start", cfg.start), ("the target", cfg.target)):
+        d = float(np.hypot(*(np.asarray(point, float) - cfg.obstacle)))
+        if d < need:
+            raise ValueError(
+                f"the post would stand {100 * d:.1f} cm from {what} ({100 * need:.0f} cm needed: hand radius "
+                f"{100 * R:.0f} + post radius {100 * cfg.radius:.0f} + {100 * ROOM:.0f} cm to pass it); the target "
+                f"must lie at least {200 * need:.0f} cm from the hand's start {tuple(cfg.start)}"
+            )
     return post, target
 
 

@@ -291,6 +291,15 @@ def test_an_obstacle_target_so_near_the_start_that_the_post_would_pierce_it_is_r
     assert not (tmp_path / "r.json").exists()
 
 
+@pytest.mark.parametrize("target", [("0.45", "-0.30"), ("0.40", "-0.30"), ("0.60", "-0.28")])
+def test_an_obstacle_target_that_leaves_the_hand_no_room_around_the_post_is_refused(tmp_path, capsys, target):
+    """Each of these ran 30 s with the hand orbiting the post, against it from the start, or looping at the target."""
+    report = str(tmp_path / "r.json")
+    err = _fails(["obstacle", "--maps", "m.npz", "--report", report, "--target", *target], capsys)
+    assert "--target: the post would stand" in err and "cm from the hand's start (10 cm needed" in err, err
+    assert "the target must lie at least 20 cm from the hand's start" in err, err
+
+
 @pytest.mark.parametrize(
     ("text", "expected"),
     [
