@@ -130,7 +130,8 @@ def _parse_size(shape: str, value, where: str) -> tuple[float, ...]:
     n = {"sphere": 1, "cylinder": 2, "box": 3}[shape]
     if isinstance(value, list | tuple):
         if len(value) not in (1, n):
-            raise SceneError(f"{where}: a {shape} takes 1 or {n} numbers, got {len(value)}")
+            takes = "1 number (its diameter)" if n == 1 else f"1 or {n} numbers"
+            raise SceneError(f"{where}: a {shape} takes {takes}, got {len(value)}")
         dims = [_number(v, f"{where}[{i}]") for i, v in enumerate(value)]
     else:
         dims = [_number(value, where)]
@@ -150,12 +151,17 @@ def footprint_radius(shape: str, size: tuple[float, ...]) -> float:
     return 0.5 * size[0]
 
 
+def _metres(v: float) -> str:
+    """A position for a message: millimetres as written, a huge one (1e308, 309 digits in fixed point) short."""
+    return f"{v:.3f}" if abs(v) < 1e6 else f"{v:.3g}"
+
+
 def _check_on_table(shape: str, size, x: float, y: float, where: str) -> None:
     table = M.table_extent()
     r = footprint_radius(shape, size)
     if not table.contains(x, y, margin=r):
         raise SceneError(
-            f"{where}: ({x:.3f}, {y:.3f}) puts the object (footprint radius {r:.3f} m) off the table "
+            f"{where}: ({_metres(x)}, {_metres(y)}) puts the object (footprint radius {r:.3f} m) off the table "
             f"x in [{table.x_min:.2f}, {table.x_max:.2f}], y in [{table.y_min:.2f}, {table.y_max:.2f}] m"
         )
 
@@ -178,6 +184,8 @@ class SceneObject:
             raise SceneError(f"name: expected a non-empty string, got {jsondoc.shorten(self.name)}")
         if len(self.name) > MAX_NAME:  # names travel in every scene/list reply and report
             raise SceneError(f"name: at most {MAX_NAME} characters, got {len(self.name)}")
+        if not self.name.isprintable():  # a newline or a direction override would garble every log line and report
+            raise SceneError(f"name: only printable characters, got {jsondoc.shorten(self.name)}")
         object.__setattr__(
             self,
             "colour",

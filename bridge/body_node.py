@@ -43,6 +43,8 @@ from lookreach import jsondoc
 from lookreach.interfaces import Command, Observation
 
 STAMP_ATTACHMENT = struct.Struct("<q")
+#: control/body/run: the largest period count (every integer up to it is exact in a float; 10 ms periods: ~10^6 years)
+MAX_PERIODS = 2**53
 
 
 def pack_stamp(stamp_ns: int) -> bytes:
@@ -369,8 +371,12 @@ class BodyNode(Node):
         if set(req) - {"until"} or "until" not in req:
             raise ControlError(f"{keys.CONTROL_BODY_RUN} takes one field 'until', got {sorted(req)}")
         until = req["until"]
-        if until is not None and (isinstance(until, bool) or not isinstance(until, int) or until < 0):
-            raise ControlError(f"'until' must be a period count >= 0 or null, got {until!r}")
+        if until is not None and (
+            isinstance(until, bool) or not isinstance(until, int) or not 0 <= until <= MAX_PERIODS
+        ):
+            raise ControlError(
+                f"'until' must be a period count in 0..{MAX_PERIODS} or null, got {jsondoc.shorten(until)}"
+            )
         with self._cond:
             self._until = until
             self._advance_if_answered()  # the answer to the held observation may be here already

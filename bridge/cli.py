@@ -182,7 +182,12 @@ def make_body(scene: str, seed: int, factory: str | None):
     if factory:
         from bridge.controllers import resolve
 
-        return resolve(factory)(scene=scene, seed=seed)
+        body = resolve(factory)(scene=scene, seed=seed)
+        missing = [m for m in ("reset", "step") if not callable(getattr(body, m, None))]  # hold() is optional
+        if missing or not hasattr(body, "scene"):  # what BodyNode uses: said now, not as a traceback in its loop
+            lacks = ", ".join([f"{m}()" for m in missing] + ([] if hasattr(body, "scene") else ["scene"]))
+            raise TypeError(f"{factory} built a {type(body).__name__}, which has no {lacks}")
+        return body
     from body import Body, BodyConfig, load_scene
 
     return Body(BodyConfig(), scene=load_scene(scene))

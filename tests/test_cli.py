@@ -158,6 +158,8 @@ def test_log_levels_are_taken_in_any_case():
     [
         ("no_such_module_here:make", "No module named 'no_such_module_here'"),
         ("os:getcwd", "takes no keyword arguments"),
+        ("builtins:dict", "builtins:dict built a dict, which has no reset(), step(), scene"),
+        ("notacolon", "spec 'notacolon' must look like 'package.module:name'"),
     ],
 )
 def test_a_body_factory_that_does_not_build_is_a_clear_error(capsys, factory, expected):

@@ -83,6 +83,8 @@ def test_scene_by_path_round_trips(tmp_path):
         (1, {"size": [0.1, 0.1]}, "objects[1].size"),
         (1, {"name": ""}, "objects[1].name"),
         (1, {"name": "ball"}, "objects[1].name"),
+        (1, {"name": "two\nlines"}, "objects[1].name"),
+        (1, {"name": "ball\u202e"}, "objects[1].name"),
         (1, {"weight": 3}, "objects[1].weight"),
         (1, {"yaw": "north"}, "objects[1].yaw"),
         # An integer too large for a float (was an OverflowError traceback from math.isfinite).
@@ -97,6 +99,12 @@ def test_bad_field_is_refused_by_name(tmp_path, index, change, field):
         load_scene(write(tmp_path, objs))
     assert str(err.value).startswith(field + ":"), str(err.value)
     assert isinstance(err.value, ValueError)
+
+
+def test_a_huge_position_is_written_short_in_the_message(tmp_path):
+    with pytest.raises(SceneError) as err:
+        load_scene(write(tmp_path, [{**GOOD, "position": [1e308, 1e308]}]))
+    assert "(1e+308, 1e+308) puts the object" in str(err.value) and len(str(err.value)) < 300
 
 
 @pytest.mark.parametrize("missing", ["name", "colour", "shape", "size", "position"])

@@ -104,6 +104,7 @@ CASES = [
     ("joint_states", joint_state(NAMES, [NAN] * 9), None, "non_finite"),
     ("joint_states", joint_state(NAMES, np.zeros(5)), None, "wrong_length"),
     ("joint_states", joint_state(NAMES[:4], np.zeros(4)), None, "missing_joint"),
+    ("joint_states", joint_state([*NAMES, "head_pan"], np.zeros(10)), None, "duplicate_joint"),
     ("joint_states", b"", None, "decode_error"),
     ("hand/pose", GARBAGE, None, "decode_error"),
     ("hand/pose", pose([NAN, 0.0, 0.0]), None, "non_finite"),

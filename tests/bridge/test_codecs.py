@@ -62,6 +62,17 @@ def test_round_trips_and_rosbags_reads_what_we_write():
     assert codecs.decode_twist(rostypes.twist([0.1, 0.0, -0.1], frame=""))[1].tolist() == [0.1, 0.0, -0.1]
 
 
+def _joint_state(names) -> bytes:
+    msg = rostypes.T["sensor_msgs/msg/JointState"](
+        header=rostypes.header(),
+        name=list(names),
+        position=np.zeros(len(names)),
+        velocity=np.empty(0),
+        effort=np.empty(0),
+    )
+    return bytes(rostypes.TS.serialize_cdr(msg, "sensor_msgs/msg/JointState"))
+
+
 def test_joint_states_are_read_by_name_in_any_order():
     names = list(reversed(codecs.JOINT_NAMES)) + ["gripper"]
     pos = np.arange(10.0) * 0.1
@@ -107,6 +118,7 @@ def test_bgr_images_are_converted():
         (codecs.decode_head_command, rostypes.head([math.inf, 0.0]), "non_finite"),
         (codecs.decode_pose, rostypes.twist([0, 0, 0]), "decode_error"),
         (codecs.decode_joint_state, b"", "decode_error"),
+        (codecs.decode_joint_state, _joint_state(["head_pan", *codecs.JOINT_NAMES]), "duplicate_joint"),
         (
             lambda d: codecs.decode_image(d, INTR),
             bytes(codecs.encode_image(0, np.zeros((10, 10, 3), np.uint8))),

@@ -95,10 +95,12 @@ def test_a_held_body_does_not_republish_but_an_unanswered_one_does():
 @pytest.mark.parametrize(
     "request_, message",
     [
-        ({"until": -1}, "'until' must be a period count >= 0 or null, got -1"),
-        ({"until": 2.5}, "'until' must be a period count >= 0 or null, got 2.5"),
-        ({"until": True}, "'until' must be a period count >= 0 or null, got True"),
-        ({"until": "10"}, "'until' must be a period count >= 0 or null, got '10'"),
+        ({"until": -1}, "'until' must be a period count in 0..9007199254740992 or null, got -1"),
+        ({"until": 2.5}, "'until' must be a period count in 0..9007199254740992 or null, got 2.5"),
+        ({"until": True}, "'until' must be a period count in 0..9007199254740992 or null, got True"),
+        ({"until": "10"}, "'until' must be a period count in 0..9007199254740992 or null, got '10'"),
+        ({"until": 2**70}, "'until' must be a period count in 0..9007199254740992 or null, got 1180591620717411303424"),
+        ({"until": 10**400}, "'until' must be a period count in 0..9007199254740992 or null, got 10000000000"),
         ({}, "takes one field 'until', got []"),
         ({"until": 3, "steps": 3}, "takes one field 'until', got ['steps', 'until']"),
     ],
