@@ -48,6 +48,9 @@ def save_maps(path: str | Path, maps: dict[str, np.ndarray], meta: dict) -> Path
             fh.flush()
             os.fsync(fh.fileno())
         os.replace(tmp, path)
+    except OSError as err:  # a folder of that name, a full disk: named by the file asked for
+        Path(tmp).unlink(missing_ok=True)
+        raise MapsError(f"{path}: cannot write there ({err.strerror or err})") from None
     except BaseException:
         Path(tmp).unlink(missing_ok=True)
         raise

@@ -48,6 +48,8 @@ SHIPPED_MAPS = Path("lookreach_maps") / "maps.npz"
 # A host time t + h is "at" an internal step if it is within this fraction of dt of it (hosts add up step sizes in
 # floating point: 0.1 + 0.2 is not 0.3).
 _STEP_TOLERANCE = 1e-6
+#: At most this many internal steps in one do_step (1000 s of robot time at dt = 0.01, a few minutes of computing)
+MAX_STEPS_PER_CALL = 100_000
 
 
 _INPUT, _PARAMETER, _NOT_SETTABLE = 0, 1, 2
@@ -277,6 +279,9 @@ class BrainUnit:
         except UnitError as err:
             self.init_error = str(err)
             raise
+        except Exception as err:  # anything else is as much a failed initialisation, and must be named as one
+            self.init_error = f"{type(err).__name__}: {err}"
+            raise UnitError(self.init_error) from None
 
     def _initialize(self) -> None:
         if int(self.other["seed"]) < 0:
@@ -293,9 +298,25 @@ class BrainUnit:
                 self.brain.load_maps(maps)
             except MapsError as err:
                 raise UnitError(f"maps_path: {err}") from None
+        self._check_save_path()
         self.intrinsics = self.retina.intrinsics(float(self.real["camera_hfov"][0]))
         self.initialized = True
         self._apply_task()
+
+    def _check_save_path(self) -> None:
+        """A ``maps_save_path`` that cannot be written is refused now, not at terminate after the whole run (when
+        what was learned would be lost)."""
+        path = str(self.other["maps_save_path"])
+        if not path:
+            return
+        target = Path(path)
+        folder = target.parent.resolve()
+        if target.is_dir():
+            raise UnitError(f"maps_save_path: {path} is a folder, not a file")
+        if not folder.is_dir():
+            raise UnitError(f"maps_save_path: {path}: the folder {folder} does not exist")
+        if not os.access(folder, os.W_OK | os.X_OK):
+            raise UnitError(f"maps_save_path: {path}: cannot write into {folder}")
 
     def _apply_task(self) -> None:
         cue = float(self.real["cue_hue"][0]) if self.other["use_cue"] else None
@@ -319,7 +340,7 @@ class BrainUnit:
             reason = f": {self.init_error}" if self.init_error else " (exit initialisation mode first)"
             raise UnitError(f"the unit is not initialised{reason}")
         if not (math.isfinite(t) and math.isfinite(h) and h >= 0):
-            raise UnitError(f"do_step(t={t}, h={h}) rejected: the step size must be finite and >= 0")
+            raise UnitError(f"do_step(t={t}, h={h}) rejected: t and the step size must be finite, the step >= 0")
         dt = self.brain.config.dt
         target = math.floor((t + h - self.t_start) / dt + _STEP_TOLERANCE)
         n = target - self.steps
@@ -327,6 +348,11 @@ class BrainUnit:
             raise UnitError(
                 f"do_step(t={t}, h={h}) ends before the unit's time "
                 f"{self.t_start + self.steps * dt} (roll back with set FMU state instead)"
+            )
+        if n > MAX_STEPS_PER_CALL:  # ~2 ms each: a host's 1e6 s step would block it for days
+            raise UnitError(
+                f"do_step(t={t}, h={h}) would run {n} internal steps of {dt} s, more than {MAX_STEPS_PER_CALL} "
+                "in one call: step in smaller parts"
             )
         self._apply_task()
         self.real["time"][0] = t + h

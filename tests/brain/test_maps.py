@@ -166,3 +166,10 @@ def test_a_brain_refuses_maps_whose_architecture_it_cannot_check(tmp_path):
     with pytest.raises(MapsError, match=r"gain map learned on retina \[32, 24, 16\], this brain's: \[64, 48, 16\]"):
         brain.load_maps(save_maps(tmp_path / "b.npz", {"gain_map": maps["gain_map"]}, meta))
     brain.load_maps(save_maps(tmp_path / "c.npz", maps, brain.maps_meta()))  # the same, complete: taken
+
+
+def test_saving_over_a_folder_names_the_file_asked_for_and_leaves_no_temporary_file(tmp_path):
+    (tmp_path / "m.npz").mkdir()
+    with pytest.raises(MapsError, match=r"m.npz: cannot write there \(Is a directory\)"):
+        save_maps(tmp_path / "m.npz", {"gain_map": np.ones(2)}, {})
+    assert [p.name for p in tmp_path.iterdir()] == ["m.npz"]

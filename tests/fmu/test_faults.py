@@ -222,3 +222,30 @@ def test_rules_pending_errors(unit):
     _reject(unit, unit.set_reals, [out], [1.0])
     with pytest.raises(UnitError, match="head_velocity is an output"):
         unit.do_step(0.02, 0.01)
+
+
+def test_a_step_too_long_for_one_call_is_refused_and_does_not_step():
+    """A host's doStep(0, 1e6) at dt = 0.01 meant 10^8 internal steps: days of computing in one blocked call."""
+    from fmu.brain_unit import MAX_STEPS_PER_CALL
+
+    u = BrainUnit()
+    u.setup(0.0)
+    u.initialize()
+    with pytest.raises(UnitError, match=f"would run 100000000 internal steps .* more than {MAX_STEPS_PER_CALL}"):
+        u.do_step(0.0, 1e6)
+    with pytest.raises(UnitError, match="t and the step size must be finite"):
+        u.do_step(math.nan, 0.01)
+    assert u.steps == 0
+    u.do_step(0.0, 0.05)
+    assert u.steps == 5
+
+
+@pytest.mark.parametrize("where", ["folder", "missing folder"])
+def test_a_maps_save_path_that_cannot_be_written_fails_the_initialisation_not_the_terminate(tmp_path, where):
+    u = BrainUnit()
+    u.setup(0.0)
+    u.other["maps_save_path"] = str(tmp_path if where == "folder" else tmp_path / "no" / "m.npz")
+    expected = "is a folder, not a file" if where == "folder" else "does not exist"
+    with pytest.raises(UnitError, match=f"maps_save_path: .*{expected}"):
+        u.initialize()
+    assert not u.initialized and "maps_save_path" in u.init_error
