@@ -373,6 +373,7 @@ def _reach(args: argparse.Namespace) -> int:
     from tqdm import tqdm
 
     from body.scene import NAMED_COLOURS
+    from brain.reaching.goals import WORKSPACE
     from experiments import reach_figures
     from experiments.colours import check_visible
     from experiments.reach import ReachConfig, run_reach
@@ -385,6 +386,15 @@ def _reach(args: argparse.Namespace) -> int:
     except ValueError as err:
         raise CliError(f"--colour: {err}") from None
     targets = _load_targets(args.targets)
+    (x0, x1), (y0, y1) = WORKSPACE
+    outside = [(x, y) for x, y in targets if not (x0 <= x <= x1 and y0 <= y <= y1)]
+    if outside:  # on the table, so they run; but the maps were learned over the workspace alone
+        shown = ", ".join(f"({x:g}, {y:g})" for x, y in outside[:5]) + (" ..." if len(outside) > 5 else "")
+        print(
+            f"lookreach reach: warning: {len(outside)} target(s) outside the workspace the maps were learned over "
+            f"(x {x0:g}..{x1:g}, y {y0:g}..{y1:g} m): {shown}; expect them missed",
+            file=sys.stderr,
+        )
     try:
         cfg = ReachConfig(targets=tuple(targets), colour=args.colour)
     except ValueError as err:

@@ -13,10 +13,12 @@ import numpy as np
 #: Learning-grid spacings [m] the commands and the brain accept: 0.05 m is 117 learning acts (the paper's 0.10 m:
 #: 35); above 0.4 m the 0.4 m deep workspace would get a single row of nodes.
 GRID_SPACING_RANGE = (0.05, 0.4)
+#: The workspace the learning grid covers, x and y [m] of base_link (the paper's table region).
+WORKSPACE = ((0.40, 0.80), (-0.30, 0.30))
 
 
 def grid_goals(
-    spacing: float, x: tuple[float, float] = (0.40, 0.80), y: tuple[float, float] = (-0.30, 0.30)
+    spacing: float, x: tuple[float, float] = WORKSPACE[0], y: tuple[float, float] = WORKSPACE[1]
 ) -> list[tuple[float, float]]:
     """Grid nodes every ``spacing`` metres over [x0, x1] x [y0, y1] (both ends included), serpentine order."""
     if not spacing > 0:

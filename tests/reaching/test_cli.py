@@ -490,3 +490,23 @@ def test_a_report_that_is_a_folder_or_empty_is_named_as_such(tmp_path, capsys):
     assert f"--report: {tmp_path} is a folder, not a file" in _fails(argv, capsys)
     argv = ["reach", "--maps", "m.npz", "--targets", str(targets), "--report", ""]
     assert "argument --report: expected a path, got an empty one" in _fails(argv, capsys)
+
+
+def test_reach_warns_of_targets_outside_the_learned_workspace(tmp_path, capsys, monkeypatch):
+    import experiments.cli
+
+    class Started(Exception):
+        pass
+
+    def no_rig(*args, **kwargs):
+        raise Started
+
+    monkeypatch.setattr(experiments.cli, "_brain_rig", no_rig)
+    targets = tmp_path / "t.json"
+    targets.write_text('[{"x": 1.0, "y": 0.5}, {"x": 0.6, "y": 0.0}, {"x": 0.3, "y": -0.1}]')
+    maps = _maps_file(tmp_path / "m.npz", "learned")
+    with pytest.raises(Started):
+        main(["reach", "--maps", str(maps), "--targets", str(targets), "--report", str(tmp_path / "r.json")])
+    err = capsys.readouterr().err
+    assert "warning: 2 target(s) outside the workspace the maps were learned over" in err
+    assert "(1, 0.5), (0.3, -0.1); expect them missed" in err
