@@ -92,6 +92,8 @@ def load_maps(path: str | Path, expect: dict[str, tuple[int, ...]] | None = None
     """Maps and metadata; ``expect`` gives the shapes this architecture needs (a mismatch is an error)."""
     path = Path(path)
     if not path.is_file():
+        if path.is_symlink() and not path.exists():
+            raise MapsError(f"{path}: a symbolic link to nothing readable (a missing target, or a loop)")
         raise MapsError(f"{path}: {'not a file' if path.exists() else 'no such maps file'}")
     try:
         with path.open("rb") as fh:

@@ -181,8 +181,9 @@ class BrainUnit:
         if v.type == "Integer":
             value = int(value)
             if (v.min is not None and value < v.min) or (v.max is not None and value > v.max):
+                allowed = f">= {v.min}" if v.max is None else f"<= {v.max}" if v.min is None else f"{v.min}..{v.max}"
                 raise UnitError(
-                    f"{name} = {value} rejected: allowed {v.min}..{v.max} ({v.description}); it keeps "
+                    f"{name} = {value} rejected: allowed {allowed} ({v.description}); it keeps "
                     f"its previous value {self.other[name]}",
                     frozenset({("value", name)}),
                 )

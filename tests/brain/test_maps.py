@@ -173,3 +173,10 @@ def test_saving_over_a_folder_names_the_file_asked_for_and_leaves_no_temporary_f
     with pytest.raises(MapsError, match=r"m.npz: cannot write there \(Is a directory\)"):
         save_maps(tmp_path / "m.npz", {"gain_map": np.ones(2)}, {})
     assert [p.name for p in tmp_path.iterdir()] == ["m.npz"]
+
+
+def test_a_symlink_loop_is_named_as_such(tmp_path):
+    loop = tmp_path / "loop.npz"
+    loop.symlink_to(loop)
+    with pytest.raises(MapsError, match="a symbolic link to nothing readable"):
+        load_maps(loop)

@@ -249,3 +249,10 @@ def test_a_maps_save_path_that_cannot_be_written_fails_the_initialisation_not_th
     with pytest.raises(UnitError, match=f"maps_save_path: .*{expected}"):
         u.initialize()
     assert not u.initialized and "maps_save_path" in u.init_error
+
+
+def test_a_range_open_at_one_end_is_written_as_such():
+    u = BrainUnit()
+    u.setup(0.0)
+    with pytest.raises(UnitError, match=r"seed = -5 rejected: allowed >= 0 \("):  # was "allowed 0..None"
+        u.set_value("seed", -5)
