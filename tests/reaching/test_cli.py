@@ -406,17 +406,22 @@ def test_outputs_that_would_overwrite_an_input_or_each_other_are_refused(tmp_pat
     assert sorted(p.name for p in tmp_path.iterdir()) == ["loop", "m.npz", "t.json"]  # no folder made for a refused run
 
 
-def test_learn_may_write_its_maps_over_the_gains_it_read(tmp_path, capsys, monkeypatch):
-    """Relearning in place: the gains are read when the rig starts and the maps replaced atomically at the end."""
-    import experiments.cli
+class Started(Exception):
+    """Raised where a rig would start (``no_rig``): what a command does before that is done."""
 
-    class Started(Exception):
-        pass
+
+def no_rig(monkeypatch) -> None:
+    import experiments.cli
 
     def rig(*args, **kwargs):
         raise Started
 
     monkeypatch.setattr(experiments.cli, "_brain_rig", rig)
+
+
+def test_learn_may_write_its_maps_over_the_gains_it_read(tmp_path, capsys, monkeypatch):
+    """Relearning in place: the gains are read when the rig starts and the maps replaced atomically at the end."""
+    no_rig(monkeypatch)
     maps = _maps_file(tmp_path / "m.npz", "learned")
     with pytest.raises(Started):
         main(["learn", "--gains", str(maps), "--out", str(maps), "--report", str(tmp_path / "r.json"), "--in-process"])
@@ -493,15 +498,7 @@ def test_a_report_that_is_a_folder_or_empty_is_named_as_such(tmp_path, capsys):
 
 
 def test_reach_warns_of_targets_outside_the_learned_workspace(tmp_path, capsys, monkeypatch):
-    import experiments.cli
-
-    class Started(Exception):
-        pass
-
-    def no_rig(*args, **kwargs):
-        raise Started
-
-    monkeypatch.setattr(experiments.cli, "_brain_rig", no_rig)
+    no_rig(monkeypatch)
     targets = tmp_path / "t.json"
     targets.write_text('[{"x": 1.0, "y": 0.5}, {"x": 0.6, "y": 0.0}, {"x": 0.3, "y": -0.1}]')
     maps = _maps_file(tmp_path / "m.npz", "learned")
