@@ -80,7 +80,7 @@ def _check_members(path: Path, archive: zipfile.ZipFile) -> None:
                 raise MapsError(f"{path}: not a readable lookreach maps file ({info.filename}: {err})") from None
         count = int(np.prod(shape, dtype=object))
         size = count * dtype.itemsize
-        if dtype.kind in "fiu" and (size > MAX_MAP_BYTES or size > info.file_size):
+        if size > MAX_MAP_BYTES or size > info.file_size:  # every member, meta included
             name = info.filename.removesuffix(".npy")
             raise MapsError(
                 f"{path}: map '{name}' claims shape {tuple(shape)} ({size} bytes), but its entry holds "

@@ -357,7 +357,8 @@ def decode_joint_state(data: bytes) -> JointReading:
     if names != _JOINT_LIST:  # another robot's order or more joints: pick ours by name
         index = {n: i for i, n in enumerate(names)}
         if len(index) != len(names):  # which of two values is the joint's? neither can be trusted
-            twice = sorted({n for n in names if names.count(n) > 1})
+            seen: set[str] = set()
+            twice = sorted({n for n in names if n in seen or seen.add(n)})  # linear: a message may name 10^5
             raise Rejected("duplicate_joint", ",".join(twice)[:200])
         missing = [n for n in JOINT_NAMES if n not in index]
         if missing:

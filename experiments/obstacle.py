@@ -115,7 +115,8 @@ def scene_objects(cfg: ObstacleConfig, hand_radius: float | None = None) -> tupl
             raise ValueError(
                 f"the post would stand {100 * d:.1f} cm from {what} ({100 * need:.0f} cm needed: hand radius "
                 f"{100 * R:.0f} + post radius {100 * cfg.radius:.0f} + {100 * ROOM:.0f} cm to pass it); the target "
-                f"must lie at least {200 * need:.0f} cm from the hand's start {tuple(cfg.start)}"
+                f"must lie at least {100 * need / min(cfg.along, 1.0 - cfg.along):.0f} cm from the hand's start "
+                f"{tuple(cfg.start)}"
             )
     return post, target
 

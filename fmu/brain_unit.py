@@ -311,11 +311,13 @@ class BrainUnit:
         if not path:
             return
         target = Path(path)
-        folder = target.parent.resolve()
         if target.is_dir():
             raise UnitError(f"maps_save_path: {path} is a folder, not a file")
+        folder = target.parent.resolve()
+        while not folder.exists():  # missing folders are made when the maps are saved: the nearest one there counts
+            folder = folder.parent
         if not folder.is_dir():
-            raise UnitError(f"maps_save_path: {path}: the folder {folder} does not exist")
+            raise UnitError(f"maps_save_path: {path}: {folder} is a file, not a folder")
         if not os.access(folder, os.W_OK | os.X_OK):
             raise UnitError(f"maps_save_path: {path}: cannot write into {folder}")
 

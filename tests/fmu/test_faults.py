@@ -240,15 +240,24 @@ def test_a_step_too_long_for_one_call_is_refused_and_does_not_step():
     assert u.steps == 5
 
 
-@pytest.mark.parametrize("where", ["folder", "missing folder"])
+@pytest.mark.parametrize("where", ["folder", "under a file"])
 def test_a_maps_save_path_that_cannot_be_written_fails_the_initialisation_not_the_terminate(tmp_path, where):
+    (tmp_path / "notes.txt").write_text("a file")
     u = BrainUnit()
     u.setup(0.0)
-    u.other["maps_save_path"] = str(tmp_path if where == "folder" else tmp_path / "no" / "m.npz")
-    expected = "is a folder, not a file" if where == "folder" else "does not exist"
+    u.other["maps_save_path"] = str(tmp_path if where == "folder" else tmp_path / "notes.txt" / "sub" / "m.npz")
+    expected = "is a folder, not a file" if where == "folder" else "notes.txt is a file, not a folder"
     with pytest.raises(UnitError, match=f"maps_save_path: .*{expected}"):
         u.initialize()
     assert not u.initialized and "maps_save_path" in u.init_error
+
+
+def test_a_maps_save_path_in_folders_still_to_be_made_is_taken(tmp_path):
+    u = BrainUnit()
+    u.setup(0.0)
+    u.other["maps_save_path"] = str(tmp_path / "new" / "deeper" / "m.npz")  # save_maps makes the folders
+    u.initialize()
+    assert u.initialized
 
 
 def test_a_range_open_at_one_end_is_written_as_such():
