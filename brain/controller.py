@@ -174,16 +174,17 @@ class Brain:
         if not isinstance(obstacles, (list, tuple)):
             raise ValueError(f"obstacles: expected a list of [x, y, radius] [m], got {jsondoc.shorten(obstacles)}")
         new = []
-        for i, o in enumerate(obstacles):
-            if not isinstance(o, Obstacle):
-                values = list(o) if isinstance(o, (list, tuple)) else None
-                if values is None or len(values) not in (2, 3) or not all(jsondoc.is_finite_number(v) for v in values):
-                    raise ValueError(f"obstacle {i}: expected [x, y] or [x, y, radius] in m, got {jsondoc.shorten(o)}")
-                o = Obstacle(*map(float, values))
-            new.append(o)
-        for i, ob in enumerate(new):
-            if not all(math.isfinite(v) for v in (ob.x, ob.y, ob.radius)) or ob.radius <= 0:
-                raise ValueError(f"obstacle {i}: expected finite (x, y) and a radius > 0, got {ob}")
+        for i, o in enumerate(obstacles):  # one check for Obstacles and plain lists alike
+            values = (
+                [o.x, o.y, o.radius] if isinstance(o, Obstacle) else list(o) if isinstance(o, (list, tuple)) else []
+            )
+            numbers_ok = len(values) in (2, 3) and all(jsondoc.is_finite_number(v) for v in values)
+            if not numbers_ok or (len(values) == 3 and values[2] <= 0):
+                raise ValueError(
+                    f"obstacle {i}: expected [x, y] or [x, y, radius] in m, finite, a radius > 0, got "
+                    f"{jsondoc.shorten(o)}"
+                )
+            new.append(Obstacle(*map(float, values)))
         self.reaching.obstacles = new
 
     @property

@@ -183,10 +183,11 @@ def make_body(scene: str, seed: int, factory: str | None):
         from bridge.controllers import resolve
 
         body = resolve(factory)(scene=scene, seed=seed)
-        missing = [m for m in ("reset", "step") if not callable(getattr(body, m, None))]  # hold() is optional
-        if missing or not hasattr(body, "scene"):  # what BodyNode uses: said now, not as a traceback in its loop
-            lacks = ", ".join([f"{m}()" for m in missing] + ([] if hasattr(body, "scene") else ["scene"]))
-            raise TypeError(f"{factory} built a {type(body).__name__}, which has no {lacks}")
+        # What BodyNode uses (hold() is optional): said now, not as a traceback in its loop.
+        lacks = [f"{m}()" for m in ("reset", "step") if not callable(getattr(body, m, None))]
+        lacks += [] if hasattr(body, "scene") else ["scene"]
+        if lacks:
+            raise TypeError(f"{factory} built a {type(body).__name__}, which has no {', '.join(lacks)}")
         return body
     from body import Body, BodyConfig, load_scene
 
@@ -227,6 +228,11 @@ def _body_config(args, dt: float):
     )
 
 
+def _reason(err: Exception) -> object:
+    """What went wrong, for a message: a KeyError's text without the quotes its str() adds."""
+    return err.args[0] if isinstance(err, KeyError) and err.args else err
+
+
 def _run_brain(args) -> int:
     from bridge.brain_node import BrainNode, BrainNodeConfig
     from bridge.controllers import make_controller
@@ -239,8 +245,7 @@ def _run_brain(args) -> int:
     try:
         controller = make_controller(args.controller, **options)
     except (KeyError, ImportError, AttributeError, TypeError, ValueError) as err:
-        reason = err.args[0] if isinstance(err, KeyError) and err.args else err
-        raise CliError(f"cannot build controller {args.controller!r}: {reason}") from None
+        raise CliError(f"cannot build controller {args.controller!r}: {_reason(err)}") from None
     config = BrainNodeConfig(
         ns=args.ns, mode=args.mode, telemetry_every=args.telemetry_every, steps=args.steps, duration=args.duration
     )
@@ -270,7 +275,6 @@ def _run_both(args) -> int:
     try:
         controller_factory(args.controller)
     except (KeyError, ImportError, AttributeError, ValueError) as err:
-        reason = err.args[0] if isinstance(err, KeyError) and err.args else err
-        raise CliError(f"--controller: {reason}") from None
+        raise CliError(f"--controller: {_reason(err)}") from None
     _setup_logging(args.log_level)
     return launch(LaunchConfig.from_args(args))

@@ -273,15 +273,12 @@ def _learn(args: argparse.Namespace) -> int:
     if not low <= args.grid <= high:
         raise CliError(f"--grid: expected a spacing in [{low:g}, {high:g}] m, got {args.grid:g}")
     n_goals = len(grid_goals(args.grid))
-    distinct_paths({"--out": args.out, "--report": args.report})
+    figures = {tag: beside(args.report, tag) for tag in ("intentions", "map")}
+    written = {"--report": args.report, **{f"--report's {tag} figure": p for tag, p in figures.items()}}
+    distinct_paths({"--out": args.out, **written})
     # --out may be the --gains file (relearning in place): it is read when the rig starts, replaced atomically at
     # the end.
-    figures = {tag: beside(args.report, tag) for tag in ("intentions", "map")}
-    distinct_paths(
-        {"--report": args.report, **{f"--report's {tag} figure": p for tag, p in figures.items()}},
-        inputs={"--gains": args.gains},
-    )
-    distinct_paths({"--out": args.out, **{f"--report's {tag} figure": p for tag, p in figures.items()}})
+    distinct_paths(written, inputs={"--gains": args.gains})
     output_file(args.out, "--out")
     output_file(args.report, "--report")
     rig = _brain_rig(args.in_process, args.seed, args.grid, args.gains, gains_only=True)
@@ -499,7 +496,7 @@ def _obstacle(args: argparse.Namespace) -> int:
 
     try:
         cfg = ObstacleConfig() if args.target is None else ObstacleConfig(target=tuple(args.target))
-        scene_objects(cfg)  # both objects must stand on the table
+        scene_objects(cfg)  # both objects on the table, and room for the hand around the post
     except ValueError as err:
         raise CliError(f"--target: {err}") from None
     paths_png = beside(args.report, "paths")

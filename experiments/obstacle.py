@@ -97,7 +97,7 @@ def segment_clearance(a, b, centre, radius: float, hand_radius: float) -> float:
 ROOM = 0.03
 
 
-def scene_objects(cfg: ObstacleConfig, hand_radius: float | None = None) -> tuple[SceneObject, SceneObject]:
+def scene_objects(cfg: ObstacleConfig) -> tuple[SceneObject, SceneObject]:
     """The post and the target object (a SceneError, a ValueError, naming the one that is off the table: the target
     first, since the post's place follows from it; or the two intersecting, or a post with no room for the hand
     around it: a target too near the hand's start)."""
@@ -107,7 +107,7 @@ def scene_objects(cfg: ObstacleConfig, hand_radius: float | None = None) -> tupl
         Scene.of((post, target))
     except ValueError as err:
         raise type(err)(f"the post, halfway from the hand's start to the target: {err}") from None
-    R = ArmParams().hand_radius if hand_radius is None else hand_radius
+    R = ArmParams().hand_radius
     need = R + cfg.radius + ROOM
     for what, point in (("the hand's start", cfg.start), ("the target", cfg.target)):
         d = float(np.hypot(*(np.asarray(point, float) - cfg.obstacle)))

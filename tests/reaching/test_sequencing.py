@@ -251,10 +251,10 @@ def test_a_sequence_left_while_the_hand_goes_home_lets_that_movement_come_to_res
 
 def test_a_sequence_that_runs_out_of_robot_time_says_so():
     """Without a learned map the brain never completes a reach: the report must not look like a finished run."""
-    report = run_sequence(InProcessRig(Brain(BrainConfig())), BALLS, SequenceConfig(reaches=3, max_steps=150))
+    report = run_sequence(InProcessRig(Brain(BrainConfig())), BALLS, SequenceConfig(reaches=3, max_steps=200))
     s = report["summary"]
     assert s["n"] == 0 and s["never_nearest"] == ["yellow", "cyan", "red"]
-    assert s["stopped"] == "no reach in the sequence's limit of 150 steps (2 s of robot time)"
+    assert s["stopped"] == "no reach in the sequence's limit of 200 steps (2 s of robot time)"  # 200 x 10 ms
 
 
 def test_the_sequence_command_exits_1_when_it_stops_short(tmp_path, capsys, monkeypatch):
