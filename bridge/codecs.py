@@ -13,7 +13,6 @@ through rosbags alone.
 
 from __future__ import annotations
 
-import math
 import struct
 from dataclasses import dataclass
 from functools import lru_cache
@@ -22,17 +21,23 @@ import numpy as np
 import orjson
 
 from bridge import cdr, keys
-from lookreach.interfaces import ARM_JOINTS, HEAD_JOINTS, CameraIntrinsics, InterfaceError, Telemetry
+from lookreach.interfaces import (
+    ARM_JOINTS,
+    HEAD_JOINTS,
+    MAX_JOINT_ABS,
+    MAX_POSITION_ABS,
+    CameraIntrinsics,
+    InterfaceError,
+    Telemetry,
+)
 
 JOINT_NAMES = HEAD_JOINTS + ARM_JOINTS
 _JOINT_LIST = list(JOINT_NAMES)
 
 # Hard plausibility bounds for incoming commands: far above what the robot may do (the body clamps to its own limits),
-# so anything beyond them is a broken sender, not a fast one.
+# so anything beyond them is a broken sender, not a fast one. Those on sensed values are in lookreach.interfaces.
 MAX_HEAD_SPEED = 20.0  # rad/s
 MAX_HAND_SPEED = 5.0  # m/s
-MAX_JOINT_ABS = 4.0 * math.pi  # rad; no joint of the robot turns more than one revolution either way
-MAX_POSITION_ABS = 100.0  # m; a hand or object position beyond this is nonsense
 
 
 class Rejected(Exception):

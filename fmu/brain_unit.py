@@ -52,7 +52,16 @@ _STEP_TOLERANCE = 1e-6
 MAX_STEPS_PER_CALL = 100_000
 
 
-_INPUT, _PARAMETER, _NOT_SETTABLE = 0, 1, 2
+# What setting a Real element takes: a plain store, a range check (a bounded input), the checks of a parameter (may it
+# be set now, in range?), or a refusal.
+_STORE, _BOUNDED, _CHECKED, _NOT_SETTABLE = 0, 1, 2, 3
+
+
+def _setting(v: Var) -> int:
+    """A plain store for an input with no range or one clipped where it is used."""
+    if v.causality == "input":
+        return _STORE if v.clipped or (v.min is None and v.max is None) else _BOUNDED
+    return _CHECKED if v.causality == "parameter" else _NOT_SETTABLE
 
 
 class UnitError(ValueError):
@@ -90,8 +99,9 @@ class BrainUnit:
         self._real_vars = reals
         self._owner = np.array(owner, dtype=np.intp)
         # Per element: what setting it takes (checked with one index per call instead of per variable).
-        kind = {"input": _INPUT, "parameter": _PARAMETER}
-        self._kind = np.array([kind.get(reals[i].causality, _NOT_SETTABLE) for i in owner], dtype=np.int8)
+        self._kind = np.array([_setting(reals[i]) for i in owner], dtype=np.int8)
+        self._lo = np.array([-math.inf if reals[i].min is None else reals[i].min for i in owner])
+        self._hi = np.array([math.inf if reals[i].max is None else reals[i].max for i in owner])
         self.reals = np.zeros(len(owner))
         self.real = {v.name: self.reals[self.offset[v.name] : self.offset[v.name] + v.size] for v in reals}
         self.other: dict[str, int | bool | str] = {}
@@ -147,23 +157,32 @@ class BrainUnit:
                     frozenset(("real", int(f)) for f in flat[bad]),
                 )
             )
-        special = np.flatnonzero((self._kind[flat] != _INPUT) & ok)
+        kind = self._kind[flat]
+        special = np.flatnonzero((kind != _STORE) & ok)
         if special.size:
-            owners = self._owner[flat[special]]
-            for i in np.unique(owners):
-                sel = special[owners == i]
-                v = self._real_vars[i]
-                try:
-                    self._check_settable(v)
-                except UnitError as err:  # no value can correct this one
-                    ok[sel] = False
-                    errors.append((str(err), frozenset()))
-                    continue
-                try:
-                    self._check_range(v, values[sel])
-                except UnitError as err:
-                    ok[sel] = False
-                    errors.append((str(err), frozenset(("real", int(f)) for f in flat[sel])))
+            # Parameters and outputs: may they be set now? (inputs always may)
+            asked = special[kind[special] != _BOUNDED]
+            if asked.size:
+                owners = self._owner[flat[asked]]
+                for i in np.unique(owners):
+                    try:
+                        self._check_settable(self._real_vars[i])
+                    except UnitError as err:  # no value can correct this one
+                        ok[asked[owners == i]] = False
+                        errors.append((str(err), frozenset()))
+                special = special[ok[special]]
+            # Within range? Element by element: the others of the call are stored.
+            f, x = flat[special], values[special]
+            outside = (x < self._lo[f]) | (x > self._hi[f])
+            if outside.any():
+                bad = special[outside]
+                ok[bad] = False
+                owners = self._owner[flat[bad]]
+                for i in np.unique(owners):
+                    mine = bad[owners == i]
+                    errors.append(
+                        (self._range_message(flat[mine], values[mine]), frozenset(("real", int(f)) for f in flat[mine]))
+                    )
         good = flat[ok]
         self.reals[good] = values[ok]
         if self.pending:
@@ -215,16 +234,13 @@ class BrainUnit:
         if v.causality == "parameter" and v.variability == "fixed" and self.initialized:
             raise UnitError(f"{v.name} is a fixed parameter: it can only be set before initialisation ends")
 
-    def _check_range(self, v: Var, values: np.ndarray) -> None:
-        if (v.min is not None and np.any(values < v.min)) or (v.max is not None and np.any(values > v.max)):
-            shown = values.tolist() if values.size > 1 else float(values[0])
-            lo = -math.inf if v.min is None else v.min
-            hi = math.inf if v.max is None else v.max
-            kept = self.real[v.name]
-            kept = f" {float(kept[0])}" if kept.size == 1 else ""
-            raise UnitError(
-                f"{v.name} = {shown} rejected: must be within [{lo}, {hi}]; it keeps its previous value{kept}"
-            )
+    def _range_message(self, flat: np.ndarray, values: np.ndarray) -> str:
+        lo, hi = float(self._lo[flat[0]]), float(self._hi[flat[0]])
+        more = f" (and {flat.size - 1} more values out of range in this call)" if flat.size > 1 else ""
+        return (
+            f"{self.element_name(int(flat[0]))} = {float(values[0])} rejected: must be within [{lo}, {hi}]; "
+            f"it keeps its previous value {float(self.reals[flat[0]])}{more}"
+        )
 
     # -- life cycle ------------------------------------------------------------------------------------------------
 

@@ -334,6 +334,7 @@ def run_faults(unit: Unit) -> dict:
                 [vr["head_q[1]"], vr["head_q[2]"]],
                 [math.nan, 0.5],
             ),
+            27: ("set hand_pos[1]=1e300", good.setReal, [vr["hand_pos[1]"]], [1e300]),
         }
         # A bad value the host corrects before the step: the step runs.
         corrected = {

@@ -21,9 +21,12 @@ import numpy as np
 from brain.controller import ALL_MODES, Brain, BrainConfig
 from brain.looking import LookingParams
 from brain.reaching import GRID_SPACING_RANGE
-from lookreach.interfaces import CameraIntrinsics, Observation
+from lookreach.interfaces import MAX_JOINT_ABS, MAX_POSITION_ABS, CameraIntrinsics, Observation
 
 MODEL_NAME = "LookReachBrain"
+
+#: The smallest internal Euler step (s), and so the smallest time constant, a unit takes.
+MIN_DT = 1e-4
 
 #: The tasks the integer ``mode`` input selects: the value is the index. Every task of the brain
 #: (``brain.controller.ALL_MODES``: 0 = idle, 1 = look, then the reaching networks 2 = learn, 3 = reach); modes the
@@ -45,9 +48,9 @@ UNITS: dict[str, tuple[dict[str, int], float]] = {
 #: Looking parameters exposed as FMU parameters: the time scales and input strengths a user tunes. Sizes (cells,
 #: pooling blocks) stay fixed because they fix the shapes of the fields and of the learned gain map.
 LOOKING_PARAMETERS: dict[str, tuple[str | None, str]] = {
-    "tau_field": ("s", "time constant of the looking fields and fixation nodes"),
-    "tau_burst": ("s", "time constant of the saccadic burst nodes (opn, ebn)"),
-    "tau_adapt": ("s", "time constant of the saccade-gain adaptation"),
+    "tau_field": ("s", "time constant of the looking fields and fixation nodes (larger than dt)"),
+    "tau_burst": ("s", "time constant of the saccadic burst nodes (opn, ebn; larger than dt)"),
+    "tau_adapt": ("s", "time constant of the saccade-gain adaptation (larger than dt)"),
     "naive_gain_factor": (None, "naive saccade gains as this fraction of one retina cell's angle per cell"),
     "camera_weight": (None, "strength of the camera input to the perceptual field"),
     "cue_weight": (None, "strength of the colour cue input to the perceptual field"),
@@ -72,6 +75,9 @@ class Var:
     start: float | int | bool | str | None = None
     min: float | int | None = None
     max: float | int | None = None
+    #: An input whose values outside [min, max] are clipped where they are used instead of rejected when they are set
+    #: (the retina: 9216 values a step, and a pixel brighter than white is still an image).
+    clipped: bool = False
 
     @property
     def size(self) -> int:
@@ -165,7 +171,7 @@ def build_table(brain: Brain) -> tuple[Var, ...]:
             "many steps as fit into the time elapsed since the start (the remainder carries over)",
             "s",
             start=cfg.dt,
-            min=1e-4,
+            min=MIN_DT,
         ),
         Var("seed", "Integer", "parameter", "fixed", "seed of the field and heading noise", start=cfg.seed, min=0),
         Var(
@@ -249,13 +255,26 @@ def build_table(brain: Brain) -> tuple[Var, ...]:
                 text,
                 unit,
                 start=float(getattr(looking, name)),
-                min=0.0,
+                # A time constant must be larger than dt (Euler stability; checked at initialisation). FMI's bounds
+                # are constants and inclusive, so the declared one is the smallest dt.
+                min=MIN_DT if unit == "s" else 0.0,
             )
         )
     v += [
         # -- inputs ----------------------------------------------------------------------------------------------
         Var("mode", "Integer", "input", "discrete", f"task of the brain: {modes}", start=0, min=0, max=len(MODES) - 1),
-        Var("head_q", "Real", "input", "continuous", "head joint positions (pan, tilt)", "rad", shape=(2,), start=0.0),
+        Var(
+            "head_q",
+            "Real",
+            "input",
+            "continuous",
+            "head joint positions (pan, tilt)",
+            "rad",
+            shape=(2,),
+            start=0.0,
+            min=-MAX_JOINT_ABS,
+            max=MAX_JOINT_ABS,
+        ),
         Var(
             "arm_q",
             "Real",
@@ -265,6 +284,8 @@ def build_table(brain: Brain) -> tuple[Var, ...]:
             "rad",
             shape=(7,),
             start=0.0,
+            min=-MAX_JOINT_ABS,
+            max=MAX_JOINT_ABS,
         ),
         Var(
             "hand_pos",
@@ -275,6 +296,8 @@ def build_table(brain: Brain) -> tuple[Var, ...]:
             "m",
             shape=(3,),
             start=0.0,
+            min=-MAX_POSITION_ABS,
+            max=MAX_POSITION_ABS,
         ),
         Var(
             "retina",
@@ -288,6 +311,7 @@ def build_table(brain: Brain) -> tuple[Var, ...]:
             start=0.0,
             min=0.0,
             max=1.0,
+            clipped=True,
         ),
         # -- outputs ---------------------------------------------------------------------------------------------
         Var(

@@ -18,6 +18,11 @@ import numpy as np
 HEAD_JOINTS = ("head_pan", "head_tilt")
 ARM_JOINTS = tuple(f"lwr_joint_{i}" for i in range(1, 8))
 
+# Plausibility bounds on sensed values, shared by every way in (the bus, the FMU): far beyond this robot's reach, so a
+# value outside them is a broken sender, not an unusual pose.
+MAX_JOINT_ABS = 4.0 * math.pi  # rad; no joint of the robot turns more than one revolution either way
+MAX_POSITION_ABS = 100.0  # m; a hand or object position beyond this is nonsense
+
 
 class InterfaceError(ValueError):
     """A message that does not satisfy the plain-data contract (wrong size, non-finite value, ...)."""

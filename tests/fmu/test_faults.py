@@ -67,6 +67,7 @@ def faults_ecos(fmu2, tmp_path_factory):
         ("set head_q[1]=nan", "head_q[1] = nan rejected: not a finite number; it keeps its previous value"),
         ("set retina[1,1,1]=inf", "retina[1,1,1] = inf rejected: not a finite number"),
         ("set mode=99", "mode = 99 rejected: allowed 0..3"),
+        ("set hand_pos[1]=1e300", "hand_pos[1] = 1e+300 rejected: must be within [-100.0, 100.0]"),
         ("set output head_velocity[1]", "head_velocity is an output variable and cannot be set"),
         ("set fixed parameter dt after init", "dt is a fixed parameter"),
     ],
@@ -87,6 +88,7 @@ def test_bad_call_is_logged_as_an_error(faults, call, message):
         "set output head_velocity[1]",
         "set fixed parameter dt after init",
         "set head_q[1]=nan, head_q[2]=0.5 in one call",
+        "set hand_pos[1]=1e300",
     ],
 )
 def test_the_step_after_a_bad_call_fails_and_the_next_one_runs(faults, call):
@@ -265,3 +267,46 @@ def test_a_range_open_at_one_end_is_written_as_such():
     u.setup(0.0)
     with pytest.raises(UnitError, match=r"seed = -5 rejected: allowed >= 0 \("):  # was "allowed 0..None"
         u.set_value("seed", -5)
+
+
+def test_a_sensed_value_beyond_any_pose_of_the_robot_is_rejected_element_by_element():
+    """A hand at 1e300 m or a joint at 50 rad is a broken sender (the bus rejects them too, lookreach.interfaces);
+    the other values of the call are stored, and the step after fails until the value is corrected."""
+    u = BrainUnit()
+    u.setup(0.0)
+    u.initialize()
+    hand, q = u.offset["hand_pos"], u.offset["arm_q"]
+    with pytest.raises(UnitError) as err:
+        u.set_reals([hand, hand + 1, hand + 2, q + 6], [1e300, 0.25, -1e9, 50.0])
+    message = str(err.value)
+    assert "hand_pos[1] = 1e+300 rejected: must be within [-100.0, 100.0]" in message
+    assert "(and 1 more values out of range in this call)" in message
+    assert "arm_q[7] = 50.0 rejected: must be within [" in message
+    assert u.real["hand_pos"].tolist() == [0.0, 0.25, 0.0] and u.real["arm_q"][6] == 0.0
+    u.reject(err.value)
+    with pytest.raises(UnitError, match="hand_pos"):
+        u.do_step(0.0, 0.01)
+    assert u.steps == 0
+    u.set_reals([hand, hand + 2, q + 6], [0.5, 0.1, 1.0])  # corrected
+    u.do_step(0.0, 0.01)
+    assert u.steps == 1
+    # the retina is clipped where it is used, not rejected: a pixel brighter than white is still an image
+    u.set_reals([u.offset["retina"]], [1.5])
+    assert u.real["retina"][0] == 1.5
+
+
+@pytest.mark.parametrize("name", ["tau_field", "tau_burst", "tau_adapt"])
+def test_a_time_constant_of_zero_is_refused_when_set_as_its_declared_range_says(name):
+    """The model description said min = 0 for the time constants, and a 0 passed the set, to fail the initialisation;
+    now the declared min is positive and a 0 fails the set."""
+    u = BrainUnit()
+    u.setup(0.0)
+    assert u.vars[f"looking.{name}"].min > 0
+    with pytest.raises(UnitError, match=rf"looking.{name} = 0.0 rejected: must be within \[0.0001, inf\]"):
+        u.set_reals([u.offset[f"looking.{name}"]], [0.0])
+    # FMI cannot write a bound that depends on another variable: one at most dt passes the set and the initialisation
+    # says why it fails.
+    u.set_reals([u.offset[f"looking.{name}"]], [u.vars[f"looking.{name}"].min])
+    with pytest.raises(UnitError, match=r"must be larger than the step dt=0.01"):
+        u.initialize()
+    assert not u.initialized
