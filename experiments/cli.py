@@ -188,7 +188,15 @@ def _learn_look(args: argparse.Namespace) -> int:
     rig = make_rig(args.in_process, args.seed, scene)
     with rig, tqdm(total=cfg.saccades, desc="saccades", unit="saccade") as bar:
         report = run_learn_look(rig, cfg, progress=lambda n: bar.update(n - bar.n), distractors=distractors)
-        rig.save_maps(gains)
+        stopped = report["summary"]["stopped"]
+        if stopped is None:
+            rig.save_maps(gains)
+    if stopped is not None:
+        # A gain map adapted over fewer saccades than asked is not written: the demo and `learn --gains` would take
+        # it for a finished one.
+        write_json(args.report, report)
+        print(f"lookreach learn-look: stopped: {stopped}; gain map not written; report {args.report}", file=sys.stderr)
+        return 1
     from brain.maps import load_maps
 
     maps, meta = load_maps(gains)
@@ -291,6 +299,15 @@ def _learn(args: argparse.Namespace) -> int:
                     LearnLookConfig(saccades=args.saccades, seed=args.seed),
                     progress=lambda n: bar.update(n - bar.n),
                 )
+            if look["summary"]["stopped"] is not None:
+                report = {"experiment": "learn", "grid": args.grid, "learn_look_summary": look["summary"]}
+                write_json(args.report, report)
+                print(
+                    f"lookreach learn: learn-look stopped: {look['summary']['stopped']}; no learning, maps not "
+                    f"written; report {args.report}",
+                    file=sys.stderr,
+                )
+                return 1
             # Learning starts as it does with --gains: the table clear and the robot in its initial posture (where
             # learn-look's last object left the head, the camera need not see the hand at the first goal).
             rig.remove(LEARN_LOOK_OBJECT)

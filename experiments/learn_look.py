@@ -75,6 +75,7 @@ def run_learn_look(rig, cfg: LearnLookConfig, progress=None, distractors=()) -> 
     saccades = fixations = 0
     last_event = 0
     pending: dict | None = None
+    tel = None
     for step in range(cfg.max_steps):
         tel = rig.step()
         head_q = np.array(tel.peaks["head_q"])
@@ -116,12 +117,21 @@ def run_learn_look(rig, cfg: LearnLookConfig, progress=None, distractors=()) -> 
         elif step - last_event > cfg.replace_after_steps:
             target = _place(rig, rng, cfg, distractors)
             last_event = step
+    summary = summarise(records)
+    # The robot-time limit came first: say so (the report alone would look complete), and callers keep the gain map
+    # of so short a run out of the maps they write.
+    summary["stopped"] = (
+        None
+        if len(records) >= cfg.saccades
+        else f"{len(records)} of {cfg.saccades} saccades in the limit of {cfg.max_steps} steps "
+        f"({0.0 if tel is None else tel.time:.0f} s of robot time)"
+    )
     return {
         "experiment": "learn-look",
         "config": asdict(cfg),
         "saccades": records,
         "trace": trace,
-        "summary": summarise(records),
+        "summary": summary,
     }
 
 

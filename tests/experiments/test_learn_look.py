@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import json
+
 import numpy as np
 import pytest
 
@@ -150,3 +152,33 @@ def test_the_object_is_placed_clear_of_the_scenes_distractors():
     full = boxes([(0.45, -0.15), (0.45, 0.15), (0.75, -0.15), (0.75, 0.15)], 0.30)
     with pytest.raises(ValueError, match="no place in the workspace clear of the scene's 4 objects"):
         _place(TableRig(full), rng, cfg, full, first=True)
+
+
+def test_the_full_run_says_it_was_not_stopped(learned):
+    report, _ = learned
+    assert report["summary"]["stopped"] is None
+
+
+@pytest.mark.parametrize("command", ["learn-look", "learn"])
+def test_a_learn_look_that_runs_out_of_robot_time_says_so_and_writes_no_maps(tmp_path, monkeypatch, capsys, command):
+    """Out of robot time before the first saccade: the figures' code met a summary without numbers (a KeyError
+    traceback), and a gain map adapted over too few saccades would have been written for a later run to reuse."""
+    from dataclasses import replace
+
+    import experiments.learn_look as learn_look
+    from lookreach.cli import main
+
+    real = learn_look.LearnLookConfig
+    monkeypatch.setattr(
+        learn_look, "LearnLookConfig", lambda **kw: replace(real(**kw), max_steps=40)
+    )  # 0.4 s of robot time
+    report = tmp_path / "r.json"
+    out = tmp_path / ("looking" if command == "learn-look" else "maps.npz")
+    assert main([command, "--saccades", "3", "--report", str(report), "--out", str(out), "--in-process"]) == 1
+    err = capsys.readouterr().err
+    assert "stopped: 0 of 3 saccades in the limit of 40 steps (0 s of robot time)" in err
+    assert "maps not written" in err or "gain map not written" in err
+    doc = json.loads(report.read_text())
+    summary = doc["summary"] if command == "learn-look" else doc["learn_look_summary"]
+    assert summary == {"n": 0, "stopped": "0 of 3 saccades in the limit of 40 steps (0 s of robot time)"}
+    assert not (tmp_path / "looking" / "gains.npz").exists() and not (tmp_path / "maps.npz").exists()
