@@ -3,9 +3,9 @@
 Fields (x, y: image cells; pan, tilt: gaze cells):
 
 - ``perceptual`` (x, y, hue): camera input (colour strength) + colour cue along hue; detection regime.
-- ``target`` (x, y): hue-summed perceptual output while ``select`` is on; selects one object (strong global
-  inhibition), with foveal inhibition (gated by ``fovea_on``) so that in free looking the object already looked at
-  is not chosen again;
+- ``target`` (x, y): hue-summed perceptual output while ``select`` is on; selects one object (global inhibition,
+  and an inhibitory surround for close neighbours), with foveal inhibition (gated by ``fovea_on``) so that in free
+  looking the object already looked at is not chosen again;
 - ``target_memory`` (x, y): holds the selected target's retinal position (self-sustained) through the saccade and
   the adaptation window, also when the object is gone (memory saccades).
 - ``error`` (x, y): perceptual output after the saccade (gated by ``sbg_done``) with a broad foveal bias: the
@@ -73,6 +73,13 @@ class LookingParams:
     centring_rate: float = 8.0  # [1/s]
     centring_range: float = 2.0  # [cells]
     error_inhibition: float = -0.5  # global inhibition of the error field: it selects one percept
+    # The target field's inhibitory surround (integral, sigma [cells]): neighbouring percepts compete. Its global
+    # inhibition alone (-0.5) let two equal objects 4-5 cells apart keep a peak each (two balls 11-13 cm apart far out
+    # on the table, seen from the survey gaze): the target memory merged them and the saccade went between. A
+    # stronger global inhibition could not help: the resting output's tails, summed over all 3072 cells, weigh in it
+    # too, and already -0.6 left a lone ball without a peak. The tails (~0.001 a cell) cost a cell ~0.04 through this
+    # surround, ~1.5 through each 0.5 of global inhibition.
+    target_surround: tuple[float, float] = (40.0, 4.0)
     # With centre_on the error field prefers the percept nearest the fovea among neighbours (objects a few cells
     # apart): a Gaussian bias this wide [cells] and this strong, beside the broad one every saccade has.
     fixation_bias_sigma: float = 4.0
@@ -133,8 +140,18 @@ def add_looking(arch: Architecture, p: LookingParams = LookingParams()) -> None:
     arch.connect("camera", "perceptual", p.camera_weight)
     arch.connect("colour_cue", "perceptual", p.cue_weight, projection=Projection((2,)))
 
-    # Target selection (selective: strong global inhibition, no memory) feeds the target memory (self-sustained).
-    arch.add(Field("target", (X, Y), tau=p.tau_field, h=-5.0, kernel=Kernel.gauss(30.0, 1.5), global_inhibition=-0.5))
+    # Target selection (selective: an inhibitory surround and global inhibition, no memory) feeds the target memory
+    # (self-sustained).
+    arch.add(
+        Field(
+            "target",
+            (X, Y),
+            tau=p.tau_field,
+            h=-5.0,
+            kernel=Kernel.mexican_hat(30.0, 1.5, *p.target_surround),
+            global_inhibition=-0.5,
+        )
+    )
     arch.connect(
         "perceptual", "target", 6.0, projection=Projection((0, 1, None)), gate="select", gate_floor=p.gate_floor
     )
