@@ -194,9 +194,7 @@ def _learn_look(args: argparse.Namespace) -> int:
     if stopped is not None:
         # A gain map adapted over fewer saccades than asked is not written: the demo and `learn --gains` would take
         # it for a finished one.
-        write_json(args.report, report)
-        print(f"lookreach learn-look: stopped: {stopped}; gain map not written; report {args.report}", file=sys.stderr)
-        return 1
+        return _stopped("learn-look", args.report, report, f"stopped: {stopped}; gain map not written")
     from brain.maps import load_maps
 
     maps, meta = load_maps(gains)
@@ -215,6 +213,13 @@ def _learn_look(args: argparse.Namespace) -> int:
         f"{s['median_prediction_error_deg']:.2f} deg; report {args.report}, gain map {gains}"
     )
     return 0
+
+
+def _stopped(command: str, path: Path, report: dict, text: str) -> int:
+    """A run that ended short of what was asked: its report written all the same, the reason on stderr, status 1."""
+    write_json(path, report)
+    print(f"lookreach {command}: {text}; report {path}", file=sys.stderr)
+    return 1
 
 
 def _brain_rig(
@@ -301,13 +306,8 @@ def _learn(args: argparse.Namespace) -> int:
                 )
             if look["summary"]["stopped"] is not None:
                 report = {"experiment": "learn", "grid": args.grid, "learn_look_summary": look["summary"]}
-                write_json(args.report, report)
-                print(
-                    f"lookreach learn: learn-look stopped: {look['summary']['stopped']}; no learning, maps not "
-                    f"written; report {args.report}",
-                    file=sys.stderr,
-                )
-                return 1
+                text = f"learn-look stopped: {look['summary']['stopped']}; no learning, maps not written"
+                return _stopped("learn", args.report, report, text)
             # Learning starts as it does with --gains: the table clear and the robot in its initial posture (where
             # learn-look's last object left the head, the camera need not see the hand at the first goal).
             rig.remove(LEARN_LOOK_OBJECT)

@@ -76,8 +76,10 @@ def run_learn_look(rig, cfg: LearnLookConfig, progress=None, distractors=()) -> 
     last_event = 0
     pending: dict | None = None
     tel = None
+    start = None
     for step in range(cfg.max_steps):
         tel = rig.step()
+        start = tel.time if start is None else start
         head_q = np.array(tel.peaks["head_q"])
         if len(trace) < 600:
             trace.append(
@@ -124,7 +126,7 @@ def run_learn_look(rig, cfg: LearnLookConfig, progress=None, distractors=()) -> 
         None
         if len(records) >= cfg.saccades
         else f"{len(records)} of {cfg.saccades} saccades in the limit of {cfg.max_steps} steps "
-        f"({0.0 if tel is None else tel.time:.0f} s of robot time)"
+        f"({0.0 if tel is None else tel.time - start:.0f} s of robot time)"
     )
     return {
         "experiment": "learn-look",

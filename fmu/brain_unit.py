@@ -9,21 +9,19 @@ over exactly (counting from the start, not by adding up step sizes, so no roundi
 host step (zero-order hold), and the outputs are those of the last internal step. A host step shorter than the
 remainder to the next internal step runs no step and leaves the outputs as they were.
 
-Errors: a bad call (NaN input, invalid parameter, a fixed parameter set after initialisation, a maps file that does
-not load) raises :class:`UnitError` with a message naming the variable and the value; the rejected value is not
-stored (the other values of the same call are). The adapters must not let it reach pythonfmu: pythonfmu 0.7 /
-pythonfmu3 0.3 turn any Python exception into ``Fatal`` and release the Python instance on the way (their C++
-``handle_py_exception`` decrements the instance's reference count), so the next call into the same instance uses
-freed memory and the host process crashes. Instead, the adapters log the message with status Error through the
-host's logger and :meth:`BrainUnit.fail` keeps it as pending. A pending error is withdrawn when the host corrects
-the value (sets the same variable again, validly, before the step); otherwise the next ``do_step`` does not step
-and reports it (``fmi2Error`` through the FMI 2 unit's front library, fmu/status_shim.c, else ``fmi2Discard``, the
-only non-fatal failure a pythonfmu 0.7 step can return; ``fmi3Error``).
-Errors that no value can correct (setting an output, a fixed parameter after initialisation) always fail the next
-step. After the failed step the unit goes on with the values it kept; a host that moves on to the next
-communication point gets the missed internal steps done by the next step (the unit counts its steps from the start
-time). A unit whose initialisation failed refuses every step with the reason.
-"""
+Errors: a bad call (NaN input, an input or parameter out of its range, a fixed parameter set after initialisation, a
+maps file that does not load) raises :class:`UnitError` with a message naming the variable and the value; the rejected
+value is not stored (the other values of the same call are). The adapters must not let it reach pythonfmu: pythonfmu 0.7
+/ pythonfmu3 0.3 turn any Python exception into ``Fatal`` and release the Python instance on the way (their C++
+``handle_py_exception`` decrements the instance's reference count), so the next call into the same instance uses freed
+memory and the host process crashes. Instead, the adapters log the message with status Error through the host's logger
+and :meth:`BrainUnit.reject` keeps it as pending. A pending error is withdrawn when the host corrects the value (sets
+the same variable again, validly, before the step); otherwise the next ``do_step`` does not step and reports it
+(``fmi2Error`` through the FMI 2 unit's front library, fmu/status_shim.c, else ``fmi2Discard``, the only non-fatal
+failure a pythonfmu 0.7 step can return; ``fmi3Error``). Errors that no value can correct (setting an output, a fixed
+parameter after initialisation) always fail the next step. After the failed step the unit goes on with the values it
+kept; a host that moves on to the next communication point gets the missed internal steps done by the next step (the
+unit counts its steps from the start time). A unit whose initialisation failed refuses every step with the reason."""
 
 from __future__ import annotations
 
@@ -236,7 +234,8 @@ class BrainUnit:
 
     def _range_message(self, flat: np.ndarray, values: np.ndarray) -> str:
         lo, hi = float(self._lo[flat[0]]), float(self._hi[flat[0]])
-        more = f" (and {flat.size - 1} more values out of range in this call)" if flat.size > 1 else ""
+        name = self._real_vars[self._owner[flat[0]]].name
+        more = f" (and {flat.size - 1} more values of {name} out of range in this call)" if flat.size > 1 else ""
         return (
             f"{self.element_name(int(flat[0]))} = {float(values[0])} rejected: must be within [{lo}, {hi}]; "
             f"it keeps its previous value {float(self.reals[flat[0]])}{more}"

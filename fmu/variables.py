@@ -257,7 +257,7 @@ def build_table(brain: Brain) -> tuple[Var, ...]:
                 start=float(getattr(looking, name)),
                 # A time constant must be larger than dt (Euler stability; checked at initialisation). FMI's bounds
                 # are constants and inclusive, so the declared one is the smallest dt.
-                min=MIN_DT if unit == "s" else 0.0,
+                min=MIN_DT if name.startswith("tau_") else 0.0,
             )
         )
     v += [

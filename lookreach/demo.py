@@ -456,7 +456,7 @@ def _write_index(out: Path, summary: dict | None = None, timing: dict | None = N
     if summary:
         rows = []
         look = summary.get("looking") or {}
-        if look.get("n"):
+        if look.get("n") and not look.get("stopped"):
             rows.append(
                 (
                     "learning to look",
@@ -586,6 +586,7 @@ def _run(args: argparse.Namespace) -> int:
 
     # learning to look, unless a gain map is there
     reused = not args.relearn_look and _usable_gains(gains)
+    status = 0
     t = time.monotonic()
     if reused:
         print(f"learn-look: reusing the gain map {gains} (--relearn-look runs it again)")
@@ -604,10 +605,11 @@ def _run(args: argparse.Namespace) -> int:
                 *inproc,
             ]
         )
-        if status:
-            summary["failures"]["learn-look"] = f"exit status {status}"
     stages["learn_look"] = time.monotonic() - t
     look = (_read(looking / "report.json") or {}).get("summary") or {}
+    if status:
+        stopped = look.get("stopped")
+        summary["failures"]["learn-look"] = f"exit status {status}" + (f": stopped: {stopped}" if stopped else "")
     summary["looking"] = {**look, "reused": reused}
 
     # look and learn over the 10 cm grid

@@ -11,7 +11,7 @@ with a :class:`Simulator`::
     sim.run(100)
 """
 
-from brain.dnf.architecture import Architecture, ArchitectureError, Network
+from brain.dnf.architecture import Architecture, ArchitectureError, Network, check_tau
 from brain.dnf.elements import (
     Connection,
     ExternalInput,
@@ -30,6 +30,7 @@ __all__ = [
     "AbsSigmoid",
     "Architecture",
     "ArchitectureError",
+    "check_tau",
     "Connection",
     "ExternalInput",
     "Field",

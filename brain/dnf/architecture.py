@@ -54,6 +54,15 @@ def _finite(x: float) -> bool:
     return isinstance(x, int | float) and math.isfinite(x)
 
 
+def check_tau(where: str, param: str, tau: float, dt: float) -> None:
+    """A time constant an Euler step of ``dt`` can integrate: positive, finite and larger than ``dt`` (at dt >= tau
+    the step overshoots the fixed point)."""
+    if not (_finite(tau) and tau > 0):
+        raise ArchitectureError(f"{where}: {param} must be positive, got {tau}")
+    if dt >= tau:
+        raise ArchitectureError(f"{where}: {param}={tau} must be larger than the step dt={dt} (Euler stability)")
+
+
 class Architecture:
     """A mutable declaration: ``add`` elements, ``connect`` them, then ``build(dt)``."""
 
@@ -113,12 +122,6 @@ class Architecture:
         if self.shape_of(name) != ():
             raise ArchitectureError(f"{where}: {what} '{name}' must be 0-D (a node), has shape {self.shape_of(name)}")
 
-    def _check_tau(self, where: str, param: str, tau: float, dt: float) -> None:
-        if not (_finite(tau) and tau > 0):
-            raise ArchitectureError(f"{where}: {param} must be positive, got {tau}")
-        if dt >= tau:
-            raise ArchitectureError(f"{where}: {param}={tau} must be larger than the step dt={dt} (Euler stability)")
-
     def _check_element(self, el: Element, dt: float) -> None:
         where = f"element '{el.name}'"
         if isinstance(el, Field | GaussInput | ExternalInput):
@@ -128,7 +131,7 @@ class Architecture:
             if isinstance(el, Field) and not 1 <= len(shape) <= 4:
                 raise ArchitectureError(f"{where}: a Field has 1 to 4 dimensions (use Node for 0-D), got {shape}")
         if isinstance(el, DYNAMIC):
-            self._check_tau(where, "tau", el.tau, dt)
+            check_tau(where, "tau", el.tau, dt)
             for param in ("h", "noise"):
                 if not _finite(getattr(el, param)):
                     raise ArchitectureError(f"{where}: {param} must be finite, got {getattr(el, param)}")
@@ -164,14 +167,14 @@ class Architecture:
             src = self._need(el.source, where, "source")
             if not isinstance(src, DYNAMIC):
                 raise ArchitectureError(f"{where}: source '{el.source}' must be a Field or Node")
-            self._check_tau(where, "tau_build", el.tau_build, dt)
-            self._check_tau(where, "tau_decay", el.tau_decay, dt)
+            check_tau(where, "tau_build", el.tau_build, dt)
+            check_tau(where, "tau_decay", el.tau_decay, dt)
         if isinstance(el, HebbianCoupling):
             for role in ("pre", "post"):
                 src = self._need(getattr(el, role), where, role)
                 if not isinstance(src, DYNAMIC):
                     raise ArchitectureError(f"{where}: {role} '{getattr(el, role)}' must be a Field or Node")
-            self._check_tau(where, "tau_learn", el.tau_learn, dt)
+            check_tau(where, "tau_learn", el.tau_learn, dt)
             if el.gate is not None:
                 self._need_scalar(el.gate, where, "gate")
             if not (_finite(el.gate_gain) and el.gate_gain >= 0):

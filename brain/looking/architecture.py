@@ -74,7 +74,7 @@ class LookingParams:
     centring_range: float = 2.0  # [cells]
     error_inhibition: float = -0.5  # global inhibition of the error field: it selects one percept
     # The target field's inhibitory surround (integral, sigma [cells]): neighbouring percepts compete. Its global
-    # inhibition alone (-0.5) let two equal objects 4-5 cells apart keep a peak each (two balls 11-13 cm apart far out
+    # inhibition alone (-0.5) let two equal objects 4-5 cells apart keep a peak each (two balls 10-13 cm apart far out
     # on the table, seen from the survey gaze): the target memory merged them and the saccade went between. A
     # stronger global inhibition could not help: the resting output's tails, summed over all 3072 cells, weigh in it
     # too, and already -0.6 left a lone ball without a peak. The tails (~0.001 a cell) cost a cell ~0.04 through this

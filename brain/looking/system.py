@@ -23,7 +23,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from brain.dnf import Simulator
+from brain.dnf import Simulator, check_tau
 from brain.gain_map import AdaptiveGainMap
 from brain.looking.architecture import LookingParams
 from brain.perception import Retina, hue_bin
@@ -37,11 +37,7 @@ class LookingSystem:
     def __init__(self, sim: Simulator, params: LookingParams = LookingParams()):
         self.sim = sim
         self.p = params
-        # The gain map's Euler step as the fields' (brain.dnf.architecture): at tau_adapt <= dt it would overshoot.
-        if not (np.isfinite(params.tau_adapt) and params.tau_adapt > sim.dt):
-            raise ValueError(
-                f"looking: tau_adapt={params.tau_adapt} must be larger than the step dt={sim.dt} (Euler stability)"
-            )
+        check_tau("looking", "tau_adapt", params.tau_adapt, sim.dt)  # the gain map's Euler step, as the fields'
         self.retina = Retina(params.retina)
         X, Y, H = params.retina.shape
         self.centre = np.array([(X - 1) / 2, (Y - 1) / 2])

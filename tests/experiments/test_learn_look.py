@@ -177,7 +177,7 @@ def test_a_learn_look_that_runs_out_of_robot_time_says_so_and_writes_no_maps(tmp
     assert main([command, "--saccades", "3", "--report", str(report), "--out", str(out), "--in-process"]) == 1
     err = capsys.readouterr().err
     assert "stopped: 0 of 3 saccades in the limit of 40 steps (0 s of robot time)" in err
-    assert "maps not written" in err or "gain map not written" in err
+    assert ("gain map not written" if command == "learn-look" else "no learning, maps not written") in err
     doc = json.loads(report.read_text())
     summary = doc["summary"] if command == "learn-look" else doc["learn_look_summary"]
     assert summary == {"n": 0, "stopped": "0 of 3 saccades in the limit of 40 steps (0 s of robot time)"}

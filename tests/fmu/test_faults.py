@@ -280,16 +280,23 @@ def test_a_sensed_value_beyond_any_pose_of_the_robot_is_rejected_element_by_elem
         u.set_reals([hand, hand + 1, hand + 2, q + 6], [1e300, 0.25, -1e9, 50.0])
     message = str(err.value)
     assert "hand_pos[1] = 1e+300 rejected: must be within [-100.0, 100.0]" in message
-    assert "(and 1 more values out of range in this call)" in message
+    assert "(and 1 more values of hand_pos out of range in this call)" in message
     assert "arm_q[7] = 50.0 rejected: must be within [" in message
     assert u.real["hand_pos"].tolist() == [0.0, 0.25, 0.0] and u.real["arm_q"][6] == 0.0
     u.reject(err.value)
-    with pytest.raises(UnitError, match="hand_pos"):
+    u.set_reals([hand, q + 6], [0.5, 1.0])  # two of the three corrected: hand_pos[3] still fails the step
+    with pytest.raises(UnitError, match="hand_pos") as failed:
         u.do_step(0.0, 0.01)
-    assert u.steps == 0
-    u.set_reals([hand, hand + 2, q + 6], [0.5, 0.1, 1.0])  # corrected
-    u.do_step(0.0, 0.01)
-    assert u.steps == 1
+    assert "arm_q" not in str(failed.value) and u.steps == 0
+    u.do_step(0.0, 0.01)  # reported once; the unit goes on with the values it kept
+    assert u.steps == 1 and u.real["hand_pos"].tolist() == [0.5, 0.25, 0.0]
+    # corrected in full before the step: it runs
+    with pytest.raises(UnitError) as err:
+        u.set_reals([hand + 1], [-200.0])
+    u.reject(err.value)
+    u.set_reals([hand + 1], [0.3])
+    u.do_step(0.01, 0.01)
+    assert u.steps == 2
     # the retina is clipped where it is used, not rejected: a pixel brighter than white is still an image
     u.set_reals([u.offset["retina"]], [1.5])
     assert u.real["retina"][0] == 1.5

@@ -18,7 +18,8 @@ def learned_reach(tmp_path_factory):
     """(learn report, maps path, rig) after learning the gaze -> hand map on GOALS."""
     brain = Brain(BrainConfig(seed=3))
     rig = InProcessRig(brain)
-    run_learn_look(rig, LearnLookConfig(saccades=60, seed=3))
+    look = run_learn_look(rig, LearnLookConfig(saccades=60, seed=3))
+    assert look["summary"]["stopped"] is None, look["summary"]
     folder = tmp_path_factory.mktemp("reach")
     rig.save_maps(folder / "gains.npz")  # the gain map learn-look left (test_learning_acts_leave_the_gain_map...)
     brain.set_learning_goals(GOALS)

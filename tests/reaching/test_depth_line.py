@@ -11,23 +11,29 @@ ended: the session's maps were learned on goals up to x = 0.7 m only.
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 import pytest
 
 from body.scene import SceneObject
 from brain.controller import Brain, BrainConfig
 from brain.perception import hue_bin, hue_of_rgb
-from experiments.reach import SequenceConfig, run_sequence
+from experiments.reach import SequenceConfig, run_sequence, stand_to
 from experiments.rig import InProcessRig
 
+
+def _ball(name: str, rgb: tuple[int, int, int], x: float) -> SceneObject:
+    """A 5 cm ball at (x, 0) on the stand that puts it at the hand's gaze height, as sequences place them."""
+    ball = SceneObject(name, rgb, "sphere", 0.05, (x, 0.0))
+    return dataclasses.replace(ball, stand=stand_to(ball))
+
+
 LINE = [
-    SceneObject(name, rgb, "sphere", 0.05, (x, 0.0), stand=0.129)
-    for name, rgb, x in (
-        ("red", (220, 30, 30), 0.42),
-        ("orange", (240, 130, 20), 0.55),
-        ("green", (30, 170, 50), 0.68),
-        ("blue", (30, 60, 220), 0.80),
-    )
+    _ball("red", (220, 30, 30), 0.42),
+    _ball("orange", (240, 130, 20), 0.55),
+    _ball("green", (30, 170, 50), 0.68),
+    _ball("blue", (30, 60, 220), 0.80),
 ]
 
 
