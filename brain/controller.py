@@ -32,7 +32,7 @@ from brain.reaching.sequencing import SequencingParams, add_sequencing, at_home,
 from brain.reaching.system import noise_generator
 from lookreach import jsondoc
 from lookreach.argtypes import MAX_SEED
-from lookreach.interfaces import Command, Observation, Telemetry
+from lookreach.interfaces import Command, Observation, Telemetry, is_hue
 from lookreach.runtime import limit_threads
 
 #: The looking modes.
@@ -114,7 +114,7 @@ class Brain:
         (the reach network of Fig. 4a: look at an object of hue ``cue_hue``, then reach for it)."""
         if mode not in ALL_MODES:
             raise ValueError(f"unknown brain mode {mode!r} (known: {', '.join(ALL_MODES)})")
-        if cue_hue is not None and not (jsondoc.is_finite_number(cue_hue) and 0 <= cue_hue <= 360):
+        if cue_hue is not None and not is_hue(cue_hue):
             # checked before anything changes; the FMU's cue_hue has the same range
             raise ValueError(f"cue_hue must be a hue in 0..360 deg or None, got {jsondoc.shorten(cue_hue)}")
         self.mode = mode

@@ -34,7 +34,7 @@ from bridge.control import ControlError, taking
 from bridge.node import Node
 from bridge.session import SessionConfig
 from lookreach import jsondoc
-from lookreach.interfaces import CameraIntrinsics, Command, Controller, InterfaceError, Observation
+from lookreach.interfaces import CameraIntrinsics, Command, Controller, InterfaceError, Observation, is_hue
 
 MODES = ("learn", "reach", "idle")
 #: ``control/brain/obstacles``: at most this many obstacles, each [x, y, r] with |x|, |y| <= POSITION_LIMIT and
@@ -403,7 +403,7 @@ class BrainNode(Node):
         with self._ctrl_lock:
             if "cue_hue" in req:  # a colour to look for [deg], for controllers that take one
                 cue = req["cue_hue"]
-                if cue is not None and not (jsondoc.is_finite_number(cue) and 0 <= cue <= 360):
+                if cue is not None and not is_hue(cue):
                     raise ControlError(f"'cue_hue' must be a hue in 0..360 deg or null, got {jsondoc.shorten(cue)}")
                 hook(mode, cue)
             else:

@@ -21,7 +21,7 @@ import numpy as np
 from brain.controller import ALL_MODES, Brain, BrainConfig
 from brain.looking import LookingParams
 from brain.reaching import GRID_SPACING_RANGE
-from lookreach.interfaces import MAX_JOINT_ABS, MAX_POSITION_ABS, CameraIntrinsics, Observation
+from lookreach.interfaces import HUE_RANGE, MAX_JOINT_ABS, MAX_POSITION_ABS, CameraIntrinsics, Observation
 
 MODEL_NAME = "LookReachBrain"
 
@@ -241,8 +241,8 @@ def build_table(brain: Brain) -> tuple[Var, ...]:
             "hue of the colour cue (OpenCV/HSV hue in degrees, 0..360)",
             "deg",
             start=0.0,
-            min=0.0,
-            max=360.0,
+            min=HUE_RANGE[0],
+            max=HUE_RANGE[1],
         ),
     ]
     for name, (unit, text) in LOOKING_PARAMETERS.items():

@@ -15,6 +15,8 @@ from typing import Protocol
 
 import numpy as np
 
+from lookreach.jsondoc import is_finite_number
+
 HEAD_JOINTS = ("head_pan", "head_tilt")
 ARM_JOINTS = tuple(f"lwr_joint_{i}" for i in range(1, 8))
 
@@ -22,6 +24,13 @@ ARM_JOINTS = tuple(f"lwr_joint_{i}" for i in range(1, 8))
 # value outside them is a broken sender, not an unusual pose.
 MAX_JOINT_ABS = 4.0 * math.pi  # rad; no joint of the robot turns more than one revolution either way
 MAX_POSITION_ABS = 100.0  # m; a hand or object position beyond this is nonsense
+#: A colour cue's hue [deg] (OpenCV/HSV hue over the full circle), as the brain, the bus and the FMU take it.
+HUE_RANGE = (0.0, 360.0)
+
+
+def is_hue(value) -> bool:
+    """A finite number (not a bool; see :func:`lookreach.jsondoc.is_finite_number`) within :data:`HUE_RANGE`."""
+    return is_finite_number(value) and HUE_RANGE[0] <= value <= HUE_RANGE[1]
 
 
 class InterfaceError(ValueError):
