@@ -64,6 +64,10 @@ HAND_HUE_EXCLUSION_DEG = 40.0
 _OBJECT_KEYS = {"name", "colour", "shape", "size", "position", "yaw", "stand"}
 #: The longest object name [characters].
 MAX_NAME = 64
+#: The most objects on the table. Every placement is checked against every object already there, and the camera
+#: draws each one every period: 1600 small balls took 10 s to load and 7.7 ms a frame (three take 0.6 ms). The
+#: brain tells objects apart by hue (16 bins), so a scene for it holds far fewer.
+MAX_OBJECTS = 100
 #: A stand is a grey cylinder of this diameter [m].
 STAND_DIAMETER = 0.012
 STAND_RANGE = (0.0, 0.30)
@@ -299,6 +303,8 @@ class Scene:
             raise SceneError(f"object: expected a SceneObject, got {type(obj).__name__}")
         if obj.name in self._objects:
             raise SceneError(f"name: {jsondoc.shorten(obj.name)} is already in the scene")
+        if len(self._objects) >= MAX_OBJECTS:
+            raise SceneError(f"objects: the table holds at most {MAX_OBJECTS} objects; remove one first")
         self._check_clear(obj, where)
         self._objects[obj.name] = obj
         self.version += 1
@@ -357,6 +363,8 @@ def scene_from_dict(data, source: str = "scene") -> Scene:
     objs = data["objects"]
     if not isinstance(objs, list):
         raise SceneError(f"objects: expected a list, got {type(objs).__name__}")
+    if len(objs) > MAX_OBJECTS:
+        raise SceneError(f"objects: {len(objs)} objects; a scene holds at most {MAX_OBJECTS}")
     desc = data.get("description", "")
     if not isinstance(desc, str):
         raise SceneError(f"description: expected a string, got {jsondoc.shorten(desc)}")

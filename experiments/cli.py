@@ -9,15 +9,18 @@ import math
 import sys
 from pathlib import Path
 
-from experiments import LEARN_LOOK_SACCADES
+from experiments import LEARN_LOOK_SACCADES, MAX_REACHES, MAX_SACCADES
 from lookreach import jsondoc
-from lookreach.argtypes import finite_float, path_arg, positive_float, positive_int, seed
+from lookreach.argtypes import count, finite_float, path_arg, positive_float, seed
 
 
 def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("learn-look", help="saccade gain adaptation from naive gains (report, figures, gain map)")
     p.add_argument(
-        "--saccades", type=positive_int, default=LEARN_LOOK_SACCADES, help="number of saccades (default: %(default)s)"
+        "--saccades",
+        type=count(MAX_SACCADES, "saccades"),
+        default=LEARN_LOOK_SACCADES,
+        help="number of saccades (default: %(default)s)",
     )
     p.add_argument("--scene", help="scene whose objects stay on the table as distractors (name or JSON file)")
     p.add_argument(
@@ -40,7 +43,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--gains", type=path_arg, help="a learned gain map (maps file); without it learn-look runs first")
     p.add_argument(
         "--saccades",
-        type=positive_int,
+        type=count(MAX_SACCADES, "saccades"),
         default=LEARN_LOOK_SACCADES,
         help="learn-look saccades when no --gains (default: %(default)s)",
     )
@@ -62,7 +65,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("sequence", help="autonomous looking and reaching among the objects of a scene (Fig. 9)")
     p.add_argument("--scene", required=True, help="scene with the objects (three, arc, or a JSON file)")
     p.add_argument("--maps", type=path_arg, required=True, help="maps file written by 'lookreach learn'")
-    p.add_argument("--reaches", type=positive_int, default=9, help="number of reaches (default 9)")
+    p.add_argument("--reaches", type=count(MAX_REACHES, "reaches"), default=9, help="number of reaches (default 9)")
     p.add_argument("--report", type=path_arg, required=True, help="JSON report to write")
     p.add_argument("--seed", type=seed, default=0)
     p.add_argument("--in-process", action="store_true", help="brain and body in this process (no bus)")

@@ -17,7 +17,7 @@ from body import SceneObject
 from body.overlap import first_overlap
 from body.scene import NAMED_COLOURS
 from brain.perception import hue_of_rgb
-from experiments import LEARN_LOOK_SACCADES
+from experiments import LEARN_LOOK_SACCADES, MAX_SACCADES
 from experiments.measure import gaze_difference_deg, gaze_error_deg, pixel_error
 
 WORKSPACE = ((0.40, 0.80), (-0.30, 0.30))
@@ -32,7 +32,16 @@ class LearnLookConfig:
     size: float = 0.05  # sphere diameter [m]
     workspace: tuple[tuple[float, float], tuple[float, float]] = WORKSPACE
     replace_after_steps: int = 300  # no saccade for this long (object in the fovea or out of view): move it
-    max_steps: int = 200_000
+    # No saccade cycle completed for this long (30 s of robot time, ten placements; a cycle takes ~1.4 s): the run
+    # stops and says so. The run's length scales with the saccades asked for, not with a fixed limit.
+    max_steps_per_saccade: int = 3000
+    max_steps: int | None = None  # a limit on the whole run [periods] on top (None: none)
+
+    def __post_init__(self) -> None:
+        if not 1 <= self.saccades <= MAX_SACCADES:
+            raise ValueError(f"{self.saccades} saccades; a learn-look run takes 1 to {MAX_SACCADES:,}")
+        if self.max_steps_per_saccade < 1 or (self.max_steps is not None and self.max_steps < 1):
+            raise ValueError("LearnLookConfig.max_steps_per_saccade and max_steps must be positive")
 
 
 #: Positions drawn for one placement before the workspace counts as too full of distractors.
@@ -73,11 +82,17 @@ def run_learn_look(rig, cfg: LearnLookConfig, progress=None, distractors=()) -> 
     records: list[dict] = []
     trace: list[dict] = []  # node activations and head angles around the first saccades (for the figure)
     saccades = fixations = 0
-    last_event = 0
+    last_event = last_record = 0
     pending: dict | None = None
     tel = None
     start = None
-    for step in range(cfg.max_steps):
+    stalled = False
+    step = -1
+    while cfg.max_steps is None or step + 1 < cfg.max_steps:
+        step += 1
+        if step - last_record >= cfg.max_steps_per_saccade:
+            stalled = True
+            break
         tel = rig.step()
         start = tel.time if start is None else start
         head_q = np.array(tel.peaks["head_q"])
@@ -110,6 +125,7 @@ def run_learn_look(rig, cfg: LearnLookConfig, progress=None, distractors=()) -> 
                 pending["prediction_error_deg"] = gaze_difference_deg(predicted, head_q)
                 records.append(pending)
                 pending = None
+                last_record = step
                 if progress:
                     progress(len(records))
                 if len(records) >= cfg.saccades:
@@ -120,14 +136,18 @@ def run_learn_look(rig, cfg: LearnLookConfig, progress=None, distractors=()) -> 
             target = _place(rig, rng, cfg, distractors)
             last_event = step
     summary = summarise(records)
-    # The robot-time limit came first: say so (the report alone would look complete), and callers keep the gain map
-    # of so short a run out of the maps they write.
-    summary["stopped"] = (
-        None
-        if len(records) >= cfg.saccades
-        else f"{len(records)} of {cfg.saccades} saccades in the limit of {cfg.max_steps} steps "
-        f"({0.0 if tel is None else tel.time - start:.0f} s of robot time)"
-    )
+    # A limit came first: say so (the report alone would look complete), and callers keep the gain map of so short a
+    # run out of the maps they write.
+    summary["stopped"] = None
+    if len(records) < cfg.saccades:
+        ran = 0.0 if tel is None else tel.time - start
+        summary["stopped"] = (
+            f"{len(records)} of {cfg.saccades} saccades: none completed in the last {cfg.max_steps_per_saccade} "
+            f"steps ({ran:.0f} s of robot time in all; the limit is max_steps_per_saccade)"
+            if stalled
+            else f"{len(records)} of {cfg.saccades} saccades in the limit of {cfg.max_steps} steps "
+            f"({ran:.0f} s of robot time)"
+        )
     return {
         "experiment": "learn-look",
         "config": asdict(cfg),

@@ -30,6 +30,7 @@ from body import SceneObject
 from body.scene import NAMED_COLOURS
 from brain.perception import hue_of_rgb
 from brain.reaching import ReachingParams
+from experiments import MAX_REACHES
 from experiments.colours import visible
 from experiments.measure import in_view
 
@@ -356,7 +357,16 @@ def on_stands(objects, height: float = HAND_GAZE_HEIGHT, tolerance: float = PARA
 @dataclass(frozen=True)
 class SequenceConfig:
     reaches: int = 9
-    max_steps: int = 20_000
+    # No reach for this long (60 s of robot time; one takes 3-10 s, the hand's way home and the search included): the
+    # sequence stops and says so. The run's length scales with the reaches asked for, not with a fixed limit.
+    max_steps_per_reach: int = 6000
+    max_steps: int | None = None  # a limit on the whole run [periods] on top (None: none)
+
+    def __post_init__(self) -> None:
+        if not 1 <= self.reaches <= MAX_REACHES:
+            raise ValueError(f"{self.reaches} reaches; a sequence takes 1 to {MAX_REACHES:,}")
+        if self.max_steps_per_reach < 1 or (self.max_steps is not None and self.max_steps < 1):
+            raise ValueError("SequenceConfig.max_steps_per_reach and max_steps must be positive")
 
 
 def run_sequence(rig, objects, cfg: SequenceConfig = SequenceConfig(), progress=None) -> dict:
@@ -375,7 +385,13 @@ def run_sequence(rig, objects, cfg: SequenceConfig = SequenceConfig(), progress=
     reaches = None
     tel = rig.step()
     start = t0 = tel.time
-    for _ in range(cfg.max_steps):
+    step = last_reach = 0
+    stalled = False
+    while cfg.max_steps is None or step < cfg.max_steps:
+        if step - last_reach >= cfg.max_steps_per_reach:
+            stalled = True
+            break
+        step += 1
         tel = rig.step()
         n = tel.counters.get("org.reaches", 0)
         if reaches is None:
@@ -397,6 +413,7 @@ def run_sequence(rig, objects, cfg: SequenceConfig = SequenceConfig(), progress=
                 }
             )
             t0 = tel.time
+            last_reach = step
             if progress:
                 progress(len(results))
             if len(results) >= cfg.reaches:
@@ -404,7 +421,12 @@ def run_sequence(rig, objects, cfg: SequenceConfig = SequenceConfig(), progress=
     err = np.array([r["error_m"] for r in results])
     counts = {o.name: sum(r["nearest"] == o.name for r in results) for o in objects}
     stopped = None
-    if len(results) < cfg.reaches:  # the robot-time limit came first: say so, the report alone would look complete
+    if len(results) < cfg.reaches and stalled:  # a limit came first: say so, the report alone would look complete
+        stopped = (
+            f"{len(results)} of {cfg.reaches} reaches: none in the last {cfg.max_steps_per_reach} steps "
+            f"({tel.time - start:.0f} s of robot time in all; the limit is max_steps_per_reach)"
+        )
+    elif len(results) < cfg.reaches:
         limit = f"the sequence's limit of {cfg.max_steps} steps ({tel.time - start:.0f} s of robot time)"
         stopped = (
             f"{len(results)} of {cfg.reaches} reaches in {limit}; none in its last {tel.time - t0:.0f} s"

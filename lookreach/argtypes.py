@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import argparse
 import math
+from collections.abc import Callable
 from pathlib import Path
 
 #: The largest seed: numpy's generators take any non-negative integer, the FMU's parameter is an FMI Integer (int32).
@@ -35,6 +36,17 @@ def _number(text: str, what: str, positive: bool) -> float:
 
 def positive_int(text: str) -> int:
     return _integer(text, "a positive integer", 1)
+
+
+def count(high: int, what: str) -> Callable[[str], int]:
+    """An argparse type for a number of ``what`` in 1 .. ``high`` (a run's size: an absurd one is refused at once
+    instead of running for days)."""
+
+    def parse(text: str) -> int:
+        return _integer(text, f"a number of {what} in 1..{high:,}", 1, high)
+
+    parse.__name__ = f"number of {what}"  # argparse names the type in its messages
+    return parse
 
 
 def non_negative_int(text: str) -> int:

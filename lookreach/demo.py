@@ -38,8 +38,8 @@ from pathlib import Path
 import numpy as np
 
 from brain.dnf import Architecture, Field, GaussInput, Kernel, Simulator
-from experiments import LEARN_LOOK_SACCADES
-from lookreach.argtypes import path_arg, positive_float, positive_int, seed
+from experiments import LEARN_LOOK_SACCADES, MAX_REACHES, MAX_SACCADES
+from lookreach.argtypes import count, path_arg, positive_float, seed
 
 N = 100
 REGIMES = {
@@ -65,7 +65,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--seed", type=seed, default=1, help="noise seed (default: 1)")
     p.add_argument(
         "--saccades",
-        type=positive_int,
+        type=count(MAX_SACCADES, "saccades"),
         default=LEARN_LOOK_SACCADES,
         help="saccades of the learn-look run (default: %(default)s)",
     )
@@ -84,19 +84,24 @@ def register(sub: argparse._SubParsersAction) -> None:
     )
     p.add_argument(
         "--sequence-reaches",
-        type=positive_int,
+        type=count(MAX_REACHES, "reaches"),
         default=None,
         help="reaches per sequence (default 9 each: three objects three times, nine arc targets)",
     )
     p.add_argument(
         "--jobs",
-        type=positive_int,
+        type=count(MAX_JOBS, "runs at a time"),
         default=None,
         help="robot runs at a time after learning (default: one per two cores, at least one)",
     )
     p.add_argument("--in-process", action="store_true", help="brain and body in this process (no bus), one at a time")
     p.add_argument("--fields-only", action="store_true", help="only the field-regime figure (seconds, no robot)")
     p.set_defaults(func=_run)
+
+
+#: The most robot runs at a time: each is a brain and a body process (~0.2 GB together), and a run past one per two
+#: cores only takes turns with the others; a large --jobs would start all of the demo's ~100 runs at once.
+MAX_JOBS = 16
 
 
 def default_jobs(cpus: int | None = None) -> int:

@@ -40,7 +40,7 @@ def test_bad_argument_is_a_clear_error(capsys):
         # numpy's seeding, a body running for ever on --duration nan, a node that stopped at once on --steps -1,
         # the whole bench on --only '').
         (["demo", "--seed", "-1", "--fields-only"], "argument --seed: expected an integer seed in 0.."),
-        (["demo", "--saccades", "0"], "argument --saccades: expected a positive integer, got 0"),
+        (["demo", "--saccades", "0"], "argument --saccades: expected a number of saccades in 1..100,000, got 0"),
         (["learn-look", "--seed", "2147483648", "--out", "o", "--report", "r.json"], "argument --seed"),
         (["reach", "--maps", "m", "--targets", "t", "--report", "r", "--seed", "x"], "argument --seed"),
         (["body", "--duration", "nan"], "argument --duration: expected a positive number, got nan"),

@@ -62,7 +62,7 @@ def test_learn_look_rejects_bad_arguments_with_a_clear_message(tmp_path):
         timeout=60,
     )
     assert proc.returncode == 2
-    assert "--saccades" in proc.stderr and "positive integer" in proc.stderr
+    assert "--saccades" in proc.stderr and "a number of saccades in 1..100,000" in proc.stderr
     proc = subprocess.run(
         [
             sys.executable,
