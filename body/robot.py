@@ -7,9 +7,9 @@ One control period (``BodyConfig.dt``) does, in order:
    the position limits;
 3. arm: advance the hand reference by the commanded hand velocity (clamped to ``max_hand_speed``, and changing by at
    most ``max_hand_accel`` dt a period, so a step in the command is followed as a ramp; the reference stays in
-   ``hand_bounds``, whose sides stop it at once; while vz = 0 the reference height returns to ``hand_height``), and turn
-   the velocity into joint velocities with the velocity IK (``body.ik``: damped least squares, null-space posture,
-   limits never exceeded);
+   ``hand_bounds`` and slows down towards its sides within the same limit; while vz = 0 the reference height returns
+   to ``hand_height``), and turn the velocity into joint velocities with the velocity IK (``body.ik``: damped least
+   squares, null-space posture, limits never exceeded);
 4. integrate the joint references and step the Exudyn servos one period (``body.multibody``);
 5. forward kinematics (``body.kinematics``) and, if asked, render the camera image (``body.camera``).
 
@@ -80,6 +80,13 @@ class BodyConfig:
             raise ValueError(f"BodyConfig.arm_rest_deg: expected 7 angles, got {len(self.arm_rest_deg)}")
         if len(self.initial_hand) != 2 or len(self.initial_head) != 2:
             raise ValueError("BodyConfig.initial_hand / initial_head: expected 2 values each")
+
+
+def braking_speed(distance: float, accel: float, dt: float) -> float:
+    """The highest speed from which a velocity ramped down by ``accel`` dt a period (moving the reference by v dt
+    each) stops within ``distance``: the root of v^2 / (2 a) + v dt / 2 = distance."""
+    half = 0.5 * accel * dt
+    return math.sqrt(half * half + 2.0 * accel * distance) - half
 
 
 class Body:
@@ -279,10 +286,21 @@ class Body:
             v *= cfg.max_hand_speed / speed
             self.clamped["hand_speed"] += 1
         # At a side of the reference box a push outward cannot be followed: drop it before the acceleration limit,
-        # which then ramps only what the hand can do (arriving at a side still stops the hand there at once).
+        # which then ramps only what the hand can do (braking below brings it to the side within the limit).
         for i, (a, b) in enumerate(cfg.hand_bounds):
             if (v[i] < 0.0 and self.hand_ref[i] <= a) or (v[i] > 0.0 and self.hand_ref[i] >= b):
                 v[i] = 0.0
+                self.clamped["hand_bounds"] += 1
+        # Towards a side the velocity is held to what stops the hand there within the acceleration limit (the
+        # discrete ramp's stopping distance is v^2 / (2 a) + v dt / 2), so that it decelerates into the side. The room
+        # is counted from the reference or the hand, whichever is nearer the side: the reference is kept within
+        # max_reference_lead of the hand, so a hand ahead of it takes it along.
+        p, R, J = kin.hand_state(q)
+        for i, (a, b) in enumerate(cfg.hand_bounds):
+            room = min(self.hand_ref[i], p[i]) - a if v[i] < 0.0 else b - max(self.hand_ref[i], p[i])
+            cap = braking_speed(max(room, 0.0), cfg.max_hand_accel, dt)
+            if abs(v[i]) > cap:
+                v[i] = math.copysign(cap, v[i])
                 self.clamped["hand_bounds"] += 1
         # The whole change of velocity is scaled, not each axis: the ramp keeps the direction of the jump.
         dv = v - self._hand_v
@@ -290,21 +308,21 @@ class Body:
         if jump > cfg.max_hand_accel * dt:
             v = self._hand_v + dv * (cfg.max_hand_accel * dt / jump)
             self.clamped["hand_accel"] += 1
-        p, R, J = kin.hand_state(q)
         ref = self.hand_ref + v * dt
         if keep_height:
             # Hold the constant height: the reference returns to it at a bounded speed.
             dz = cfg.hand_height - ref[2]
             ref[2] += float(np.clip(dz, -cfg.height_return_speed * dt, cfg.height_return_speed * dt))
+        lead = ref - p
+        n = float(np.linalg.norm(lead))
+        if n > cfg.max_reference_lead:
+            ref = p + lead * (cfg.max_reference_lead / n)
+        # Last, so that the reference stays in the box even where the hand, which it is kept close to, is not.
         for i, (a, b) in enumerate(cfg.hand_bounds):
             if not a <= ref[i] <= b:
                 ref[i] = min(max(ref[i], a), b)
                 v[i] = 0.0
                 self.clamped["hand_bounds"] += 1
-        lead = ref - p
-        n = float(np.linalg.norm(lead))
-        if n > cfg.max_reference_lead:
-            ref = p + lead * (cfg.max_reference_lead / n)
         bounds = ik.joint_velocity_bounds(
             self.q_ref[arm], self._lower[arm], self._upper[arm], self._vmax[arm], dt, cfg.ik.limit_margin
         )

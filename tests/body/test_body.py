@@ -212,6 +212,30 @@ def test_pushing_against_a_side_of_the_reference_box_leaves_the_acceleration_lim
     assert body.hand_position[1] > low + 0.05
 
 
+@pytest.mark.parametrize("axis, side", [(0, 1), (1, 0), (2, 0)])
+def test_the_hand_slows_down_into_a_side_of_the_reference_box(body, axis, side):
+    """Driven at full speed into a side, the hand slows down and comes to rest there. The velocity it follows used to
+    drop from 0.5 m/s to 0 in one period (50 m/s^2), and the hand was measured at 25-36 m/s^2. It now ramps down within
+    the acceleration limit, with a last step where the hand, a few millimetres ahead of its reference, reaches the side
+    first (up to ~1.8x). The hand stays within twice the limit, as for any ramp (the servos ring)."""
+    body.reset()
+    cfg = body.config
+    a_max, dt, bound = cfg.max_hand_accel, cfg.dt, cfg.hand_bounds[axis][side]
+    v = np.zeros(3)
+    v[axis] = cfg.max_hand_speed * (1.0 if side else -1.0)
+    followed, path = [], []
+    for _ in range(400):
+        body.step(Command([0, 0], v), render=False)
+        followed.append(body._hand_v.copy())  # the velocity the reference moved with this period
+        path.append(body.hand_position.copy())
+    followed = np.array(followed)
+    assert np.abs(followed[:, axis]).max() == pytest.approx(cfg.max_hand_speed)  # it got to full speed first
+    assert np.linalg.norm(np.diff(followed, axis=0), axis=1).max() < 2 * a_max * dt
+    assert _peak_accel(np.array(path)) < 2 * a_max
+    assert body.hand_ref[axis] == bound and abs(path[-1][axis] - bound) < 1e-3
+    assert body.clamped["hand_bounds"] > 0
+
+
 @pytest.mark.parametrize("value", [0.0, -1.0, float("nan"), float("inf")])
 def test_a_hand_limit_that_is_no_positive_number_is_refused(value):
     with pytest.raises(ValueError, match="max_hand_accel"):
