@@ -9,6 +9,7 @@ pixels, measured with the robot's model) and the predicted vs the reached gaze.
 
 from __future__ import annotations
 
+import itertools
 from dataclasses import asdict, dataclass
 
 import numpy as np
@@ -87,9 +88,9 @@ def run_learn_look(rig, cfg: LearnLookConfig, progress=None, distractors=()) -> 
     tel = None
     start = None
     stalled = False
-    step = -1
-    while cfg.max_steps is None or step + 1 < cfg.max_steps:
-        step += 1
+    for step in itertools.count():
+        if cfg.max_steps is not None and step >= cfg.max_steps:
+            break
         if step - last_record >= cfg.max_steps_per_saccade:
             stalled = True
             break
