@@ -204,19 +204,31 @@ class _Contraction:
         # with a vector of ones (a field over hue summed to image space: ~10x faster than numpy's reduction over a
         # short contiguous axis).
         self._gemv = None
+        # A max over the trailing dimensions likewise: the output transposed into a buffer, then reduced along its
+        # leading axis, whose rows are contiguous (a field over hue to image space: ~3x faster, the same values).
+        self._columns = None
         nd, shape = source_out.ndim, source_out.shape
+        trailing = nd > 0 and axes == tuple(range(nd - len(axes), nd))
         if how == "sum" and nd > 0 and source_out.flags.c_contiguous:
             n = math.prod(shape[i] for i in axes)
             ones = np.ones(n, source_out.dtype)
-            if axes == tuple(range(nd - len(axes), nd)):
+            if trailing:
                 self._gemv = (source_out.reshape(-1, n), ones)
             elif axes == tuple(range(len(axes))):
                 self._gemv = (ones, source_out.reshape(n, -1))
+        elif how == "max" and trailing and len(axes) < nd and source_out.flags.c_contiguous:
+            n = math.prod(shape[i] for i in axes)
+            rows = source_out.reshape(-1, n)
+            self._columns = (rows.T, np.empty((n, rows.shape[0]), source_out.dtype))
 
     def compute(self, stamp: int) -> np.ndarray:
         if stamp != self.stamp:
             if self._gemv is not None:
                 np.matmul(*self._gemv, out=self.buf.reshape(-1))
+            elif self._columns is not None:
+                view, cols = self._columns
+                np.copyto(cols, view)
+                np.maximum.reduce(cols, axis=0, out=self.buf.reshape(-1))
             else:
                 self.fn(self.src, axis=self.axes, out=self.buf)
             self.stamp = stamp

@@ -3,9 +3,9 @@
 Fields (x, y: image cells; pan, tilt: gaze cells):
 
 - ``perceptual`` (x, y, hue): camera input (colour strength) + colour cue along hue; detection regime.
-- ``target`` (x, y): hue-summed perceptual output while ``select`` is on; selects one object (global inhibition,
-  and an inhibitory surround for close neighbours), with foveal inhibition (gated by ``fovea_on``) so that in free
-  looking the object already looked at is not chosen again;
+- ``target`` (x, y): the perceptual output's maximum over hue while ``select`` is on; selects one object (global
+  inhibition, and an inhibitory surround for close neighbours), with foveal inhibition (gated by ``fovea_on``) so
+  that in free looking the object already looked at is not chosen again;
 - ``target_memory`` (x, y): holds the selected target's retinal position (self-sustained) through the saccade and
   the adaptation window, also when the object is gone (memory saccades).
 - ``error`` (x, y): perceptual output after the saccade (gated by ``sbg_done``) with a broad foveal bias: the
@@ -33,6 +33,7 @@ from brain.dnf import (
     Field,
     GaussInput,
     Kernel,
+    Logistic,
     MemoryTrace,
     Node,
     Projection,
@@ -73,13 +74,19 @@ class LookingParams:
     centring_rate: float = 8.0  # [1/s]
     centring_range: float = 2.0  # [cells]
     error_inhibition: float = -0.5  # global inhibition of the error field: it selects one percept
-    # The target field's inhibitory surround (integral, sigma [cells]): neighbouring percepts compete. Its global
-    # inhibition alone (-0.5) let two equal objects 4-5 cells apart keep a peak each (two balls 10-13 cm apart far out
-    # on the table, seen from the survey gaze): the target memory merged them and the saccade went between. A
-    # stronger global inhibition could not help: the resting output's tails, summed over all 3072 cells, weigh in it
-    # too, and already -0.6 left a lone ball without a peak. The tails (~0.001 a cell) cost a cell ~0.04 through this
-    # surround, ~1.5 through each 0.5 of global inhibition.
+    # The target field's inhibitory surround (integral, sigma [cells]): neighbouring percepts compete. With a global
+    # inhibition alone two equal objects 4-5 cells apart kept a peak each (two balls 10-13 cm apart far out on the
+    # table, seen from the survey gaze): the target memory merged them and the saccade went between.
     target_surround: tuple[float, float] = (40.0, 4.0)
+    # The target field selects among objects seen at once, in cue-less sequences several equally salient ones. Its
+    # input is the perceptual output's maximum over hue, the same for every object: an object whose hue falls between
+    # two bins is detected in both, and through the sum over hue it counted twice (two such balls of four kept a peak
+    # each, and every saccade went between them). Its output is a logistic, whose resting output is ~1e-9 (the
+    # default sigmoid's is ~0.001 a cell, ~3 over the field, which weighed in the global inhibition as much as a
+    # peak): so the global inhibition acts through the peaks only and can be strong enough that one peak stands.
+    # At -2.0 a lone ball's peak no longer formed.
+    target_beta: float = 4.0
+    target_inhibition: float = -1.0
     # With centre_on the error field prefers the percept nearest the fovea among neighbours (objects a few cells
     # apart): a Gaussian bias this wide [cells] and this strong, beside the broad one every saccade has.
     fixation_bias_sigma: float = 4.0
@@ -149,11 +156,17 @@ def add_looking(arch: Architecture, p: LookingParams = LookingParams()) -> None:
             tau=p.tau_field,
             h=-5.0,
             kernel=Kernel.mexican_hat(30.0, 1.5, *p.target_surround),
-            global_inhibition=-0.5,
+            global_inhibition=p.target_inhibition,
+            sigmoid=Logistic(p.target_beta),
         )
     )
     arch.connect(
-        "perceptual", "target", 6.0, projection=Projection((0, 1, None)), gate="select", gate_floor=p.gate_floor
+        "perceptual",
+        "target",
+        6.0,
+        projection=Projection((0, 1, None), "max"),
+        gate="select",
+        gate_floor=p.gate_floor,
     )
     arch.connect("fovea", "target", p.fovea_inhibition, gate="fovea_on")
     arch.connect("eof", "target", -15.0)

@@ -101,6 +101,23 @@ def test_projection_sums_over_leading_trailing_and_middle_dimensions(dims, tgt_s
     assert np.allclose(got, expect)
 
 
+@pytest.mark.parametrize(
+    "dims, tgt_shape, axes",
+    [
+        ((0, 1, None), (3, 4), (2,)),  # trailing dimensions: reduced along the transposed buffer's rows
+        ((0, None, None), (3,), (1, 2)),
+        ((None, None, 0), (5,), (0, 1)),  # leading ones (numpy's max)
+        ((0, None, 1), (3, 5), (1,)),  # a middle one
+    ],
+)
+def test_projection_maxima_over_leading_trailing_and_middle_dimensions(dims, tgt_shape, axes):
+    v = np.random.default_rng(3).random((3, 4, 5))
+    got = projected(Projection(dims, "max"), (3, 4, 5), tgt_shape, v)
+    kept = [d for d in dims if d is not None]
+    expect = np.transpose(v.max(axis=axes), np.argsort(np.argsort(kept)))
+    assert np.allclose(got, expect)
+
+
 def test_a_field_summed_into_a_node_also_through_an_fft_field():
     """Full sums to a node, from a field whose output is contiguous (direct) and one whose output is a window into
     its transform buffer (FFT): both are the sum of the output."""
