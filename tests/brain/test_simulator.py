@@ -85,37 +85,22 @@ def test_projection_sum_contraction_and_transpose():
     assert np.allclose(got, expect)
 
 
+@pytest.mark.parametrize("how", ["sum", "max"])
 @pytest.mark.parametrize(
     "dims, tgt_shape, axes",
     [
-        ((0, 1, None), (3, 4), (2,)),  # trailing dimensions: summed by a matrix-vector product
-        ((None, None, 0), (5,), (0, 1)),  # leading ones
-        ((0, None, 1), (3, 5), (1,)),  # a middle one (numpy's sum)
-    ],
-)
-def test_projection_sums_over_leading_trailing_and_middle_dimensions(dims, tgt_shape, axes):
-    v = np.random.default_rng(2).random((3, 4, 5))
-    got = projected(Projection(dims, "sum"), (3, 4, 5), tgt_shape, v)
-    kept = [d for d in dims if d is not None]
-    expect = np.transpose(v.sum(axis=axes), np.argsort(np.argsort(kept)))
-    assert np.allclose(got, expect)
-
-
-@pytest.mark.parametrize(
-    "dims, tgt_shape, axes",
-    [
-        ((0, 1, None), (3, 4), (2,)),  # trailing dimensions: reduced along the transposed buffer's rows
+        ((0, 1, None), (3, 4), (2,)),  # trailing dimensions: a matrix-vector product, or rows of a transposed buffer
         ((0, None, None), (3,), (1, 2)),
-        ((None, None, 0), (5,), (0, 1)),  # leading ones (numpy's max)
-        ((0, None, 1), (3, 5), (1,)),  # a middle one
+        ((None, None, 0), (5,), (0, 1)),  # leading ones (a sum by a matrix-vector product too)
+        ((0, None, 1), (3, 5), (1,)),  # a middle one (numpy's reduction)
     ],
 )
-def test_projection_maxima_over_leading_trailing_and_middle_dimensions(dims, tgt_shape, axes):
-    v = np.random.default_rng(3).random((3, 4, 5))
-    got = projected(Projection(dims, "max"), (3, 4, 5), tgt_shape, v)
+def test_projection_contracts_leading_trailing_and_middle_dimensions(how, dims, tgt_shape, axes):
+    v = np.random.default_rng(2).random((3, 4, 5))
+    got = projected(Projection(dims, how), (3, 4, 5), tgt_shape, v)
     kept = [d for d in dims if d is not None]
-    expect = np.transpose(v.max(axis=axes), np.argsort(np.argsort(kept)))
-    assert np.allclose(got, expect)
+    reduced = v.sum(axis=axes) if how == "sum" else v.max(axis=axes)
+    assert np.allclose(got, np.transpose(reduced, np.argsort(np.argsort(kept))))
 
 
 def test_a_field_summed_into_a_node_also_through_an_fft_field():
