@@ -63,7 +63,7 @@ class BodyConfig:
     # |dv/dt| of the hand velocity the body follows [m/s^2]: a jump in the command becomes a ramp (0 -> 0.5 m/s in
     # 50 ms), as a real arm's Cartesian servo limits it. The DNF brain's commands stay below ~4.1 m/s^2.
     max_hand_accel: float = 10.0
-    max_reference_lead: float = 0.005  # the hand reference stays within this of the hand (no wind-up) [m]
+    max_reference_lead: float = 0.005  # the hand reference stays within this of the hand, in the box (no wind-up) [m]
     height_return_speed: float = 0.10  # speed at which the reference height returns to hand_height [m/s]
     hand_bounds: tuple[tuple[float, float], ...] = ((0.15, 1.05), (-0.55, 0.55), (0.05, 0.60))  # reference box [m]
     servo: ServoConfig = field(default_factory=ServoConfig)
@@ -296,11 +296,12 @@ class Body:
         # is counted from the reference or the hand, whichever is nearer the side: the reference is kept within
         # max_reference_lead of the hand, so a hand ahead of it takes it along.
         p, R, J = kin.hand_state(q)
+        caps = np.full(3, np.inf)
         for i, (a, b) in enumerate(cfg.hand_bounds):
             room = min(self.hand_ref[i], p[i]) - a if v[i] < 0.0 else b - max(self.hand_ref[i], p[i])
-            cap = braking_speed(max(room, 0.0), cfg.max_hand_accel, dt)
-            if abs(v[i]) > cap:
-                v[i] = math.copysign(cap, v[i])
+            caps[i] = braking_speed(max(room, 0.0), cfg.max_hand_accel, dt)
+            if abs(v[i]) > caps[i]:
+                v[i] = math.copysign(caps[i], v[i])
                 self.clamped["hand_bounds"] += 1
         # The whole change of velocity is scaled, not each axis: the ramp keeps the direction of the jump.
         dv = v - self._hand_v
@@ -308,6 +309,10 @@ class Body:
         if jump > cfg.max_hand_accel * dt:
             v = self._hand_v + dv * (cfg.max_hand_accel * dt / jump)
             self.clamped["hand_accel"] += 1
+            # A jump that turns the hand (other axes changing too) can slow the axis heading into a side by less
+            # than the braking needs: that axis still comes down by a dt a period, or to its cap.
+            for i in np.flatnonzero(np.abs(v) > caps):
+                v[i] = math.copysign(max(caps[i], abs(self._hand_v[i]) - cfg.max_hand_accel * dt), v[i])
         ref = self.hand_ref + v * dt
         if keep_height:
             # Hold the constant height: the reference returns to it at a bounded speed.

@@ -11,6 +11,11 @@ LEARN_LOOK_SACCADES = 300
 #: The most saccades one learn-look run takes: ~1.4 s of robot time each, so 100,000 is ~39 hours; more is a mistake
 #: (a typed extra zero), refused before anything runs.
 MAX_SACCADES = 100_000
-#: The most reaches one sequence takes: ~5-10 s of robot time each, so 10,000 is a day at the most (as for the
+#: The most reaches one sequence takes: 3-10 s of robot time each, so 10,000 is a day at the most (as for the
 #: targets of a reach run, experiments.reach.MAX_TARGETS); more is a mistake, refused before anything runs.
 MAX_REACHES = 10_000
+
+
+def is_count(n) -> bool:
+    """A positive integer, as a run's size or limit must be (not a bool, not a float: a NaN limit is never reached)."""
+    return isinstance(n, int) and not isinstance(n, bool) and n >= 1

@@ -16,9 +16,9 @@ import numpy as np
 
 from body import SceneObject
 from body.overlap import first_overlap
-from body.scene import NAMED_COLOURS
+from body.scene import MAX_OBJECTS, NAMED_COLOURS
 from brain.perception import hue_of_rgb
-from experiments import LEARN_LOOK_SACCADES, MAX_SACCADES
+from experiments import LEARN_LOOK_SACCADES, MAX_SACCADES, is_count
 from experiments.measure import gaze_difference_deg, gaze_error_deg, pixel_error
 
 WORKSPACE = ((0.40, 0.80), (-0.30, 0.30))
@@ -39,10 +39,10 @@ class LearnLookConfig:
     max_steps: int | None = None  # a limit on the whole run [periods] on top (None: none)
 
     def __post_init__(self) -> None:
-        if not 1 <= self.saccades <= MAX_SACCADES:
-            raise ValueError(f"{self.saccades} saccades; a learn-look run takes 1 to {MAX_SACCADES:,}")
-        if self.max_steps_per_saccade < 1 or (self.max_steps is not None and self.max_steps < 1):
-            raise ValueError("LearnLookConfig.max_steps_per_saccade and max_steps must be positive")
+        if not (is_count(self.saccades) and self.saccades <= MAX_SACCADES):
+            raise ValueError(f"{self.saccades!r} saccades; a learn-look run takes 1 to {MAX_SACCADES:,}")
+        if not is_count(self.max_steps_per_saccade) or not (self.max_steps is None or is_count(self.max_steps)):
+            raise ValueError("LearnLookConfig.max_steps_per_saccade and max_steps must be positive integers")
 
 
 #: Positions drawn for one placement before the workspace counts as too full of distractors.
@@ -51,9 +51,11 @@ MAX_PLACEMENT_TRIES = 1000
 
 def free_position(rng: np.random.Generator, cfg: LearnLookConfig, distractors=()) -> SceneObject:
     """The object at a random position of the workspace clear of ``distractors`` (ValueError if none is found in
-    MAX_PLACEMENT_TRIES draws, or if a distractor has the object's name)."""
+    MAX_PLACEMENT_TRIES draws, if a distractor has the object's name, or if the table is full)."""
     if any(d.name == OBJECT for d in distractors):
         raise ValueError(f"the name {OBJECT!r} is learn-look's own object; give the scene's object another name")
+    if len(distractors) >= MAX_OBJECTS:
+        raise ValueError(f"{len(distractors)} objects leave no room for learn-look's ball (at most {MAX_OBJECTS})")
     (x0, x1), (y0, y1) = cfg.workspace
     for _ in range(MAX_PLACEMENT_TRIES):
         obj = SceneObject(
@@ -126,7 +128,7 @@ def run_learn_look(rig, cfg: LearnLookConfig, progress=None, distractors=()) -> 
                 pending["prediction_error_deg"] = gaze_difference_deg(predicted, head_q)
                 records.append(pending)
                 pending = None
-                last_record = step
+                last_record = step + 1  # steps done when the cycle was recorded
                 if progress:
                     progress(len(records))
                 if len(records) >= cfg.saccades:

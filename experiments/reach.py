@@ -30,7 +30,7 @@ from body import SceneObject
 from body.scene import NAMED_COLOURS
 from brain.perception import hue_of_rgb
 from brain.reaching import ReachingParams
-from experiments import MAX_REACHES
+from experiments import MAX_REACHES, is_count
 from experiments.colours import visible
 from experiments.measure import in_view
 
@@ -363,10 +363,10 @@ class SequenceConfig:
     max_steps: int | None = None  # a limit on the whole run [periods] on top (None: none)
 
     def __post_init__(self) -> None:
-        if not 1 <= self.reaches <= MAX_REACHES:
-            raise ValueError(f"{self.reaches} reaches; a sequence takes 1 to {MAX_REACHES:,}")
-        if self.max_steps_per_reach < 1 or (self.max_steps is not None and self.max_steps < 1):
-            raise ValueError("SequenceConfig.max_steps_per_reach and max_steps must be positive")
+        if not (is_count(self.reaches) and self.reaches <= MAX_REACHES):
+            raise ValueError(f"{self.reaches!r} reaches; a sequence takes 1 to {MAX_REACHES:,}")
+        if not is_count(self.max_steps_per_reach) or not (self.max_steps is None or is_count(self.max_steps)):
+            raise ValueError("SequenceConfig.max_steps_per_reach and max_steps must be positive integers")
 
 
 def run_sequence(rig, objects, cfg: SequenceConfig = SequenceConfig(), progress=None) -> dict:

@@ -45,7 +45,6 @@ def count(high: int, what: str) -> Callable[[str], int]:
     def parse(text: str) -> int:
         return _integer(text, f"a number of {what} in 1..{high:,}", 1, high)
 
-    parse.__name__ = f"number of {what}"  # argparse names the type in its messages
     return parse
 
 

@@ -59,6 +59,11 @@ SEQUENCES = {"three": 9, "arc": 9}  # scene: reaches (three objects three times 
 OBSTACLE_RUNS = {"obstacle_declared": True, "obstacle_control": False}  # job name: post declared to the brain
 
 
+#: The most robot runs at a time: each is a brain and a body process (~0.2 GB together), and a run past one per two
+#: cores only takes turns with the others; a large --jobs would start all of the demo's ~100 runs at once.
+MAX_JOBS = 16
+
+
 def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("demo", help="run the main demonstration and write its figures and reports")
     p.add_argument("--out", type=path_arg, default=Path("results"), help="output folder (default: results)")
@@ -99,13 +104,8 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.set_defaults(func=_run)
 
 
-#: The most robot runs at a time: each is a brain and a body process (~0.2 GB together), and a run past one per two
-#: cores only takes turns with the others; a large --jobs would start all of the demo's ~100 runs at once.
-MAX_JOBS = 16
-
-
 def default_jobs(cpus: int | None = None) -> int:
-    """Robot runs at a time: one per two usable cores, at least one.
+    """Robot runs at a time: one per two usable cores, at least one and at most MAX_JOBS.
 
     A run over the bus keeps about two cores busy by itself: the brain integrates an observation while the body
     computes the next one (brain.controller.BrainConfig.latency). Two runs on two cores only take turns, at the cost
@@ -114,7 +114,7 @@ def default_jobs(cpus: int | None = None) -> int:
     """
     if cpus is None:
         cpus = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else (os.cpu_count() or 1)
-    return max(1, cpus // 2)
+    return min(MAX_JOBS, max(1, cpus // 2))
 
 
 def _count_peaks_1d(u: np.ndarray) -> int:

@@ -236,6 +236,26 @@ def test_the_hand_slows_down_into_a_side_of_the_reference_box(body, axis, side):
     assert body.clamped["hand_bounds"] > 0
 
 
+def test_the_hand_still_slows_down_into_a_side_when_the_command_turns_there(body):
+    """At full speed along x, 12 mm before the side the command turns by 45 deg: the acceleration limit scales the
+    whole jump, which slowed x by less than the braking needed (x then stopped at the side at once: 21 m/s^2
+    followed); x still comes down by the limit a period."""
+    body.reset()
+    cfg = body.config
+    side = cfg.hand_bounds[0][1]
+    followed, path = [], []
+    for _ in range(300):
+        turned = body.hand_ref[0] >= side - 0.012
+        v = np.array([0.5, 0.5, 0.0]) / np.sqrt(2) if turned else np.array([0.5, 0.0, 0.0])
+        body.step(Command([0, 0], v), render=False)
+        followed.append(body._hand_v.copy())
+        path.append(body.hand_position.copy())
+    followed = np.array(followed)
+    assert np.linalg.norm(np.diff(followed, axis=0), axis=1).max() < 2 * cfg.max_hand_accel * cfg.dt
+    assert _peak_accel(np.array(path)) < 2 * cfg.max_hand_accel
+    assert side - 0.01 < body.hand_ref[0] <= side and path[-1][1] - path[0][1] > 0.5  # at the side, on along y
+
+
 @pytest.mark.parametrize("value", [0.0, -1.0, float("nan"), float("inf")])
 def test_a_hand_limit_that_is_no_positive_number_is_refused(value):
     with pytest.raises(ValueError, match="max_hand_accel"):

@@ -103,6 +103,21 @@ def test_projection_contracts_leading_trailing_and_middle_dimensions(how, dims, 
     assert np.allclose(got, np.transpose(reduced, np.argsort(np.argsort(kept))))
 
 
+def test_a_max_over_hue_follows_its_source_from_step_to_step():
+    """The perceptual field's case: float32, contracted over its trailing axis every step; a new input is seen."""
+    arch = Architecture()
+    arch.add(ExternalInput("x", (6, 5, 16), precision="single"))
+    arch.add(Field("t", (6, 5), tau=0.02, h=0.0))
+    arch.connect("x", "t", 1.0, projection=Projection((0, 1, None), "max"))
+    sim = Simulator(arch.build(dt=0.01))
+    rng = np.random.default_rng(4)
+    for _ in range(2):
+        v = rng.random((6, 5, 16)).astype(np.float32)
+        sim.set_input("x", v)
+        sim.run(200)
+        assert np.allclose(sim.activation("t"), v.max(axis=2), atol=1e-6)
+
+
 def test_a_field_summed_into_a_node_also_through_an_fft_field():
     """Full sums to a node, from a field whose output is contiguous (direct) and one whose output is a window into
     its transform buffer (FFT): both are the sum of the output."""

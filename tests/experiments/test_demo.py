@@ -284,6 +284,6 @@ def test_the_obstacle_runs_become_a_report_a_figure_and_a_check(tmp_path):
 def test_default_jobs_is_one_run_per_two_cores(monkeypatch):
     from lookreach import demo
 
-    assert [demo.default_jobs(n) for n in (1, 2, 3, 4, 8)] == [1, 1, 1, 2, 4]
+    assert [demo.default_jobs(n) for n in (1, 2, 3, 4, 8, 64)] == [1, 1, 1, 2, 4, demo.MAX_JOBS]
     monkeypatch.setattr(demo.os, "sched_getaffinity", lambda _pid: {0, 1, 2, 3, 4, 5}, raising=False)
     assert demo.default_jobs() == 3  # the cores this process may use, not the machine's count

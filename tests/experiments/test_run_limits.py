@@ -3,13 +3,14 @@ and says so, and an absurd size is refused before anything runs."""
 
 from __future__ import annotations
 
+import numpy as np
 import pytest
 
 from body import SceneObject
 from body.kinematics import Kinematics
 from body.scene import MAX_OBJECTS, SceneError, scene_from_dict
 from experiments import MAX_REACHES, MAX_SACCADES
-from experiments.learn_look import LearnLookConfig, run_learn_look
+from experiments.learn_look import LearnLookConfig, free_position, run_learn_look
 from experiments.reach import SequenceConfig, run_sequence
 from experiments.rig import default_intrinsics
 from lookreach.cli import main
@@ -83,7 +84,7 @@ def test_a_learn_look_without_saccades_stops_after_its_limit_per_saccade_and_say
         "4 of 10 saccades: none completed in the last 1000 steps (16 s of robot time in all; the limit is "
         "max_steps_per_saccade)"
     )
-    assert rig.steps == 4 * 150 + 1000 - 1  # the last record was taken at step index 599
+    assert rig.steps == 4 * 150 + 1000  # as many steps after the last cycle as the limit, not one more or less
 
 
 def test_a_limit_on_the_whole_run_still_applies():
@@ -94,19 +95,24 @@ def test_a_limit_on_the_whole_run_still_applies():
 
 
 @pytest.mark.parametrize(
-    "make",
+    "make, message",
     [
-        lambda: LearnLookConfig(saccades=0),
-        lambda: LearnLookConfig(saccades=MAX_SACCADES + 1),
-        lambda: LearnLookConfig(max_steps_per_saccade=0),
-        lambda: SequenceConfig(reaches=0),
-        lambda: SequenceConfig(reaches=MAX_REACHES + 1),
-        lambda: SequenceConfig(max_steps=0),
+        (lambda: LearnLookConfig(saccades=0), "0 saccades; a learn-look run takes 1 to 100,000"),
+        (lambda: LearnLookConfig(saccades=MAX_SACCADES + 1), "100001 saccades; a learn-look run takes 1 to 100,000"),
+        (lambda: LearnLookConfig(max_steps_per_saccade=0), "max_steps_per_saccade and max_steps must be positive"),
+        (lambda: LearnLookConfig(max_steps=0), "max_steps_per_saccade and max_steps must be positive"),
+        (lambda: LearnLookConfig(max_steps_per_saccade=float("nan")), "max_steps must be positive integers"),
+        (lambda: SequenceConfig(reaches=0), "0 reaches; a sequence takes 1 to 10,000"),
+        (lambda: SequenceConfig(reaches=MAX_REACHES + 1), "10001 reaches; a sequence takes 1 to 10,000"),
+        (lambda: SequenceConfig(reaches=2.5), "2.5 reaches; a sequence takes 1 to 10,000"),
+        (lambda: SequenceConfig(max_steps_per_reach=0), "max_steps_per_reach and max_steps must be positive"),
+        (lambda: SequenceConfig(max_steps=0), "max_steps_per_reach and max_steps must be positive"),
     ],
 )
-def test_run_sizes_out_of_range_are_refused(make):
-    with pytest.raises(ValueError, match="saccades|reaches|positive"):
+def test_run_sizes_out_of_range_are_refused(make, message):
+    with pytest.raises(ValueError) as err:
         make()
+    assert message in str(err.value)
 
 
 @pytest.mark.parametrize(
@@ -153,3 +159,9 @@ def test_a_scene_holds_at_most_max_objects():
     assert len(scene) == MAX_OBJECTS  # nothing changed
     with pytest.raises(SceneError, match=f"objects: {MAX_OBJECTS + 1} objects; a scene holds at most {MAX_OBJECTS}"):
         scene_from_dict({"objects": _balls(MAX_OBJECTS + 1)})
+
+
+def test_learn_look_leaves_room_for_its_ball_on_a_full_table():
+    full = scene_from_dict({"objects": _balls(MAX_OBJECTS)}).objects
+    with pytest.raises(ValueError, match=f"{MAX_OBJECTS} objects leave no room for learn-look's ball"):
+        free_position(np.random.default_rng(0), LearnLookConfig(), full)
