@@ -85,6 +85,8 @@ class BodyConfig:
 def braking_speed(distance: float, accel: float, dt: float) -> float:
     """The highest speed from which a velocity ramped down by ``accel`` dt a period (moving the reference by v dt
     each) stops within ``distance``: the root of v^2 / (2 a) + v dt / 2 = distance."""
+    if distance <= 0.0:
+        return 0.0
     half = 0.5 * accel * dt
     return math.sqrt(half * half + 2.0 * accel * distance) - half
 
@@ -285,21 +287,16 @@ class Body:
         if speed > cfg.max_hand_speed:
             v *= cfg.max_hand_speed / speed
             self.clamped["hand_speed"] += 1
-        # At a side of the reference box a push outward cannot be followed: drop it before the acceleration limit,
-        # which then ramps only what the hand can do (braking below brings it to the side within the limit).
-        for i, (a, b) in enumerate(cfg.hand_bounds):
-            if (v[i] < 0.0 and self.hand_ref[i] <= a) or (v[i] > 0.0 and self.hand_ref[i] >= b):
-                v[i] = 0.0
-                self.clamped["hand_bounds"] += 1
         # Towards a side the velocity is held to what stops the hand there within the acceleration limit (the
-        # discrete ramp's stopping distance is v^2 / (2 a) + v dt / 2), so that it decelerates into the side. The room
-        # is counted from the reference or the hand, whichever is nearer the side: the reference is kept within
-        # max_reference_lead of the hand, so a hand ahead of it takes it along.
+        # discrete ramp's stopping distance is v^2 / (2 a) + v dt / 2), so that it decelerates into the side; at the
+        # side a push outward is dropped (cap 0), before the acceleration limit, which then ramps only what the hand
+        # can do. The room is counted from the reference or the hand, whichever is nearer the side: the reference is
+        # kept within max_reference_lead of the hand, so a hand ahead of it takes it along.
         p, R, J = kin.hand_state(q)
         caps = np.full(3, np.inf)
         for i, (a, b) in enumerate(cfg.hand_bounds):
             room = min(self.hand_ref[i], p[i]) - a if v[i] < 0.0 else b - max(self.hand_ref[i], p[i])
-            caps[i] = braking_speed(max(room, 0.0), cfg.max_hand_accel, dt)
+            caps[i] = braking_speed(room, cfg.max_hand_accel, dt)
             if abs(v[i]) > caps[i]:
                 v[i] = math.copysign(caps[i], v[i])
                 self.clamped["hand_bounds"] += 1

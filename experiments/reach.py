@@ -421,18 +421,20 @@ def run_sequence(rig, objects, cfg: SequenceConfig = SequenceConfig(), progress=
     err = np.array([r["error_m"] for r in results])
     counts = {o.name: sum(r["nearest"] == o.name for r in results) for o in objects}
     stopped = None
-    if len(results) < cfg.reaches and stalled:  # a limit came first: say so, the report alone would look complete
-        stopped = (
-            f"{len(results)} of {cfg.reaches} reaches: none in the last {cfg.max_steps_per_reach} steps "
-            f"({tel.time - start:.0f} s of robot time in all; the limit is max_steps_per_reach)"
-        )
-    elif len(results) < cfg.reaches:
-        limit = f"the sequence's limit of {cfg.max_steps} steps ({tel.time - start:.0f} s of robot time)"
-        stopped = (
-            f"{len(results)} of {cfg.reaches} reaches in {limit}; none in its last {tel.time - t0:.0f} s"
-            if results
-            else f"no reach in {limit}"
-        )
+    if len(results) < cfg.reaches:  # a limit came first: say so, the report alone would look complete
+        ran = tel.time - start
+        if stalled:
+            stopped = (
+                f"{len(results)} of {cfg.reaches} reaches: none in the last {cfg.max_steps_per_reach} steps "
+                f"({ran:.0f} s of robot time in all; the limit is max_steps_per_reach)"
+            )
+        else:
+            limit = f"the sequence's limit of {cfg.max_steps} steps ({ran:.0f} s of robot time)"
+            stopped = (
+                f"{len(results)} of {cfg.reaches} reaches in {limit}; none in its last {tel.time - t0:.0f} s"
+                if results
+                else f"no reach in {limit}"
+            )
     return {
         "experiment": "sequence",
         "config": asdict(cfg),
