@@ -152,6 +152,7 @@ class Projection:
 class Connection:
     """An input c_i I_i of Eq. (1): ``weight`` times the (projected, optionally smoothed) output of ``source``.
 
+    ``kernel`` smooths the input in the target's space, with the target field's borders (a cyclic hue axis wraps).
     ``gate`` names a 0-D element whose output multiplies the connection (an intention node switching a coupling on).
     ``pattern`` names a GaussInput or ExternalInput of the source's shape whose values weight the source cell by
     cell before the projection (a synaptic weight pattern, e.g. "what is at the fovea").

@@ -248,6 +248,7 @@ class _ConnectionRT:
         contractions: dict,
         clock: list[int],
         pattern: np.ndarray | None = None,
+        tgt_borders: tuple[str, ...] | None = None,
     ):
         self.spec = spec
         self.pattern = pattern
@@ -286,7 +287,8 @@ class _ConnectionRT:
         self.view = None if self.scalar else self._arrange(self.wbuf, perm, missing)
         self.conv = None
         if spec.kernel is not None:
-            self.conv = make_convolver(tgt_shape, spec.kernel, ("zero",) * len(tgt_shape))
+            # Smoothing in the target's space follows the target field's borders (a hue axis wraps around).
+            self.conv = make_convolver(tgt_shape, spec.kernel, tgt_borders or ("zero",) * len(tgt_shape))
             self.smooth_in = np.empty(tgt_shape)
             self.smooth_out = np.empty(tgt_shape)
 
@@ -515,9 +517,11 @@ class Simulator:
         contractions: dict = {}
         for spec in network.connections:
             gate = self.output(spec.gate) if spec.gate else None
+            borders = None
             if spec.target in self._fields:
                 rt = self._fields[spec.target]
                 acc = rt.acc
+                borders = rt.spec.border_list()
             else:
                 rt = self._nodes
                 acc = self._nodes.view_acc(spec.target)
@@ -525,7 +529,7 @@ class Simulator:
             coupling = self._couplings.get(spec.source)
             source = coupling.out if coupling is not None else self.output(spec.source)  # not read out yet
             conn = _ConnectionRT(
-                spec, source, acc, gate, network.shape_of(spec.target), contractions, self._clock, pattern
+                spec, source, acc, gate, network.shape_of(spec.target), contractions, self._clock, pattern, borders
             )
             conn.coupling = coupling
             conn.gate_coupling = self._couplings.get(spec.gate) if spec.gate else None

@@ -151,6 +151,31 @@ def test_projection_expansion_from_1d_to_2d():
     assert np.allclose(got, np.broadcast_to(v, (3, 5)))
 
 
+@pytest.mark.parametrize("borders", ["zero", "cyclic"])
+def test_a_connection_kernel_smooths_with_the_target_fields_borders(borders):
+    """An input at the first cell, smoothed by a connection's normalised Gaussian: on a cyclic field it wraps onto
+    the last cells and keeps its whole integral; on a zero-border field nothing wraps and the far half of the
+    kernel falls off the edge."""
+    n = 12
+    arch = Architecture()
+    arch.add(ExternalInput("x", (n,)))
+    arch.add(Field("t", (n,), h=0.0, tau=0.02, borders=borders))
+    arch.connect("x", "t", 3.0, kernel=Kernel.gauss(1.0, 1.0))
+    sim = Simulator(arch.build(dt=0.01), seed=0)
+    impulse = np.zeros(n)
+    impulse[0] = 1.0
+    sim.set_input("x", impulse)
+    sim.run(200)  # relaxes to u = 3 * smoothed input
+    got = sim.activation("t") / 3.0
+    assert got[1] == pytest.approx(np.exp(-0.5) * got[0], rel=1e-3)  # a unit-sigma Gaussian, one cell off
+    if borders == "cyclic":
+        assert got[-1] == pytest.approx(got[1], rel=1e-9)
+        assert got.sum() == pytest.approx(1.0, rel=1e-9)
+    else:
+        assert abs(got[-1]) < 1e-12
+        assert 0.55 < got.sum() < 0.75
+
+
 def test_node_boost_expands_over_a_field_and_gates_a_connection():
     arch = Architecture()
     arch.add(ExternalInput("boost", ()))
