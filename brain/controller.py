@@ -28,7 +28,14 @@ from brain.reaching import (
     add_reaching,
     grid_goals,
 )
-from brain.reaching.sequencing import SequencingParams, add_sequencing, at_home, homing_velocity, store_centre
+from brain.reaching.sequencing import (
+    SequencingParams,
+    add_sequencing,
+    at_home,
+    homing_velocity,
+    landed_elsewhere,
+    store_centre,
+)
 from brain.reaching.system import noise_generator
 from lookreach import jsondoc
 from lookreach.argtypes import MAX_SEED
@@ -144,6 +151,7 @@ class Brain:
         # error after a saccade is the percept nearest the fovea, which among several objects may be another one.
         self.looking.adapting = not (mode == "learn" or sequence)
         self.looking.fovea_fallback = self.config.sequencing.selection_radius if sequence else None
+        self.looking.hue_share = sequence
         # The tasks of Fig. 4 read where the gaze rests (the gaze field feeds the map): a fixation correction after
         # each saccade centres the gaze on the target. Free looking (look) goes on to the next saccade instead.
         self.sim.set_input("centre_on", 1.0 if mode in ("learn", "reach") else 0.0)
@@ -260,6 +268,7 @@ class Brain:
             self.sim.set_input("seq.at_home", 1.0 if home_now else 0.0)
             radius = self.config.sequencing.selection_radius
             self.sim.set_gauss("seq.fovea", center=store_centre(self.looking.error, self.looking.centre, radius))
+            self.sim.set_input("seq.missed", 1.0 if landed_elsewhere(self.looking.error, radius) else 0.0)
         self.sim.step()
         head = self.looking.after_step()
         hand = reaching.after_step(obs.hand_pos)

@@ -46,13 +46,17 @@ class Retina:
 
     Per cell, the colour strength and the two hue bins with their weights are looked up by the cell's 8-bit
     saturation, value and hue (tables made once from the same expressions), and only cells with colour are written:
-    a camera image is mostly grey table, and the output is cleared only where the last image wrote.
+    a camera image is mostly grey table, and the output is cleared only where the last image wrote. ``share`` holds
+    the same split without the strength (each coloured cell's two weights sum to one): how much of a cell's hue lies
+    in each bin, whatever its saturation.
     """
 
     def __init__(self, params: RetinaParams = RetinaParams()):
         self.params = params
         self.out = np.zeros(params.shape)
+        self.share = np.zeros(params.shape)  # each coloured cell's split between its two hue bins, without strength
         self._flat = self.out.reshape(-1)
+        self._share_flat = self.share.reshape(-1)
         # Flat index of cell (x, y) in the (x, y, hue) array, in the row-major (y, x) order of the image.
         ys, xs = np.mgrid[0 : params.height, 0 : params.width]
         self._base = ((xs * params.height + ys) * params.hue_bins).reshape(-1)
@@ -76,9 +80,12 @@ class Retina:
         hue = hsv[cells, 0]
         strength, frac, base = self._strength[hsv[cells, 1]], self._frac[hue], self._base[cells]
         self._flat[self._written] = 0.0
+        self._share_flat[self._written] = 0.0
         # Each cell's two hue bins are distinct, so plain fancy-index assignment adds nothing twice.
         lo, hi = base + self._lo[hue], base + self._hi[hue]
         self._flat[lo] = strength * (1.0 - frac)
         self._flat[hi] += strength * frac
+        self._share_flat[lo] = 1.0 - frac
+        self._share_flat[hi] += frac
         self._written = np.concatenate([lo, hi])
         return self.out

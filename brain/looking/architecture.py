@@ -112,6 +112,7 @@ def add_looking(arch: Architecture, p: LookingParams = LookingParams()) -> None:
     # -- inputs -----------------------------------------------------------------------------------------------------
     arch.add(ExternalInput("camera", (X, Y, H), precision=p.perceptual_precision))
     arch.add(ExternalInput("colour_cue", (H,)))
+    arch.add(ExternalInput("hue_share", (X, Y, H), precision=p.perceptual_precision))
     arch.add(ExternalInput("look_task", ()))  # the intention "move head" / "look" from behavioural organisation
     arch.add(GaussInput("head_position", (P, T), amplitude=6.0, center=(P / 2, T / 2), sigma=1.5))
     arch.add(GaussInput("prediction_input", (P, T), amplitude=0.0, center=(P / 2, T / 2), sigma=1.5))

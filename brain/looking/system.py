@@ -47,6 +47,7 @@ class LookingSystem:
         self.gain = AdaptiveGainMap(
             self._retina_cells, self._gaze_cells, params.tau_adapt, params.gain_spread, params.gain_quadratic_scale
         )
+        self.hue_share = False  # write the retina's hue shares into the input "hue_share" (sequences use it)
         self.gain_loaded = False  # a learned map was loaded: keep it when the camera's intrinsics arrive
         self.intrinsics: CameraIntrinsics | None = None
         self.integrated = np.zeros(2)
@@ -163,6 +164,8 @@ class LookingSystem:
     def before_step(self, image: np.ndarray, head_q: np.ndarray, intrinsics: CameraIntrinsics) -> None:
         self.configure(intrinsics)
         self.sim.set_input("camera", self.retina(image))
+        if self.hue_share:
+            self.sim.set_input("hue_share", self.retina.share)
         p = self.p
         self.sim.set_gauss("head_position", center=(p.pan.to_cell(head_q[0]), p.tilt.to_cell(head_q[1])))
         if np.isfinite(self.memory_gaze).all():

@@ -28,6 +28,20 @@ active in cue-less reaching only (input ``seq_on``; every coupling from them int
   fade: every object in the scene is reached once before any is reached again. It takes the place of that
   inhibition of return in a sequence (``ior_on`` is off there), which would also take the object out of the
   perceptual field before it is stored.
+- ``seq.colour`` (hue): the colour choice, a selective field over hue. The objects of a sequence are all equally
+  salient, and two close together (5 cm balls 7-8 cm apart, touching in the image) made one blob in the target field,
+  whose peak formed between them: the saccade landed between, the store read both colours, and one ball was chosen again
+  and again, another never. The perceptual field keeps their colours apart where their places touch, so choosing a
+  colour first leaves one object to choose a place for. The choice's peak raises that colour in the perceptual field and
+  lowers every colour as much, so that the other objects fall below threshold there; the target field is held below
+  threshold until a colour is chosen. Its input per hue bin is the strongest perceptual output there weighted by the
+  cell's share of that bin (the retina's split of a hue between its two nearest bins, input ``hue_share``): the bin that
+  holds most of an object's hue is chosen, not the other one, which the perceptual field may detect too. Unweighted,
+  after orange (between bins 1 and 2) was reached, its detection in bin 2 was chosen, bin 2 is also yellow's, and orange
+  was reached nine times in ten while yellow, green and cyan were not (five balls of warm hues, 24 deg apart). The
+  choice holds itself through what it boosts while the gaze rests on its object and the hand reaches, and lets go after
+  the reach, when the reached memory takes that colour out of the percept and out of the choice (both gated by
+  ``seq.avoid``).
 - ``seq.survey`` (node): switched on by ``org.cos_reach`` (a reach is done) and self-sustained until the sensor
   input ``seq.at_home`` (:func:`at_home`) says the head is back at the survey gaze (``home_gaze``, from where the
   whole workspace is in view), driven there by :func:`homing_velocity`, and the hand back at its home
@@ -81,6 +95,24 @@ class SequencingParams:
     # began (CAREN: its reset posture beside the workspace, out of the camera's way).
     home_hand: tuple[float, float] | None = None
     hand_tolerance: float = 0.02  # [m] "the hand is back" (part of seq.at_home)
+    # The colour choice (seq.colour; see the module docstring). Its input is, per hue bin, the strongest perceptual
+    # output weighted by the cell's share of that bin (the retina's split of its hue between two bins): a bin that
+    # holds at least ~42 % of an object's hue (5 / colour_input) can be chosen, its other bin not. One winner: a
+    # peak of one or two bins sustains itself against the global inhibition while it has input, two separate ones
+    # do not; local excitation stronger than the global inhibition, or its steep sigmoid makes the winner oscillate
+    # about threshold from step to step (seen with 4 / -4).
+    colour_input: float = 12.0
+    colour_excitation: float = 14.0  # integral of the local excitation (centre weight ~7, one bin off ~3)
+    colour_sigma: float = 0.8  # [hue bins]: a peak takes in the neighbouring bin when the object is detected there
+    colour_inhibition: float = -5.0
+    colour_boost: float = 3.0  # the chosen colour -> perceptual field (+), every colour (-)
+    # seq_on lowers the target field by this, the choice's peak lifts it back: the target field waits for a colour.
+    # More than the search's lift (search_boost) and the percept's input above threshold, so that neither selects
+    # a place of no chosen colour (with 3 the search selected a reached ball's weak second bin, again and again).
+    colour_wait: float = 6.0
+    # Reached colours -> colour choice, bin by bin: a reached colour is not chosen again until the memory is cleared
+    # (the arc's neighbouring hues are ~1.5 bins apart: smoothed over +-1 bin it blocked every other arc ball).
+    colour_reached: float = -50.0
 
 
 def homing_velocity(p: SequencingParams, head_q: np.ndarray, drive: float) -> np.ndarray:
@@ -99,12 +131,19 @@ def at_home(p: SequencingParams, head_q: np.ndarray, hand_xy=None, hand_home=Non
     return bool(head_ok and math.hypot(d[0], d[1]) < p.hand_tolerance)
 
 
+def landed_elsewhere(error: np.ndarray, radius: float) -> bool:
+    """The sensor signal of ``seq.missed``: the error field's selection after the saccade lies farther than
+    ``radius`` cells from the image centre, beyond the fixation correction's reach: the saccade landed on another
+    object (False while no selection is known)."""
+    return bool(np.isfinite(error).all() and math.hypot(float(error[0]), float(error[1])) > radius)
+
+
 def store_centre(error: np.ndarray, centre: np.ndarray, radius: float = math.inf) -> tuple[float, float, float]:
     """Where ``seq.fovea`` is centred [retina cells, hue]: on the object the error field selected after the saccade
     (``centre + error``) when it lies within ``radius`` cells of the image centre, the one the gaze is settling on;
     otherwise on the image centre, where the gaze rests (no selection yet, or a saccade that landed on another
     object, too far from its target for the fixation correction to pull the gaze over)."""
-    if np.isfinite(error).all() and math.hypot(float(error[0]), float(error[1])) <= radius:
+    if np.isfinite(error).all() and not landed_elsewhere(error, radius):
         return float(centre[0] + error[0]), float(centre[1] + error[1]), 0.0
     return float(centre[0]), float(centre[1]), 0.0
 
@@ -176,6 +215,42 @@ def add_sequencing(arch: Architecture, p: SequencingParams | None = None) -> Non
     # settle just below threshold (no selection at all); the lift makes it select one. Without a percept (all
     # reached) the lift alone stays below threshold.
     arch.connect("seq.search", "target", p.search_boost, gate="seq_on")
+
+    # The colour choice (module docstring): one hue, chosen from what is perceived and not yet reached; only in a
+    # sequence (every coupling gated by seq_on).
+    arch.add(
+        Field(
+            "seq.colour",
+            (H,),
+            tau=0.05,
+            h=-5.0,
+            kernel=Kernel.gauss(p.colour_excitation, p.colour_sigma),
+            global_inhibition=p.colour_inhibition,
+            borders="cyclic",
+        )
+    )
+    arch.connect(
+        "perceptual",
+        "seq.colour",
+        p.colour_input,
+        projection=Projection((None, None, 0), "max"),
+        pattern="hue_share",
+        gate="seq_on",
+        gate_floor=0.01,
+    )
+    # Gated like the memory's inhibition of the percept (seq.avoid): the choice is held while the gaze rests on the
+    # object and the hand reaches, and lets go once the reach is done.
+    arch.connect("seq.reached", "seq.colour", p.colour_reached, gate="seq.avoid", gate_floor=0.01)
+    # A saccade that landed on another object (seq.missed, :func:`landed_elsewhere`) lets go of the choice: the
+    # object the gaze rests on comes back into the percept, so that the fixation correction centres it and the store
+    # reads its colour, as without a choice (the hand reaches where the gaze rests).
+    arch.add(ExternalInput("seq.missed", ()))
+    arch.connect("seq.missed", "seq.colour", p.colour_reached, gate="seq_on")
+    arch.connect("seq.colour", "perceptual", p.colour_boost, projection=Projection((2,)), gate="seq_on")
+    chosen = Projection((None,), "max")  # 1 while a colour is chosen, ~0 before
+    arch.connect("seq.colour", "perceptual", -p.colour_boost, projection=chosen, gate="seq_on")
+    arch.connect("seq_on", "target", -p.colour_wait)
+    arch.connect("seq.colour", "target", p.colour_wait, projection=chosen, gate="seq_on")
 
     arch.add(Node("seq.clear", tau=p.clear_tau, h=-5.0))
     arch.connect("seq.search", "seq.clear", 6.0)

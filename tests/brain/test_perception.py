@@ -42,3 +42,24 @@ def test_each_image_replaces_the_last_one_everywhere():
     assert b[6, 6].sum() == 0.0 and b[43, 33].sum() == 0.0 and b[23, 23].sum() > 0.5
     np.testing.assert_array_equal(b, Retina(RetinaParams())(moved))  # as a fresh retina sees it
     assert not retina(grey).any()
+
+
+def test_the_hue_shares_split_each_coloured_cell_between_its_two_bins_by_its_hue():
+    """``Retina.share``: per coloured cell, the weights of its two nearest hue bins (summing to one, the larger one
+    in the bin nearer its hue), without the strength; the colour strength is the same split times saturation; grey
+    cells and cells an earlier image coloured hold nothing."""
+    retina = Retina(RetinaParams())
+    img = np.full((240, 320, 3), 128, np.uint8)
+    rgb = (240, 130, 20)  # orange: a third of the way from bin 1 to bin 2
+    cv2.rectangle(img, (200, 40), (239, 79), rgb, -1)
+    out = retina(img).copy()
+    share = retina.share
+    b = hue_bin(hue_of_rgb(rgb), 16)
+    lo = int(np.floor(b))
+    assert share[42, 11].sum() == pytest.approx(1.0)
+    assert share[42, 11, lo] == pytest.approx(1.0 - (b - lo), abs=0.02)
+    assert share[42, 11, lo + 1] == pytest.approx(b - lo, abs=0.02)
+    np.testing.assert_allclose(out[42, 11], share[42, 11] * out[42, 11].sum())
+    assert share[5, 5].sum() == 0.0
+    retina(np.full((240, 320, 3), 128, np.uint8))
+    assert not retina.share.any()

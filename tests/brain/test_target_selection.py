@@ -37,8 +37,9 @@ def _balls(sim, bins: int) -> list[tuple[float, float]]:
 
 def _first_choice(looking: LookingParams, far: tuple[float, float]):
     """A green and a blue ball on stands at x = far[0] and far[1] m (y = 0), seen from the initial gaze (the survey
-    gaze of a sequence), perceived before a cue-less reach begins; the peaks of the percept (over hue), the target
-    field and the target memory when the memory first holds a peak."""
+    gaze of a sequence), perceived before a cue-less reach begins; the peaks of the percept (over hue) then, and
+    those of the target field and the target memory when the memory first holds a peak (in a sequence the colour
+    choice, ``seq.colour``, has by then taken the other ball out of the percept)."""
     rig = InProcessRig(Brain(BrainConfig(looking=looking)))
     for name, colour, x in (("g", "green", far[0]), ("b", "blue", far[1])):
         ball = SceneObject(name=name, colour=colour, shape="sphere", size=0.05, position=(x, 0.0))
@@ -48,13 +49,13 @@ def _first_choice(looking: LookingParams, far: tuple[float, float]):
     for _ in range(50):
         rig.step()
     bins = looking.retina.shape[2]
-    assert len(_balls(sim, bins)) == 2
+    percepts = _balls(sim, bins)
+    assert len(percepts) == 2
     rig.set_mode("reach")
     for _ in range(300):
         rig.step()
         memory = _peaks(sim.output("target_memory"))
         if memory:
-            percepts = _balls(sim, bins)
             return percepts, _peaks(sim.output("target")), memory
     raise AssertionError("the target memory never formed a peak")
 
