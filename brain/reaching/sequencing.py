@@ -53,8 +53,9 @@ active in cue-less reaching only (input ``seq_on``; every coupling from them int
 - ``seq.search`` (node): the "move head" intention is on but no target is being looked at (no peak in the target
   memory, no saccade): it integrates slowly (``search_tau``). When it is on, the head turns back to the survey gaze
   (an object not yet reached may only have been out of view) and the target field is lifted (with many equally
-  salient objects its competition can settle just below threshold). If an object is there, the target field
-  selects it and the target memory's peak switches the search off.
+  salient objects its competition can settle just below threshold); the lift is less than the colour choice's wait
+  (``colour_wait``), so it helps only once a colour is chosen. If an object is there, the target field selects it
+  and the target memory's peak switches the search off.
 - ``seq.clear`` (node): the search has lasted (``clear_tau``) with the head back at the survey gaze, so every
   object in view has been reached: it clears ``seq.reached`` and the round begins again. With the colours free the
   target field selects, the search node is switched off, and ``seq.clear`` relaxes.
@@ -113,6 +114,7 @@ class SequencingParams:
     # Reached colours -> colour choice, bin by bin: a reached colour is not chosen again until the memory is cleared
     # (the arc's neighbouring hues are ~1.5 bins apart: smoothed over +-1 bin it blocked every other arc ball).
     colour_reached: float = -50.0
+    colour_release: float = -50.0  # seq.missed -> colour choice: a saccade landed on another object, let go
 
 
 def homing_velocity(p: SequencingParams, head_q: np.ndarray, drive: float) -> np.ndarray:
@@ -212,8 +214,8 @@ def add_sequencing(arch: Architecture, p: SequencingParams | None = None) -> Non
     arch.connect("target_memory", "seq.search", -10.0, projection=Projection((None, None), "max"))
     arch.connect("sbg_done", "seq.search", -10.0)
     # While searching, the target field is lifted: with many equally salient objects in view its competition can
-    # settle just below threshold (no selection at all); the lift makes it select one. Without a percept (all
-    # reached) the lift alone stays below threshold.
+    # settle just below threshold (no selection at all); the lift makes it select one. Without a chosen colour (all
+    # reached) the lift stays below the colour choice's wait, and below threshold.
     arch.connect("seq.search", "target", p.search_boost, gate="seq_on")
 
     # The colour choice (module docstring): one hue, chosen from what is perceived and not yet reached; only in a
@@ -245,7 +247,7 @@ def add_sequencing(arch: Architecture, p: SequencingParams | None = None) -> Non
     # object the gaze rests on comes back into the percept, so that the fixation correction centres it and the store
     # reads its colour, as without a choice (the hand reaches where the gaze rests).
     arch.add(ExternalInput("seq.missed", ()))
-    arch.connect("seq.missed", "seq.colour", p.colour_reached, gate="seq_on")
+    arch.connect("seq.missed", "seq.colour", p.colour_release, gate="seq_on")
     arch.connect("seq.colour", "perceptual", p.colour_boost, projection=Projection((2,)), gate="seq_on")
     chosen = Projection((None,), "max")  # 1 while a colour is chosen, ~0 before
     arch.connect("seq.colour", "perceptual", -p.colour_boost, projection=chosen, gate="seq_on")

@@ -2,7 +2,9 @@
 the place between them (two balls 10-12 cm apart far out on the table, 4-5 retina cells apart from the survey gaze).
 
 The sequence where that failed without the field's inhibitory surround: tests/reaching/test_depth_line.py (here,
-with nothing reached before, the field selected one even without it).
+with nothing reached before, the field selected one even without it). Both balls are green: a cue-less reach is a
+sequence, whose colour choice (``seq.colour``) would take a ball of another colour out of the percept first; two of
+one colour leave the choice between them to the target field.
 """
 
 from __future__ import annotations
@@ -30,18 +32,17 @@ def _peaks(out: np.ndarray) -> list[tuple[float, float]]:
 
 def _balls(sim, bins: int) -> list[tuple[float, float]]:
     """The percepts of the two balls (the perceptual field's output in their hue bins; the hand is also in view)."""
-    hues = [hue_bin(hue_of_rgb(NAMED_COLOURS[c]), bins) for c in ("green", "blue")]
+    hues = [hue_bin(hue_of_rgb(NAMED_COLOURS[c]), bins) for c in ("green",)]
     keep = sorted({int(h) % bins for h in hues} | {int(h + 1) % bins for h in hues})
     return _peaks(sim.output("perceptual")[..., keep].max(axis=2))
 
 
 def _first_choice(looking: LookingParams, far: tuple[float, float]):
-    """A green and a blue ball on stands at x = far[0] and far[1] m (y = 0), seen from the initial gaze (the survey
-    gaze of a sequence), perceived before a cue-less reach begins; the peaks of the percept (over hue) then, and
-    those of the target field and the target memory when the memory first holds a peak (in a sequence the colour
-    choice, ``seq.colour``, has by then taken the other ball out of the percept)."""
+    """Two green balls on stands at x = far[0] and far[1] m (y = 0), seen from the initial gaze (the survey
+    gaze of a sequence), perceived before a cue-less reach begins; the peaks of the percept (over hue), the target
+    field and the target memory when the memory first holds a peak."""
     rig = InProcessRig(Brain(BrainConfig(looking=looking)))
-    for name, colour, x in (("g", "green", far[0]), ("b", "blue", far[1])):
+    for name, colour, x in (("g1", "green", far[0]), ("g2", "green", far[1])):
         ball = SceneObject(name=name, colour=colour, shape="sphere", size=0.05, position=(x, 0.0))
         rig.add(dataclasses.replace(ball, stand=stand_to(ball)))
     sim = rig.brain.sim
@@ -49,13 +50,13 @@ def _first_choice(looking: LookingParams, far: tuple[float, float]):
     for _ in range(50):
         rig.step()
     bins = looking.retina.shape[2]
-    percepts = _balls(sim, bins)
-    assert len(percepts) == 2
+    assert len(_balls(sim, bins)) == 2
     rig.set_mode("reach")
     for _ in range(300):
         rig.step()
         memory = _peaks(sim.output("target_memory"))
         if memory:
+            percepts = _balls(sim, bins)
             return percepts, _peaks(sim.output("target")), memory
     raise AssertionError("the target memory never formed a peak")
 

@@ -167,7 +167,7 @@ def test_a_reset_brain_returns_its_hand_as_a_new_one_does():
 # A saccade that lands beside its target, on another object: the naive gains (no learned gain map) take a saccade
 # about half way, and the small ball lies where a saccade to the big one from the survey gaze lands. The big one's
 # hue is a bin's centre (180 deg), so that the colour choice (seq.colour) takes it first: its whole colour in one bin
-# against 73 % of the small one's. Once the saccade has landed on the small ball, the choice lets go (seq.missed).
+# against 78 % of the small one's. Once the saccade has landed on the small ball, the choice lets go (seq.missed).
 NEAR = SceneObject("near", (230, 200, 30), "sphere", 0.035, (0.55, 0.08), stand=0.129)
 FAR = SceneObject("far", (30, 220, 220), "sphere", 0.07, (0.70, 0.20), stand=0.129)
 
