@@ -1,12 +1,12 @@
 """The colour choice of a sequence (brain.reaching.sequencing, ``seq.colour``): balls close together, and balls of
-neighbouring hues, are each chosen in turn.
+neighbouring hues, are each chosen once in a round.
 
 5 cm balls 8 cm apart touch in the camera image. Without a colour choice the target field saw one blob and its peak
-formed between two balls; the saccade landed between and one ball was never reached (an 8 cm square: red four times
-of eight, blue never, on these tests' maps). The choice picks one hue first, so that the target field sees one ball.
-Its input is weighted by each cell's share of a hue bin: five balls of warm hues (24-26 deg apart) put orange's
-smaller share in yellow's bin, and unweighted, once orange was reached, its detection there was chosen again and
-again (orange nine times of ten, yellow, green and cyan never).
+formed between two balls; the saccade landed between and one ball was never reached (an 8 cm square on these tests'
+maps, a round of four reaches: red twice, blue never). The choice picks one hue first, so that the target field sees
+one ball. Its input is weighted by each cell's share of a hue bin: five balls of warm hues (24-26 deg apart) put
+orange's smaller share in yellow's bin, and unweighted, once orange was reached, its detection there was chosen again
+and again (a round of five: orange four times; yellow, green and cyan never).
 """
 
 from __future__ import annotations
@@ -66,18 +66,18 @@ def _run(path, balls):
         return tel
 
     rig.step = recording_step
-    n = 2 * len(balls)
+    n = len(balls)  # one round: every ball once (a round's end and the next are tests/reaching/test_sequencing.py's)
     return run_sequence(rig, balls, SequenceConfig(reaches=n, max_steps=n * 1500)), choices
 
 
 @pytest.mark.timeout(600)
 @pytest.mark.parametrize("balls", [SQUARE, WARM], ids=["square_8cm", "warm_hues"])
-def test_a_sequence_reaches_each_ball_twice(learned_reach, balls):
+def test_a_sequence_reaches_each_ball_once_in_a_round(learned_reach, balls):
     _, path, _ = learned_reach
     report, choices = _run(path, balls)
     s = report["summary"]
     assert s["stopped"] is None, s
-    assert all(n == 2 for n in s["per_object"].values()), s["per_object"]
+    assert all(n == 1 for n in s["per_object"].values()), s["per_object"]
     assert s["max_error_m"] < 0.05, s
     # Before every saccade one colour was chosen: one bin, or two neighbours (a hue between two bins).
     assert choices, "no saccade recorded"
